@@ -1,0 +1,639 @@
+//! The compiled, immutable engine and its caller-owned evaluation workspace.
+
+use crate::defuzz::{self, PlFunc, PlScratch};
+use crate::error::FisError;
+use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis};
+use crate::norm::{Hedge, SNorm, TNorm};
+use crate::rule::{CompiledRule, Names, Node, parse_rule};
+use crate::term::{Shape, Term};
+
+/// A fuzzy inference system compiled for evaluation: names resolved to indices, operators
+/// checked. Immutable and `Send + Sync`: share one engine between threads and give each
+/// thread its own [`Workspace`].
+#[derive(Debug, Clone)]
+pub struct Engine {
+    fis: Fis,
+    pub(crate) input_offsets: Vec<usize>,
+    n_input_terms: usize,
+    pub(crate) rules: Vec<CompiledRule>,
+    rule_block: Vec<usize>,
+    blocks: Vec<BlockOps>,
+    /// Per output: can the aggregate be integrated exactly?
+    exact: Vec<bool>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct BlockOps {
+    conjunction: Option<TNorm>,
+    disjunction: Option<SNorm>,
+    implication: Option<TNorm>,
+}
+
+/// One consequent term activated by a rule.
+#[derive(Debug, Clone, Copy)]
+struct Fired {
+    term: usize,
+    degree: f64,
+    rule: usize,
+    consequent: usize,
+}
+
+/// Per-evaluation scratch and state (the previous outputs used by `lock_previous`).
+/// Create one per thread with [`Engine::workspace`].
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    inputs: Vec<f64>,
+    memb: Vec<f64>,
+    stack: Vec<f64>,
+    activations: Vec<f64>,
+    fired: Vec<Vec<Fired>>,
+    levels: Vec<Vec<[f64; 2]>>,
+    previous: Vec<f64>,
+    pl: PlScratch,
+    funcs: Vec<PlFunc>,
+}
+
+impl Workspace {
+    /// Activation degree of every rule at the last evaluation, in rule order (blocks
+    /// concatenated). Use it to explain a decision.
+    pub fn rule_activations(&self) -> &[f64] {
+        &self.activations
+    }
+
+    /// Forgets the previous outputs (for `lock_previous`), as at the start of a new run.
+    pub fn reset(&mut self) {
+        self.previous.iter_mut().for_each(|p| *p = f64::NAN);
+    }
+}
+
+struct Resolver<'a>(&'a Fis, &'a [usize]);
+
+impl Names for Resolver<'_> {
+    fn input(&self, name: &str) -> Option<usize> {
+        self.0.inputs.iter().position(|v| v.name == name)
+    }
+    fn input_term(&self, input: usize, name: &str) -> Option<usize> {
+        self.0.inputs[input]
+            .terms
+            .iter()
+            .position(|t| t.name == name)
+            .map(|k| self.1[input] + k)
+    }
+    fn output(&self, name: &str) -> Option<usize> {
+        self.0.outputs.iter().position(|v| v.name == name)
+    }
+    fn output_term(&self, output: usize, name: &str) -> Option<usize> {
+        self.0.outputs[output]
+            .terms
+            .iter()
+            .position(|t| t.name == name)
+    }
+}
+
+fn check_range(kind: &str, name: &str, min: f64, max: f64) -> Result<(), FisError> {
+    if !(min.is_finite() && max.is_finite()) {
+        return Err(FisError::Invalid(format!(
+            "{kind} `{name}`: range must be finite, got [{min}, {max}]"
+        )));
+    }
+    if min >= max {
+        return Err(FisError::Invalid(format!(
+            "{kind} `{name}`: reversed or empty range [{min}, {max}] (min must be below max)"
+        )));
+    }
+    Ok(())
+}
+
+fn check_terms(kind: &str, name: &str, terms: &[Term]) -> Result<(), FisError> {
+    for (i, t) in terms.iter().enumerate() {
+        if terms[..i].iter().any(|o| o.name == t.name) {
+            return Err(FisError::Invalid(format!(
+                "{kind} `{name}`: duplicate term `{}`",
+                t.name
+            )));
+        }
+        if t.name.is_empty() || t.name.contains(char::is_whitespace) {
+            return Err(FisError::Invalid(format!(
+                "{kind} `{name}`: term name `{}` must be one word",
+                t.name
+            )));
+        }
+        let p = t.shape.params();
+        if p.iter().any(|v| v.is_nan()) || t.height.is_nan() {
+            return Err(FisError::Invalid(format!(
+                "{kind} `{name}`, term `{}`: NaN parameter",
+                t.name
+            )));
+        }
+        let bad_order = match t.shape {
+            Shape::Triangle { a, b, c } => !(a <= b && b <= c),
+            Shape::Trapezoid { a, b, c, d } => !(a <= b && b <= c && c <= d),
+            Shape::Rectangle { start, end } => start > end,
+            _ => false,
+        };
+        if bad_order {
+            return Err(FisError::Invalid(format!(
+                "{kind} `{name}`, term `{}`: {} vertices must be in increasing order, got {:?}",
+                t.name,
+                t.type_name(),
+                p
+            )));
+        }
+        let zero_width = match t.shape {
+            Shape::Gaussian { sd, .. } => sd == 0.0,
+            Shape::GaussianProduct { sd_a, sd_b, .. } => sd_a == 0.0 || sd_b == 0.0,
+            Shape::Bell { width, .. }
+            | Shape::Cosine { width, .. }
+            | Shape::Spike { width, .. } => width == 0.0,
+            _ => false,
+        };
+        if zero_width {
+            return Err(FisError::Invalid(format!(
+                "{kind} `{name}`, term `{}`: width or standard deviation must be non-zero",
+                t.name
+            )));
+        }
+        if let Shape::Discrete { xy } = &t.shape {
+            if xy.is_empty() {
+                return Err(FisError::Invalid(format!(
+                    "{kind} `{name}`, term `{}`: Discrete needs points",
+                    t.name
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Engine {
+    /// Compiles a description, checking ranges, terms, operators and every rule.
+    ///
+    /// ```
+    /// use fuzzypilot_fuzzy::{Engine, fll};
+    /// let fis = fll::parse_str(
+    ///     "Engine: tip
+    /// InputVariable: service
+    ///   range: 0 10
+    ///   term: poor Triangle 0 0 5
+    ///   term: good Triangle 5 10 10
+    /// OutputVariable: tip
+    ///   range: 0 30
+    ///   aggregation: Maximum
+    ///   defuzzifier: Centroid 100
+    ///   term: low Triangle 0 0 15
+    ///   term: high Triangle 15 30 30
+    /// RuleBlock: rules
+    ///   conjunction: Minimum
+    ///   implication: Minimum
+    ///   rule: if service is poor then tip is low
+    ///   rule: if service is good then tip is high
+    /// ", "<doc>").unwrap();
+    /// let engine = Engine::new(fis).unwrap();
+    /// let mut ws = engine.workspace();
+    /// let mut out = [0.0];
+    /// engine.evaluate(&[10.0], &mut ws, &mut out).unwrap();
+    /// assert!((out[0] - 25.0).abs() < 1e-12); // centroid of the right triangle 15-30-30
+    /// ```
+    pub fn new(fis: Fis) -> Result<Engine, FisError> {
+        if fis.inputs.is_empty() && fis.outputs.is_empty() {
+            return Err(FisError::Invalid("the system has no variables".into()));
+        }
+        let mut names: Vec<&str> = Vec::new();
+        for n in fis
+            .inputs
+            .iter()
+            .map(|v| &v.name)
+            .chain(fis.outputs.iter().map(|v| &v.name))
+        {
+            if n.is_empty() || n.contains(char::is_whitespace) {
+                return Err(FisError::Invalid(format!(
+                    "variable name `{n}` must be one word"
+                )));
+            }
+            if names.contains(&n.as_str()) {
+                return Err(FisError::Invalid(format!("duplicate variable name `{n}`")));
+            }
+            names.push(n);
+        }
+        let mut input_offsets = Vec::with_capacity(fis.inputs.len());
+        let mut n = 0;
+        for v in &fis.inputs {
+            check_range("input variable", &v.name, v.min, v.max)?;
+            check_terms("input variable", &v.name, &v.terms)?;
+            if let Some(t) = v
+                .terms
+                .iter()
+                .find(|t| matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. }))
+            {
+                return Err(FisError::Invalid(format!(
+                    "input variable `{}`, term `{}`: {} terms are only for Takagi-Sugeno outputs",
+                    v.name,
+                    t.name,
+                    t.type_name()
+                )));
+            }
+            input_offsets.push(n);
+            n += v.terms.len();
+        }
+        for v in &fis.outputs {
+            check_range("output variable", &v.name, v.min, v.max)?;
+            check_terms("output variable", &v.name, &v.terms)?;
+            if v.defuzzifier.is_weighted() {
+                if let Some(t) = v
+                    .terms
+                    .iter()
+                    .find(|t| !matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. }))
+                {
+                    return Err(FisError::Invalid(format!(
+                        "output variable `{}`, term `{}`: {} needs Constant or Linear terms (Tsukamoto is not supported)",
+                        v.name,
+                        t.name,
+                        v.defuzzifier.name()
+                    )));
+                }
+            } else {
+                if v.aggregation.is_none() {
+                    return Err(FisError::Invalid(format!(
+                        "output variable `{}`: {} needs an aggregation S-norm",
+                        v.name,
+                        v.defuzzifier.name()
+                    )));
+                }
+                if let Some(t) = v
+                    .terms
+                    .iter()
+                    .find(|t| matches!(t.shape, Shape::Linear { .. }))
+                {
+                    return Err(FisError::Invalid(format!(
+                        "output variable `{}`, term `{}`: Linear terms need WeightedAverage or WeightedSum",
+                        v.name, t.name
+                    )));
+                }
+                if v.defuzzifier.resolution() == Some(0) {
+                    return Err(FisError::Invalid(format!(
+                        "output variable `{}`: resolution must be positive",
+                        v.name
+                    )));
+                }
+            }
+            for t in &v.terms {
+                if let Shape::Linear { coefficients } = &t.shape {
+                    if coefficients.len() != fis.inputs.len() + 1 {
+                        return Err(FisError::Invalid(format!(
+                            "output variable `{}`, term `{}`: Linear needs {} coefficients (one per input and a constant), got {}",
+                            v.name,
+                            t.name,
+                            fis.inputs.len() + 1,
+                            coefficients.len()
+                        )));
+                    }
+                }
+            }
+        }
+        let resolver = Resolver(&fis, &input_offsets);
+        let mut rules = Vec::new();
+        let mut rule_block = Vec::new();
+        let mut blocks = Vec::new();
+        for (b, block) in fis.rule_blocks.iter().enumerate() {
+            let ops = BlockOps {
+                conjunction: block.conjunction,
+                disjunction: block.disjunction,
+                implication: block.implication,
+            };
+            for (i, text) in block.rules.iter().enumerate() {
+                let err = |reason: String| FisError::Rule {
+                    block: block.name.clone(),
+                    index: i + 1,
+                    text: text.clone(),
+                    reason,
+                };
+                let r = parse_rule(text, &resolver).map_err(err)?;
+                if r.postfix.iter().any(|n| matches!(n, Node::And)) && ops.conjunction.is_none() {
+                    return Err(err(
+                        "uses `and` but the rule block has no conjunction".into()
+                    ));
+                }
+                if r.postfix.iter().any(|n| matches!(n, Node::Or)) && ops.disjunction.is_none() {
+                    return Err(err("uses `or` but the rule block has no disjunction".into()));
+                }
+                for c in &r.consequents {
+                    let o = &fis.outputs[c.output];
+                    if !o.defuzzifier.is_weighted() && ops.implication.is_none() {
+                        return Err(err(format!(
+                            "output `{}` is Mamdani but the rule block has no implication",
+                            o.name
+                        )));
+                    }
+                }
+                rules.push(r);
+                rule_block.push(b);
+            }
+            blocks.push(ops);
+        }
+        let exact = (0..fis.outputs.len())
+            .map(|o| {
+                let v = &fis.outputs[o];
+                v.aggregation == Some(SNorm::Maximum)
+                    && v.terms.iter().all(Term::is_piecewise_linear)
+                    && rules.iter().zip(&rule_block).all(|(r, &b)| {
+                        r.consequents.iter().filter(|c| c.output == o).all(|c| {
+                            c.hedges.is_empty()
+                                && matches!(
+                                    blocks[b].implication,
+                                    Some(TNorm::Minimum | TNorm::AlgebraicProduct)
+                                )
+                        })
+                    })
+            })
+            .collect();
+        Ok(Engine {
+            fis,
+            input_offsets,
+            n_input_terms: n,
+            rules,
+            rule_block,
+            blocks,
+            exact,
+        })
+    }
+
+    /// The description this engine was compiled from.
+    pub fn fis(&self) -> &Fis {
+        &self.fis
+    }
+
+    /// Number of inputs.
+    pub fn n_inputs(&self) -> usize {
+        self.fis.inputs.len()
+    }
+
+    /// Number of outputs.
+    pub fn n_outputs(&self) -> usize {
+        self.fis.outputs.len()
+    }
+
+    /// Number of rules over all blocks.
+    pub fn n_rules(&self) -> usize {
+        self.rules.len()
+    }
+
+    /// Input names in order.
+    pub fn input_names(&self) -> Vec<&str> {
+        self.fis.inputs.iter().map(|v| v.name.as_str()).collect()
+    }
+
+    /// Output names in order.
+    pub fn output_names(&self) -> Vec<&str> {
+        self.fis.outputs.iter().map(|v| v.name.as_str()).collect()
+    }
+
+    /// True when output `o` is defuzzified in closed form (piecewise-linear aggregate).
+    pub fn is_exact(&self, o: usize) -> bool {
+        self.exact[o] && !self.fis.outputs[o].defuzzifier.is_weighted()
+    }
+
+    /// A fresh workspace for this engine.
+    pub fn workspace(&self) -> Workspace {
+        Workspace {
+            inputs: vec![0.0; self.n_inputs()],
+            memb: vec![0.0; self.n_input_terms],
+            stack: Vec::with_capacity(16),
+            activations: vec![0.0; self.rules.len()],
+            fired: vec![Vec::with_capacity(16); self.n_outputs()],
+            levels: self
+                .fis
+                .outputs
+                .iter()
+                .map(|o| vec![[0.0; 2]; o.terms.len()])
+                .collect(),
+            previous: vec![f64::NAN; self.n_outputs()],
+            pl: PlScratch::default(),
+            funcs: Vec::with_capacity(16),
+        }
+    }
+
+    /// Evaluates one input row into `outputs`. Checks the lengths, then runs [`Engine::process`].
+    pub fn evaluate(
+        &self,
+        inputs: &[f64],
+        ws: &mut Workspace,
+        outputs: &mut [f64],
+    ) -> Result<(), FisError> {
+        if inputs.len() != self.n_inputs() {
+            return Err(FisError::InputCount {
+                expected: self.n_inputs(),
+                got: inputs.len(),
+            });
+        }
+        if outputs.len() != self.n_outputs() {
+            return Err(FisError::Invalid(format!(
+                "expected room for {} outputs, got {}",
+                self.n_outputs(),
+                outputs.len()
+            )));
+        }
+        self.process(inputs, ws, outputs);
+        Ok(())
+    }
+
+    /// Evaluates many rows: `inputs` is row-major `n x n_inputs`, `outputs` row-major
+    /// `n x n_outputs`. Rows are processed in order, so `lock_previous` carries across rows.
+    pub fn evaluate_batch(
+        &self,
+        inputs: &[f64],
+        ws: &mut Workspace,
+        outputs: &mut [f64],
+    ) -> Result<(), FisError> {
+        let (ni, no) = (self.n_inputs(), self.n_outputs());
+        if ni == 0 || inputs.len() % ni != 0 || outputs.len() != inputs.len() / ni * no {
+            return Err(FisError::Invalid(format!(
+                "batch shapes do not match: {} input values for {ni} inputs, {} output slots for {no} outputs",
+                inputs.len(),
+                outputs.len()
+            )));
+        }
+        for (row, out) in inputs.chunks_exact(ni).zip(outputs.chunks_exact_mut(no)) {
+            self.process(row, ws, out);
+        }
+        Ok(())
+    }
+
+    /// Evaluates one row without checking lengths (they must match the engine's; panics
+    /// otherwise). The hot path.
+    pub fn process(&self, inputs: &[f64], ws: &mut Workspace, outputs: &mut [f64]) {
+        for (i, v) in self.fis.inputs.iter().enumerate() {
+            let x = if v.lock_range {
+                inputs[i].clamp(v.min, v.max)
+            } else {
+                inputs[i]
+            };
+            ws.inputs[i] = x;
+            let off = self.input_offsets[i];
+            for (k, t) in v.terms.iter().enumerate() {
+                ws.memb[off + k] = t.membership(x, &[]);
+            }
+        }
+        for f in &mut ws.fired {
+            f.clear();
+        }
+        for (r, rule) in self.rules.iter().enumerate() {
+            let ops = self.blocks[self.rule_block[r]];
+            ws.stack.clear();
+            for node in &rule.postfix {
+                match node {
+                    Node::Prop(p) => {
+                        let mut m = if p.term == usize::MAX {
+                            1.0
+                        } else {
+                            ws.memb[p.term]
+                        };
+                        for h in p.hedges.iter().rev() {
+                            m = h.apply(m);
+                        }
+                        ws.stack.push(m);
+                    }
+                    Node::And | Node::Or => {
+                        let b = ws.stack.pop().unwrap_or(f64::NAN);
+                        let a = ws.stack.pop().unwrap_or(f64::NAN);
+                        ws.stack.push(match node {
+                            Node::And => ops.conjunction.map_or(f64::NAN, |t| t.apply(a, b)),
+                            _ => ops.disjunction.map_or(f64::NAN, |s| s.apply(a, b)),
+                        });
+                    }
+                }
+            }
+            let degree = rule.weight * ws.stack.pop().unwrap_or(f64::NAN);
+            ws.activations[r] = degree;
+            if degree > 0.0 {
+                for (ci, c) in rule.consequents.iter().enumerate() {
+                    ws.fired[c.output].push(Fired {
+                        term: c.term,
+                        degree,
+                        rule: r,
+                        consequent: ci,
+                    });
+                }
+            }
+        }
+        for (o, v) in self.fis.outputs.iter().enumerate() {
+            let mut y = self.defuzzify(o, ws);
+            if y.is_nan() {
+                y = if v.lock_previous && !ws.previous[o].is_nan() {
+                    ws.previous[o]
+                } else {
+                    v.default.unwrap_or(f64::NAN)
+                };
+            }
+            if v.lock_range && !y.is_nan() {
+                y = y.clamp(v.min, v.max);
+            }
+            ws.previous[o] = y;
+            outputs[o] = y;
+        }
+    }
+
+    fn implication(&self, f: &Fired) -> TNorm {
+        self.blocks[self.rule_block[f.rule]]
+            .implication
+            .unwrap_or(TNorm::Minimum)
+    }
+
+    fn hedges(&self, f: &Fired) -> &[Hedge] {
+        &self.rules[f.rule].consequents[f.consequent].hedges
+    }
+
+    /// The aggregated membership of output `o` at `x` (fuzzylite's `Aggregated::membership`).
+    fn aggregated(&self, o: usize, ws: &Workspace, x: f64) -> f64 {
+        let v = &self.fis.outputs[o];
+        let agg = v.aggregation.unwrap_or(SNorm::Maximum);
+        ws.fired[o].iter().fold(0.0, |acc, f| {
+            let mut m = v.terms[f.term].membership(x, &ws.inputs);
+            for h in self.hedges(f).iter().rev() {
+                m = h.apply(m);
+            }
+            agg.apply(acc, self.implication(f).apply(f.degree, m))
+        })
+    }
+
+    fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
+        let v = &self.fis.outputs[o];
+        if ws.fired[o].is_empty() {
+            return f64::NAN;
+        }
+        match v.defuzzifier {
+            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum => {
+                let (mut sw, mut swz) = (0.0, 0.0);
+                for f in &ws.fired[o] {
+                    let z = v.terms[f.term].membership(0.0, &ws.inputs);
+                    sw += f.degree;
+                    swz += f.degree * z;
+                }
+                if matches!(v.defuzzifier, Defuzzifier::WeightedSum) {
+                    swz
+                } else if sw > 0.0 {
+                    swz / sw
+                } else {
+                    f64::NAN
+                }
+            }
+            d if self.exact[o] => {
+                // With max aggregation, rules sharing a term and implication reduce to the
+                // strongest one: max(min(a, f), min(b, f)) = min(max(a, b), f).
+                let levels = &mut ws.levels[o];
+                levels.iter_mut().for_each(|l| *l = [0.0; 2]);
+                for f in &ws.fired[o] {
+                    let k = usize::from(self.implication(f) == TNorm::AlgebraicProduct);
+                    levels[f.term][k] = levels[f.term][k].max(f.degree);
+                }
+                ws.funcs.clear();
+                for (t, l) in levels.iter().enumerate() {
+                    for (level, product) in [(l[0], false), (l[1], true)] {
+                        if level > 0.0 {
+                            ws.funcs.push(PlFunc {
+                                term: t,
+                                level,
+                                product,
+                            });
+                        }
+                    }
+                }
+                defuzz::build_segments(&v.terms, &ws.funcs, v.min, v.max, &mut ws.pl);
+                let segs = &ws.pl.segs;
+                match d {
+                    Defuzzifier::Centroid { .. } => defuzz::centroid_exact(segs),
+                    Defuzzifier::Bisector { .. } => defuzz::bisector_exact(segs),
+                    Defuzzifier::SmallestOfMaximum { .. } => defuzz::maxima_exact(segs).0,
+                    Defuzzifier::LargestOfMaximum { .. } => defuzz::maxima_exact(segs).1,
+                    _ => {
+                        let (lo, hi) = defuzz::maxima_exact(segs);
+                        0.5 * (lo + hi)
+                    }
+                }
+            }
+            d => {
+                let n = d.resolution().unwrap_or(DEFAULT_RESOLUTION);
+                let f = |x: f64| self.aggregated(o, ws, x);
+                match d {
+                    Defuzzifier::Centroid { .. } => defuzz::centroid_numeric(f, v.min, v.max, n),
+                    Defuzzifier::Bisector { .. } => defuzz::bisector_numeric(f, v.min, v.max, n),
+                    Defuzzifier::SmallestOfMaximum { .. } => {
+                        defuzz::maxima_numeric(f, v.min, v.max, n).0
+                    }
+                    Defuzzifier::LargestOfMaximum { .. } => {
+                        defuzz::maxima_numeric(f, v.min, v.max, n).1
+                    }
+                    _ => {
+                        let (lo, hi) = defuzz::maxima_numeric(f, v.min, v.max, n);
+                        0.5 * (lo + hi)
+                    }
+                }
+            }
+        }
+    }
+
+    /// The aggregated output membership of output `o` at `x` after the last evaluation with
+    /// `ws` (for plotting what the defuzzifier saw).
+    pub fn aggregated_membership(&self, o: usize, ws: &Workspace, x: f64) -> f64 {
+        self.aggregated(o, ws, x)
+    }
+}

@@ -1,0 +1,870 @@
+//! Membership functions (linguistic terms) with fuzzylite's meaning.
+
+use serde::{Deserialize, Serialize};
+
+/// The shape of a linguistic term. Parameters follow fuzzylite's order (see each variant);
+/// `height` scales the membership (1 unless given).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", deny_unknown_fields)]
+#[allow(missing_docs)] // the fields are named as in fuzzylite's documentation
+pub enum Shape {
+    /// Rises from `a` to a peak at `b`, falls to `c`.
+    Triangle { a: f64, b: f64, c: f64 },
+    /// Rises from `a` to `b`, flat to `c`, falls to `d`.
+    Trapezoid { a: f64, b: f64, c: f64, d: f64 },
+    /// 1 on `[start, end]`, 0 elsewhere.
+    Rectangle { start: f64, end: f64 },
+    /// Linear from 0 at `start` to 1 at `end` (decreasing when `end < start`).
+    Ramp { start: f64, end: f64 },
+    /// `exp(-(x-mean)^2 / (2 sd^2))`.
+    Gaussian { mean: f64, sd: f64 },
+    /// Left half of one Gaussian, 1 between the means, right half of another.
+    GaussianProduct {
+        mean_a: f64,
+        sd_a: f64,
+        mean_b: f64,
+        sd_b: f64,
+    },
+    /// Generalized bell `1 / (1 + |(x-center)/width|^(2 slope))`.
+    Bell { center: f64, width: f64, slope: f64 },
+    /// `1 / (1 + exp(-slope (x - inflection)))`.
+    Sigmoid { inflection: f64, slope: f64 },
+    /// `|sig(x; left, rising) - sig(x; right, falling)|`.
+    SigmoidDifference {
+        left: f64,
+        rising: f64,
+        falling: f64,
+        right: f64,
+    },
+    /// `sig(x; left, rising) * sig(x; right, falling)`.
+    SigmoidProduct {
+        left: f64,
+        rising: f64,
+        falling: f64,
+        right: f64,
+    },
+    /// Smooth spline step from 0 at `start` to 1 at `end`.
+    SShape { start: f64, end: f64 },
+    /// Smooth spline step from 1 at `start` to 0 at `end`.
+    ZShape { start: f64, end: f64 },
+    /// `SShape(bottom_left, top_left) * ZShape(top_right, bottom_right)`.
+    PiShape {
+        bottom_left: f64,
+        top_left: f64,
+        top_right: f64,
+        bottom_right: f64,
+    },
+    /// Raised cosine of the given `width` around `center`.
+    Cosine { center: f64, width: f64 },
+    /// `exp(-|10 / width (x - center)|)`.
+    Spike { center: f64, width: f64 },
+    /// Concave curve reaching 1 at `end`, 0.5 at `inflection`.
+    Concave { inflection: f64, end: f64 },
+    /// Linear interpolation between `(x, y)` points sorted by `x`; constant beyond them.
+    Discrete { xy: Vec<(f64, f64)> },
+    /// Takagi-Sugeno constant output.
+    Constant { value: f64 },
+    /// Takagi-Sugeno linear output: `sum(coefficients[i] * input[i]) + coefficients[n]`.
+    Linear { coefficients: Vec<f64> },
+}
+
+/// A named term of a variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Term {
+    /// Name used by the rules.
+    pub name: String,
+    /// Membership function.
+    #[serde(flatten)]
+    pub shape: Shape,
+    /// Scale of the membership function (fuzzylite's optional last parameter).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub height: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
+impl Term {
+    /// A term of height 1.
+    pub fn new(name: impl Into<String>, shape: Shape) -> Self {
+        Term {
+            name: name.into(),
+            shape,
+            height: 1.0,
+        }
+    }
+
+    /// Membership of `x`. `inputs` is only read by [`Shape::Linear`].
+    ///
+    /// ```
+    /// use fuzzypilot_fuzzy::{Term, Shape};
+    /// let t = Term::new("mid", Shape::Triangle { a: 0.0, b: 1.0, c: 3.0 });
+    /// assert_eq!(t.membership(0.5, &[]), 0.5);
+    /// assert_eq!(t.membership(2.0, &[]), 0.5);
+    /// ```
+    pub fn membership(&self, x: f64, inputs: &[f64]) -> f64 {
+        if x.is_nan() && !matches!(self.shape, Shape::Constant { .. } | Shape::Linear { .. }) {
+            return f64::NAN;
+        }
+        self.height * self.shape.eval(x, inputs)
+    }
+
+    /// True when the membership is piecewise linear in `x` (exact integration applies).
+    pub fn is_piecewise_linear(&self) -> bool {
+        matches!(
+            self.shape,
+            Shape::Triangle { .. }
+                | Shape::Trapezoid { .. }
+                | Shape::Rectangle { .. }
+                | Shape::Ramp { .. }
+                | Shape::Discrete { .. }
+        )
+    }
+
+    /// Breakpoints of a piecewise-linear term (where its slope may change).
+    pub(crate) fn breakpoints(&self, out: &mut Vec<f64>) {
+        match &self.shape {
+            Shape::Triangle { a, b, c } => out.extend([*a, *b, *c]),
+            Shape::Trapezoid { a, b, c, d } => out.extend([*a, *b, *c, *d]),
+            Shape::Rectangle { start, end } | Shape::Ramp { start, end } => {
+                out.extend([*start, *end])
+            }
+            Shape::Discrete { xy } => out.extend(xy.iter().map(|p| p.0)),
+            _ => {}
+        }
+    }
+
+    /// Number of parameters of the shape (for error messages of parsers).
+    pub fn type_name(&self) -> &'static str {
+        self.shape.type_name()
+    }
+}
+
+fn sig(x: f64, inflection: f64, slope: f64) -> f64 {
+    1.0 / (1.0 + (-slope * (x - inflection)).exp())
+}
+
+fn sshape(x: f64, start: f64, end: f64) -> f64 {
+    if x <= start {
+        0.0
+    } else if x <= 0.5 * (start + end) {
+        2.0 * ((x - start) / (end - start)).powi(2)
+    } else if x < end {
+        1.0 - 2.0 * ((x - end) / (end - start)).powi(2)
+    } else {
+        1.0
+    }
+}
+
+fn zshape(x: f64, start: f64, end: f64) -> f64 {
+    if x <= start {
+        1.0
+    } else if x <= 0.5 * (start + end) {
+        1.0 - 2.0 * ((x - start) / (end - start)).powi(2)
+    } else if x < end {
+        2.0 * ((x - end) / (end - start)).powi(2)
+    } else {
+        0.0
+    }
+}
+
+impl Shape {
+    /// fuzzylite's class name of the shape.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Shape::Triangle { .. } => "Triangle",
+            Shape::Trapezoid { .. } => "Trapezoid",
+            Shape::Rectangle { .. } => "Rectangle",
+            Shape::Ramp { .. } => "Ramp",
+            Shape::Gaussian { .. } => "Gaussian",
+            Shape::GaussianProduct { .. } => "GaussianProduct",
+            Shape::Bell { .. } => "Bell",
+            Shape::Sigmoid { .. } => "Sigmoid",
+            Shape::SigmoidDifference { .. } => "SigmoidDifference",
+            Shape::SigmoidProduct { .. } => "SigmoidProduct",
+            Shape::SShape { .. } => "SShape",
+            Shape::ZShape { .. } => "ZShape",
+            Shape::PiShape { .. } => "PiShape",
+            Shape::Cosine { .. } => "Cosine",
+            Shape::Spike { .. } => "Spike",
+            Shape::Concave { .. } => "Concave",
+            Shape::Discrete { .. } => "Discrete",
+            Shape::Constant { .. } => "Constant",
+            Shape::Linear { .. } => "Linear",
+        }
+    }
+
+    /// The parameters in fuzzylite's order (Discrete: x1 y1 x2 y2 ...).
+    pub fn params(&self) -> Vec<f64> {
+        match self {
+            Shape::Triangle { a, b, c } => vec![*a, *b, *c],
+            Shape::Trapezoid { a, b, c, d } => vec![*a, *b, *c, *d],
+            Shape::Rectangle { start, end }
+            | Shape::Ramp { start, end }
+            | Shape::SShape { start, end }
+            | Shape::ZShape { start, end } => vec![*start, *end],
+            Shape::Gaussian { mean, sd } => vec![*mean, *sd],
+            Shape::GaussianProduct {
+                mean_a,
+                sd_a,
+                mean_b,
+                sd_b,
+            } => {
+                vec![*mean_a, *sd_a, *mean_b, *sd_b]
+            }
+            Shape::Bell {
+                center,
+                width,
+                slope,
+            } => vec![*center, *width, *slope],
+            Shape::Sigmoid { inflection, slope } => vec![*inflection, *slope],
+            Shape::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+            }
+            | Shape::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+            } => {
+                vec![*left, *rising, *falling, *right]
+            }
+            Shape::PiShape {
+                bottom_left,
+                top_left,
+                top_right,
+                bottom_right,
+            } => {
+                vec![*bottom_left, *top_left, *top_right, *bottom_right]
+            }
+            Shape::Cosine { center, width } | Shape::Spike { center, width } => {
+                vec![*center, *width]
+            }
+            Shape::Concave { inflection, end } => vec![*inflection, *end],
+            Shape::Discrete { xy } => xy.iter().flat_map(|p| [p.0, p.1]).collect(),
+            Shape::Constant { value } => vec![*value],
+            Shape::Linear { coefficients } => coefficients.clone(),
+        }
+    }
+
+    /// Builds a shape from fuzzylite's class name and parameter list. Returns the expected
+    /// parameter count as the error when `p` has the wrong length, `None` for an unknown type.
+    pub fn from_params(type_name: &str, p: &[f64]) -> Result<Shape, ShapeError> {
+        let need = |n: usize| -> Result<(), ShapeError> {
+            if p.len() == n {
+                Ok(())
+            } else {
+                Err(ShapeError::Arity {
+                    expected: n.to_string(),
+                    got: p.len(),
+                })
+            }
+        };
+        Ok(match type_name {
+            "Triangle" => {
+                need(3)?;
+                Shape::Triangle {
+                    a: p[0],
+                    b: p[1],
+                    c: p[2],
+                }
+            }
+            "Trapezoid" => {
+                need(4)?;
+                Shape::Trapezoid {
+                    a: p[0],
+                    b: p[1],
+                    c: p[2],
+                    d: p[3],
+                }
+            }
+            "Rectangle" => {
+                need(2)?;
+                Shape::Rectangle {
+                    start: p[0],
+                    end: p[1],
+                }
+            }
+            "Ramp" => {
+                need(2)?;
+                Shape::Ramp {
+                    start: p[0],
+                    end: p[1],
+                }
+            }
+            "Gaussian" => {
+                need(2)?;
+                Shape::Gaussian {
+                    mean: p[0],
+                    sd: p[1],
+                }
+            }
+            "GaussianProduct" => {
+                need(4)?;
+                Shape::GaussianProduct {
+                    mean_a: p[0],
+                    sd_a: p[1],
+                    mean_b: p[2],
+                    sd_b: p[3],
+                }
+            }
+            "Bell" => {
+                need(3)?;
+                Shape::Bell {
+                    center: p[0],
+                    width: p[1],
+                    slope: p[2],
+                }
+            }
+            "Sigmoid" => {
+                need(2)?;
+                Shape::Sigmoid {
+                    inflection: p[0],
+                    slope: p[1],
+                }
+            }
+            "SigmoidDifference" => {
+                need(4)?;
+                Shape::SigmoidDifference {
+                    left: p[0],
+                    rising: p[1],
+                    falling: p[2],
+                    right: p[3],
+                }
+            }
+            "SigmoidProduct" => {
+                need(4)?;
+                Shape::SigmoidProduct {
+                    left: p[0],
+                    rising: p[1],
+                    falling: p[2],
+                    right: p[3],
+                }
+            }
+            "SShape" => {
+                need(2)?;
+                Shape::SShape {
+                    start: p[0],
+                    end: p[1],
+                }
+            }
+            "ZShape" => {
+                need(2)?;
+                Shape::ZShape {
+                    start: p[0],
+                    end: p[1],
+                }
+            }
+            "PiShape" => {
+                need(4)?;
+                Shape::PiShape {
+                    bottom_left: p[0],
+                    top_left: p[1],
+                    top_right: p[2],
+                    bottom_right: p[3],
+                }
+            }
+            "Cosine" => {
+                need(2)?;
+                Shape::Cosine {
+                    center: p[0],
+                    width: p[1],
+                }
+            }
+            "Spike" => {
+                need(2)?;
+                Shape::Spike {
+                    center: p[0],
+                    width: p[1],
+                }
+            }
+            "Concave" => {
+                need(2)?;
+                Shape::Concave {
+                    inflection: p[0],
+                    end: p[1],
+                }
+            }
+            "Discrete" => {
+                if p.len() < 2 || p.len() % 2 != 0 {
+                    return Err(ShapeError::Arity {
+                        expected: "an even number (x y pairs), at least 2".into(),
+                        got: p.len(),
+                    });
+                }
+                let xy: Vec<(f64, f64)> = p.chunks(2).map(|c| (c[0], c[1])).collect();
+                if xy.windows(2).any(|w| w[1].0 < w[0].0) {
+                    return Err(ShapeError::Invalid(
+                        "Discrete x values must be sorted".into(),
+                    ));
+                }
+                Shape::Discrete { xy }
+            }
+            "Constant" => {
+                need(1)?;
+                Shape::Constant { value: p[0] }
+            }
+            "Linear" => Shape::Linear {
+                coefficients: p.to_vec(),
+            },
+            _ => return Err(ShapeError::UnknownType(type_name.to_string())),
+        })
+    }
+
+    /// Number of parameters the shape takes (None when variable).
+    pub fn arity(type_name: &str) -> Option<usize> {
+        Some(match type_name {
+            "Triangle" | "Bell" => 3,
+            "Trapezoid" | "GaussianProduct" | "SigmoidDifference" | "SigmoidProduct"
+            | "PiShape" => 4,
+            "Rectangle" | "Ramp" | "Gaussian" | "Sigmoid" | "SShape" | "ZShape" | "Cosine"
+            | "Spike" | "Concave" => 2,
+            "Constant" => 1,
+            _ => return None,
+        })
+    }
+
+    fn eval(&self, x: f64, inputs: &[f64]) -> f64 {
+        match *self {
+            Shape::Triangle { a, b, c } => {
+                if x < a || x > c {
+                    0.0
+                } else if x == b {
+                    1.0
+                } else if x < b {
+                    if a == f64::NEG_INFINITY {
+                        1.0
+                    } else {
+                        (x - a) / (b - a)
+                    }
+                } else if c == f64::INFINITY {
+                    1.0
+                } else {
+                    (c - x) / (c - b)
+                }
+            }
+            Shape::Trapezoid { a, b, c, d } => {
+                if x < a || x > d {
+                    0.0
+                } else if x < b {
+                    if a == f64::NEG_INFINITY {
+                        1.0
+                    } else {
+                        (x - a) / (b - a)
+                    }
+                } else if x <= c {
+                    1.0
+                } else if x < d {
+                    if d == f64::INFINITY {
+                        1.0
+                    } else {
+                        (d - x) / (d - c)
+                    }
+                } else if d == f64::INFINITY {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Shape::Rectangle { start, end } => {
+                if start <= x && x <= end {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Shape::Ramp { start, end } => {
+                if start == end {
+                    0.0
+                } else if start < end {
+                    if x <= start {
+                        0.0
+                    } else if x >= end {
+                        1.0
+                    } else {
+                        (x - start) / (end - start)
+                    }
+                } else if x >= start {
+                    0.0
+                } else if x <= end {
+                    1.0
+                } else {
+                    (start - x) / (start - end)
+                }
+            }
+            Shape::Gaussian { mean, sd } => (-(x - mean).powi(2) / (2.0 * sd * sd)).exp(),
+            Shape::GaussianProduct {
+                mean_a,
+                sd_a,
+                mean_b,
+                sd_b,
+            } => {
+                let a = if x < mean_a {
+                    (-(x - mean_a).powi(2) / (2.0 * sd_a * sd_a)).exp()
+                } else {
+                    1.0
+                };
+                let b = if x > mean_b {
+                    (-(x - mean_b).powi(2) / (2.0 * sd_b * sd_b)).exp()
+                } else {
+                    1.0
+                };
+                a * b
+            }
+            Shape::Bell {
+                center,
+                width,
+                slope,
+            } => 1.0 / (1.0 + ((x - center) / width).abs().powf(2.0 * slope)),
+            Shape::Sigmoid { inflection, slope } => sig(x, inflection, slope),
+            Shape::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+            } => (sig(x, left, rising) - sig(x, right, falling)).abs(),
+            Shape::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+            } => sig(x, left, rising) * sig(x, right, falling),
+            Shape::SShape { start, end } => sshape(x, start, end),
+            Shape::ZShape { start, end } => zshape(x, start, end),
+            Shape::PiShape {
+                bottom_left,
+                top_left,
+                top_right,
+                bottom_right,
+            } => sshape(x, bottom_left, top_left) * zshape(x, top_right, bottom_right),
+            Shape::Cosine { center, width } => {
+                if x < center - 0.5 * width || x > center + 0.5 * width {
+                    0.0
+                } else {
+                    0.5 * (1.0 + (2.0 / width * std::f64::consts::PI * (x - center)).cos())
+                }
+            }
+            Shape::Spike { center, width } => (-(10.0 / width * (x - center)).abs()).exp(),
+            Shape::Concave { inflection, end } => {
+                if inflection <= end {
+                    if x < end {
+                        (end - inflection) / (2.0 * end - inflection - x)
+                    } else {
+                        1.0
+                    }
+                } else if x > end {
+                    (inflection - end) / (inflection - 2.0 * end + x)
+                } else {
+                    1.0
+                }
+            }
+            Shape::Discrete { ref xy } => {
+                let n = xy.len();
+                if x <= xy[0].0 {
+                    return xy[0].1;
+                }
+                if x >= xy[n - 1].0 {
+                    return xy[n - 1].1;
+                }
+                let i = xy.partition_point(|p| p.0 <= x);
+                let (x0, y0) = xy[i - 1];
+                let (x1, y1) = xy[i];
+                if x1 == x0 {
+                    y1
+                } else {
+                    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+                }
+            }
+            Shape::Constant { value } => value,
+            Shape::Linear { ref coefficients } => {
+                let n = coefficients.len();
+                let mut s = if n > inputs.len() {
+                    coefficients[n - 1]
+                } else {
+                    0.0
+                };
+                for (c, v) in coefficients.iter().zip(inputs) {
+                    s += c * v;
+                }
+                s
+            }
+        }
+    }
+}
+
+/// Why a term's parameters were refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    /// The type name is not one of the supported terms.
+    #[error("unknown term type `{0}`")]
+    UnknownType(String),
+    /// Wrong number of parameters.
+    #[error("expected {expected} parameters, got {got}")]
+    Arity {
+        /// What was expected.
+        expected: String,
+        /// How many were given.
+        got: usize,
+    },
+    /// Parameters of the right count but an impossible value.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m(shape: Shape, x: f64) -> f64 {
+        Term::new("t", shape).membership(x, &[])
+    }
+
+    #[test]
+    fn hand_computed_memberships() {
+        let tri = Shape::Triangle {
+            a: 0.0,
+            b: 2.0,
+            c: 6.0,
+        };
+        assert_eq!(m(tri.clone(), 1.0), 0.5);
+        assert_eq!(m(tri.clone(), 5.0), 0.25);
+        assert_eq!(m(tri, 7.0), 0.0);
+        let trap = Shape::Trapezoid {
+            a: 0.0,
+            b: 1.0,
+            c: 2.0,
+            d: 4.0,
+        };
+        assert_eq!(m(trap.clone(), 0.25), 0.25);
+        assert_eq!(m(trap.clone(), 1.5), 1.0);
+        assert_eq!(m(trap, 3.0), 0.5);
+        assert_eq!(
+            m(
+                Shape::Rectangle {
+                    start: 1.0,
+                    end: 2.0
+                },
+                1.0
+            ),
+            1.0
+        );
+        assert_eq!(
+            m(
+                Shape::Ramp {
+                    start: 0.0,
+                    end: 4.0
+                },
+                1.0
+            ),
+            0.25
+        );
+        assert_eq!(
+            m(
+                Shape::Ramp {
+                    start: 4.0,
+                    end: 0.0
+                },
+                1.0
+            ),
+            0.75
+        );
+        let g = m(Shape::Gaussian { mean: 1.0, sd: 2.0 }, 3.0);
+        assert!((g - (-0.5f64).exp()).abs() < 1e-15);
+        let gp = Shape::GaussianProduct {
+            mean_a: 0.0,
+            sd_a: 1.0,
+            mean_b: 2.0,
+            sd_b: 1.0,
+        };
+        assert_eq!(m(gp.clone(), 1.0), 1.0);
+        assert!((m(gp, 3.0) - (-0.5f64).exp()).abs() < 1e-15);
+        assert_eq!(
+            m(
+                Shape::Bell {
+                    center: 0.0,
+                    width: 2.0,
+                    slope: 1.0
+                },
+                2.0
+            ),
+            0.5
+        );
+        assert_eq!(
+            m(
+                Shape::Sigmoid {
+                    inflection: 1.0,
+                    slope: 3.0
+                },
+                1.0
+            ),
+            0.5
+        );
+        let sd = Shape::SigmoidDifference {
+            left: -1.0,
+            rising: 5.0,
+            falling: 5.0,
+            right: 1.0,
+        };
+        assert!((m(sd, 0.0) - (sig(0.0, -1.0, 5.0) - sig(0.0, 1.0, 5.0))).abs() < 1e-15);
+        let sp = Shape::SigmoidProduct {
+            left: -1.0,
+            rising: 5.0,
+            falling: -5.0,
+            right: 1.0,
+        };
+        assert!((m(sp, 0.0) - sig(0.0, -1.0, 5.0) * sig(0.0, 1.0, -5.0)).abs() < 1e-15);
+        assert_eq!(
+            m(
+                Shape::SShape {
+                    start: 0.0,
+                    end: 2.0
+                },
+                0.5
+            ),
+            0.125
+        );
+        assert_eq!(
+            m(
+                Shape::SShape {
+                    start: 0.0,
+                    end: 2.0
+                },
+                1.5
+            ),
+            0.875
+        );
+        assert_eq!(
+            m(
+                Shape::ZShape {
+                    start: 0.0,
+                    end: 2.0
+                },
+                0.5
+            ),
+            0.875
+        );
+        let pi = Shape::PiShape {
+            bottom_left: 0.0,
+            top_left: 2.0,
+            top_right: 3.0,
+            bottom_right: 5.0,
+        };
+        assert_eq!(m(pi.clone(), 2.5), 1.0);
+        assert_eq!(m(pi, 0.5), 0.125);
+        let cos = m(
+            Shape::Cosine {
+                center: 0.0,
+                width: 4.0,
+            },
+            1.0,
+        );
+        assert!((cos - 0.5).abs() < 1e-15);
+        assert!(
+            (m(
+                Shape::Spike {
+                    center: 0.0,
+                    width: 10.0
+                },
+                1.0
+            ) - (-1.0f64).exp())
+            .abs()
+                < 1e-15
+        );
+        assert_eq!(
+            m(
+                Shape::Concave {
+                    inflection: 0.5,
+                    end: 1.0
+                },
+                0.5
+            ),
+            0.5
+        );
+        assert_eq!(
+            m(
+                Shape::Concave {
+                    inflection: 0.5,
+                    end: 1.0
+                },
+                2.0
+            ),
+            1.0
+        );
+        assert_eq!(
+            m(
+                Shape::Concave {
+                    inflection: 1.5,
+                    end: 1.0
+                },
+                1.5
+            ),
+            0.5
+        );
+        let d = Shape::Discrete {
+            xy: vec![(0.0, 0.0), (1.0, 1.0), (3.0, 0.0)],
+        };
+        assert_eq!(m(d.clone(), 2.0), 0.5);
+        assert_eq!(m(d, -1.0), 0.0);
+        let lin = Term::new(
+            "l",
+            Shape::Linear {
+                coefficients: vec![2.0, 3.0, 1.0],
+            },
+        );
+        assert_eq!(lin.membership(0.0, &[1.0, 2.0]), 9.0);
+        let h = Term {
+            name: "h".into(),
+            shape: Shape::Triangle {
+                a: 0.0,
+                b: 1.0,
+                c: 2.0,
+            },
+            height: 0.5,
+        };
+        assert_eq!(h.membership(1.0, &[]), 0.5);
+    }
+
+    #[test]
+    fn params_round_trip_and_arity_errors() {
+        let shapes = [
+            Shape::Triangle {
+                a: 0.0,
+                b: 1.0,
+                c: 2.0,
+            },
+            Shape::PiShape {
+                bottom_left: 0.0,
+                top_left: 1.0,
+                top_right: 2.0,
+                bottom_right: 3.0,
+            },
+            Shape::Discrete {
+                xy: vec![(0.0, 0.0), (1.0, 1.0)],
+            },
+            Shape::Linear {
+                coefficients: vec![1.0, 2.0],
+            },
+        ];
+        for s in shapes {
+            assert_eq!(Shape::from_params(s.type_name(), &s.params()).unwrap(), s);
+        }
+        assert_eq!(
+            Shape::from_params("Triangle", &[1.0])
+                .unwrap_err()
+                .to_string(),
+            "expected 3 parameters, got 1"
+        );
+        assert_eq!(
+            Shape::from_params("Blob", &[]).unwrap_err().to_string(),
+            "unknown term type `Blob`"
+        );
+    }
+}

@@ -1,0 +1,1 @@
+//! fuzzypilot: Monte Carlo study runner.
