@@ -1,1 +1,48 @@
-//! placeholder
+//! # fuzzypilot-sim
+//!
+//! The world and the vehicle of the paper "Fuzzy Logic Unmanned Air Vehicle Motion Planning":
+//! discretized UAV dynamics with the paper's limits, polygon obstacles rasterized into a 1 m
+//! occupancy grid, a ±90° range sensor, the vehicle's memory map with obstacle redefinition,
+//! the random environment generator of the Monte Carlo study, and one flight with its metrics.
+//! Planners plug in through [`Planner`]; the paper's fuzzy controller is [`FlcPlanner`].
+//!
+//! ```
+//! use fuzzypilot_sim::{fly, FlcPlanner, FlightConfig, Outcome, Scenario, World};
+//! let s = Scenario::from_json(r#"{
+//!   "world": {"width_m": 600, "height_m": 600},
+//!   "obstacles": [{"vertices": [[250, 200], [350, 200], [350, 400], [250, 400]]}],
+//!   "start": {"x": 100, "y": 300, "heading_deg": 0},
+//!   "targets": [{"x": 500, "y": 300}]}"#).unwrap();
+//! let world = World::build(&s);
+//! let r = fly(&s, &world, &mut FlcPlanner::paper(), &FlightConfig::default()).unwrap();
+//! assert_eq!(r.outcome, Outcome::Reached);
+//! assert!(r.distance_m > 390.0); // it went around the block, not through it
+//! ```
+
+mod dynamics;
+mod error;
+mod flc;
+mod flight;
+mod generator;
+mod grid;
+pub mod math;
+mod params;
+mod planner;
+mod scenario;
+mod sensor;
+
+pub use dynamics::{Command, State, limit_command, step};
+pub use error::SimError;
+pub use flc::{FlcPlanner, PAPER_FLL, paper_engine, paper_fis};
+pub use flight::{FlightConfig, FlightResult, Outcome, Trajectory, fly};
+pub use generator::{
+    Density, Generated, GeneratorConfig, Reachability, env_seed, generate, obstacle_types,
+};
+pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
+pub use params::UavParams;
+pub use planner::{Observation, Planner, SensorNeeds};
+pub use scenario::{
+    Obstacle, Retask, Scenario, Start, Target, WorldSpec, point_in_polygon, signed_area,
+    validate_polygon,
+};
+pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};

@@ -1,0 +1,403 @@
+//! Random environments of the paper's three densities (paper 5.1, SPEC section 5).
+//!
+//! Three obstacle types of fixed shape and size, each about 0.6 km²: a 1000 m x 600 m
+//! rectangle, an irregular convex heptagon, and a C shape (1000 m x 900 m outside, 250 m walls,
+//! a 750 m x 400 m pocket). Per obstacle the type, the position (centre uniform in the map less
+//! a 300 m margin) and a rotation by a multiple of 90° are random. Overlap is allowed; an
+//! obstacle that would come within `r_f` of the start is placed again. The area fraction is
+//! measured on the grid and the whole draw repeated until it falls in the density's band.
+//! Targets are uniform on the map (50 m margin), at least `r_f` from every obstacle and at least
+//! 500 m from the start (so that every flight has a route to judge), and must be reachable from
+//! the start by a route with `r_f / 2` clearance, checked on a 5 m lattice.
+
+use std::collections::VecDeque;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::grid::{BitGrid, World};
+use crate::math::Point;
+use crate::params::UavParams;
+use crate::scenario::{Obstacle, Scenario, Start, Target, WorldSpec};
+
+/// Obstacle density of an environment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Density {
+    /// 5 obstacles, area below 30 %.
+    Simple,
+    /// 10 obstacles, area 30-50 %.
+    Moderate,
+    /// 15 obstacles, area above 50 %.
+    Complex,
+}
+
+impl Density {
+    /// All three, in order.
+    pub const ALL: [Density; 3] = [Density::Simple, Density::Moderate, Density::Complex];
+
+    /// Lower-case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Density::Simple => "simple",
+            Density::Moderate => "moderate",
+            Density::Complex => "complex",
+        }
+    }
+
+    /// Parses a lower-case name.
+    pub fn parse(s: &str) -> Result<Density, SimError> {
+        match s {
+            "simple" => Ok(Density::Simple),
+            "moderate" => Ok(Density::Moderate),
+            "complex" => Ok(Density::Complex),
+            _ => Err(SimError::Params(format!(
+                "unknown density `{s}` (expected simple, moderate or complex)"
+            ))),
+        }
+    }
+
+    /// Number of obstacles.
+    pub fn n_obstacles(self) -> usize {
+        match self {
+            Density::Simple => 5,
+            Density::Moderate => 10,
+            Density::Complex => 15,
+        }
+    }
+
+    /// The obstacle-area band `[lo, hi)`.
+    pub fn band(self) -> (f64, f64) {
+        match self {
+            Density::Simple => (0.0, 0.30),
+            Density::Moderate => (0.30, 0.50),
+            Density::Complex => (0.50, 1.0),
+        }
+    }
+
+    fn code(self) -> u64 {
+        match self {
+            Density::Simple => 1,
+            Density::Moderate => 2,
+            Density::Complex => 3,
+        }
+    }
+}
+
+/// Generator settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GeneratorConfig {
+    /// The map.
+    pub world: WorldSpec,
+    /// Fixed start.
+    pub start: Start,
+    /// Targets per environment.
+    pub n_targets: usize,
+    /// Minimum distance of the first target from the start (m).
+    pub min_target_distance_m: f64,
+    /// Draws tried before giving up.
+    pub max_attempts: usize,
+}
+
+impl Default for GeneratorConfig {
+    fn default() -> Self {
+        GeneratorConfig {
+            world: WorldSpec::default(),
+            start: Start {
+                x: 100.0,
+                y: 100.0,
+                heading_deg: 45.0,
+                speed_mps: 6.5,
+            },
+            n_targets: 1,
+            min_target_distance_m: 500.0,
+            max_attempts: 2000,
+        }
+    }
+}
+
+/// The three obstacle shapes, centred near the origin (metres).
+pub fn obstacle_types() -> [Vec<[f64; 2]>; 3] {
+    let rect = vec![
+        [-500.0, -300.0],
+        [500.0, -300.0],
+        [500.0, 300.0],
+        [-500.0, 300.0],
+    ];
+    let convex = vec![
+        [-480.0, -120.0],
+        [-250.0, -420.0],
+        [180.0, -430.0],
+        [470.0, -150.0],
+        [420.0, 260.0],
+        [60.0, 450.0],
+        [-380.0, 300.0],
+    ];
+    // C opening towards +x.
+    let c = vec![
+        [-500.0, -450.0],
+        [500.0, -450.0],
+        [500.0, -200.0],
+        [-250.0, -200.0],
+        [-250.0, 200.0],
+        [500.0, 200.0],
+        [500.0, 450.0],
+        [-500.0, 450.0],
+    ];
+    [rect, convex, c]
+}
+
+/// The seed of environment `index` of `density` in a study with `master` seed: SplitMix64
+/// over the three, so neighbouring indices give unrelated streams.
+pub fn env_seed(master: u64, density: Density, index: u64) -> u64 {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    mix(mix(mix(master) ^ density.code()) ^ index)
+}
+
+fn place(shape: &[[f64; 2]], cx: f64, cy: f64, quarter_turns: u32) -> Vec<[f64; 2]> {
+    shape
+        .iter()
+        .map(|&[x, y]| {
+            let (x, y) = match quarter_turns % 4 {
+                0 => (x, y),
+                1 => (-y, x),
+                2 => (-x, -y),
+                _ => (y, -x),
+            };
+            [cx + x, cy + y]
+        })
+        .collect()
+}
+
+fn polygon_distance(p: [f64; 2], v: &[[f64; 2]]) -> f64 {
+    if crate::scenario::point_in_polygon(p, v) {
+        return 0.0;
+    }
+    let n = v.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % n]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let t =
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            ((a[0] + t * dx - p[0]).powi(2) + (a[1] + t * dy - p[1]).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A generated environment: the scenario and its rasterized world.
+pub struct Generated {
+    /// The scenario (JSON-serializable).
+    pub scenario: Scenario,
+    /// Its grid.
+    pub world: World,
+    /// Draws rejected before this one.
+    pub attempts: usize,
+}
+
+/// Generates environment `seed` of `density`.
+///
+/// ```no_run
+/// use fuzzypilot_sim::{generate, Density, GeneratorConfig, UavParams};
+/// let g = generate(Density::Moderate, 7, &GeneratorConfig::default(), &UavParams::default()).unwrap();
+/// let (lo, hi) = Density::Moderate.band();
+/// assert!(g.world.obstacle_area_frac >= lo && g.world.obstacle_area_frac < hi);
+/// ```
+pub fn generate(
+    density: Density,
+    seed: u64,
+    cfg: &GeneratorConfig,
+    uav: &UavParams,
+) -> Result<Generated, SimError> {
+    uav.validate()?;
+    if cfg.n_targets == 0 {
+        return Err(SimError::Params(
+            "generator: n_targets must be at least 1".into(),
+        ));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let types = obstacle_types();
+    let (w, h) = (cfg.world.width_m, cfg.world.height_m);
+    let start = [cfg.start.x, cfg.start.y];
+    let margin = 300.0f64.min(0.25 * w.min(h));
+    let (lo, hi) = density.band();
+    for attempt in 0..cfg.max_attempts {
+        let mut obstacles = Vec::with_capacity(density.n_obstacles());
+        while obstacles.len() < density.n_obstacles() {
+            let k = rng.random_range(0..3usize);
+            let cx = rng.random_range(margin..w - margin);
+            let cy = rng.random_range(margin..h - margin);
+            let turns = rng.random_range(0..4u32);
+            let v = place(&types[k], cx, cy, turns);
+            if polygon_distance(start, &v) >= uav.r_f {
+                obstacles.push(Obstacle { vertices: v });
+            }
+        }
+        let world =
+            World::from_polygons(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
+        let oa = world.obstacle_area_frac;
+        if oa < lo || oa >= hi {
+            continue;
+        }
+        let reach = Reachability::new(&world, Point::new(start[0], start[1]), 0.5 * uav.r_f);
+        let mut targets = Vec::new();
+        let mut prev = start;
+        for _ in 0..50 * cfg.n_targets {
+            if targets.len() == cfg.n_targets {
+                break;
+            }
+            let t = [
+                rng.random_range(50.0..w - 50.0),
+                rng.random_range(50.0..h - 50.0),
+            ];
+            let far = ((t[0] - prev[0]).powi(2) + (t[1] - prev[1]).powi(2)).sqrt()
+                >= cfg.min_target_distance_m;
+            if !far
+                || obstacles
+                    .iter()
+                    .any(|o| polygon_distance(t, &o.vertices) < uav.r_f)
+            {
+                continue;
+            }
+            if !reach.reachable(Point::new(t[0], t[1])) {
+                continue;
+            }
+            targets.push(Target::at(t[0], t[1]));
+            prev = t;
+        }
+        if targets.len() < cfg.n_targets {
+            continue;
+        }
+        let scenario = Scenario {
+            world: cfg.world,
+            obstacles,
+            start: cfg.start,
+            targets,
+            retask: vec![],
+            uav: *uav,
+        };
+        scenario.validate()?;
+        return Ok(Generated {
+            scenario,
+            world,
+            attempts: attempt,
+        });
+    }
+    Err(SimError::Generator(format!(
+        "no {} environment within {} attempts (seed {seed})",
+        density.as_str(),
+        cfg.max_attempts
+    )))
+}
+
+/// Which points a disc of radius `clearance` can reach from the start, on a coarse lattice.
+pub struct Reachability {
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    reached: Vec<bool>,
+}
+
+impl Reachability {
+    /// Flood fill from `start` over lattice cells whose centre is at least `clearance` from
+    /// every occupied fine cell (distance by a breadth-first chamfer, never an overestimate).
+    pub fn new(world: &World, start: Point, clearance: f64) -> Self {
+        let cell = 5.0;
+        let nx = (world.spec.width_m / cell).ceil() as usize;
+        let ny = (world.spec.height_m / cell).ceil() as usize;
+        let mut blocked = vec![false; nx * ny];
+        let f = world.spec.cell_m;
+        let (fw, fh) = (world.w(), world.h());
+        let wpr = fw.div_ceil(64);
+        let mut acc = vec![0u64; wpr];
+        // OR the fine rows of each lattice row together, then test each lattice column's bits.
+        for cj in 0..ny {
+            let j0 = ((cj as f64 * cell) / f).floor() as usize;
+            let j1 = ((((cj + 1) as f64 * cell) / f).ceil() as usize).min(fh);
+            acc.iter_mut().for_each(|a| *a = 0);
+            for j in j0..j1 {
+                for (a, w) in acc.iter_mut().zip(world.occ.row(j)) {
+                    *a |= *w;
+                }
+            }
+            for ci in 0..nx {
+                let i0 = ((ci as f64 * cell) / f).floor() as usize;
+                let i1 = ((((ci + 1) as f64 * cell) / f).ceil() as usize).min(fw);
+                blocked[cj * nx + ci] = BitGrid::any_in(&acc, i0, i1);
+            }
+        }
+        // Chebyshev distance in lattice cells from blocked cells; a cell at distance k has its
+        // centre at least (k - 0.5) cells from any blocked fine cell.
+        let mut dist = vec![u32::MAX; nx * ny];
+        let mut q = VecDeque::new();
+        for (k, b) in blocked.iter().enumerate() {
+            if *b {
+                dist[k] = 0;
+                q.push_back(k);
+            }
+        }
+        while let Some(k) = q.pop_front() {
+            let (x, y) = ((k % nx) as i64, (k / nx) as i64);
+            for (dx, dy) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                let (a, b) = (x + dx, y + dy);
+                if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
+                    let n = b as usize * nx + a as usize;
+                    if dist[n] == u32::MAX {
+                        dist[n] = dist[k] + 1;
+                        q.push_back(n);
+                    }
+                }
+            }
+        }
+        let need = (clearance / cell + 0.5).ceil() as u32;
+        let free = |k: usize| dist[k] >= need;
+        let mut reached = vec![false; nx * ny];
+        let s =
+            ((start.y / cell) as usize).min(ny - 1) * nx + ((start.x / cell) as usize).min(nx - 1);
+        // The start itself is validated separately; begin from its cell even if near a wall.
+        reached[s] = true;
+        q.push_back(s);
+        while let Some(k) = q.pop_front() {
+            let (x, y) = ((k % nx) as i64, (k / nx) as i64);
+            for (dx, dy) in [(0, -1), (-1, 0), (1, 0), (0, 1)] {
+                let (a, b) = (x + dx, y + dy);
+                if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
+                    let n = b as usize * nx + a as usize;
+                    if !reached[n] && free(n) {
+                        reached[n] = true;
+                        q.push_back(n);
+                    }
+                }
+            }
+        }
+        Reachability {
+            cell,
+            nx,
+            ny,
+            reached,
+        }
+    }
+
+    /// Is the lattice cell of `p` reachable?
+    pub fn reachable(&self, p: Point) -> bool {
+        let (x, y) = ((p.x / self.cell) as usize, (p.y / self.cell) as usize);
+        x < self.nx && y < self.ny && self.reached[y * self.nx + x]
+    }
+}

@@ -1,0 +1,421 @@
+//! The occupancy grid: obstacles rasterized into cells, the border as a wall, and the boundary
+//! cells indexed by coarse blocks so that range queries skip empty space.
+
+use crate::math::Point;
+use crate::scenario::{Scenario, WorldSpec};
+
+/// Side of a coarse block, in cells.
+pub const BLOCK: usize = 16;
+
+/// A fixed-size bit set over the cells of a grid.
+#[derive(Debug, Clone)]
+pub struct BitGrid {
+    /// Cells per row.
+    pub w: usize,
+    /// Rows.
+    pub h: usize,
+    words_per_row: usize,
+    bits: Vec<u64>,
+}
+
+impl BitGrid {
+    /// All-clear grid.
+    pub fn new(w: usize, h: usize) -> Self {
+        let words_per_row = w.div_ceil(64);
+        BitGrid {
+            w,
+            h,
+            words_per_row,
+            bits: vec![0; words_per_row * h],
+        }
+    }
+
+    /// Is cell `(i, j)` set? Out-of-range cells read as set (the outside is a wall).
+    #[inline]
+    pub fn get(&self, i: i64, j: i64) -> bool {
+        if i < 0 || j < 0 || i as usize >= self.w || j as usize >= self.h {
+            return true;
+        }
+        let (i, j) = (i as usize, j as usize);
+        self.bits[j * self.words_per_row + i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// Sets a cell; returns true when it was clear before.
+    #[inline]
+    pub fn set(&mut self, i: usize, j: usize) -> bool {
+        let w = &mut self.bits[j * self.words_per_row + i / 64];
+        let m = 1u64 << (i % 64);
+        let was = *w & m != 0;
+        *w |= m;
+        !was
+    }
+
+    /// Sets cells `i0..=i1` of row `j`, a word at a time.
+    pub fn set_span(&mut self, j: usize, i0: usize, i1: usize) {
+        let row = &mut self.bits[j * self.words_per_row..(j + 1) * self.words_per_row];
+        let (k0, k1) = (i0 / 64, i1 / 64);
+        let lo = u64::MAX << (i0 % 64);
+        let hi = u64::MAX >> (63 - i1 % 64);
+        if k0 == k1 {
+            row[k0] |= lo & hi;
+        } else {
+            row[k0] |= lo;
+            row[k0 + 1..k1].iter_mut().for_each(|w| *w = u64::MAX);
+            row[k1] |= hi;
+        }
+    }
+
+    /// True when any of cells `i0..i1` (exclusive) of a row given as words is set.
+    pub fn any_in(row: &[u64], i0: usize, i1: usize) -> bool {
+        if i1 <= i0 {
+            return false;
+        }
+        let i1 = i1 - 1;
+        let (k0, k1) = (i0 / 64, i1 / 64);
+        let lo = u64::MAX << (i0 % 64);
+        let hi = u64::MAX >> (63 - i1 % 64);
+        if k0 == k1 {
+            row[k0] & lo & hi != 0
+        } else {
+            row[k0] & lo != 0 || row[k0 + 1..k1].iter().any(|w| *w != 0) || row[k1] & hi != 0
+        }
+    }
+
+    /// Number of set cells.
+    pub fn count(&self) -> u64 {
+        self.bits.iter().map(|w| w.count_ones() as u64).sum()
+    }
+
+    /// The words of row `j` (bit `i % 64` of word `i / 64` is cell `i`).
+    pub fn row(&self, j: usize) -> &[u64] {
+        &self.bits[j * self.words_per_row..(j + 1) * self.words_per_row]
+    }
+}
+
+/// Rasterizes a polygon by cell centres (even-odd rule) into `grid`.
+pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) {
+    let n = vertices.len();
+    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in vertices {
+        ymin = ymin.min(v[1]);
+        ymax = ymax.max(v[1]);
+    }
+    let j0 = ((ymin / cell - 0.5).ceil().max(0.0)) as usize;
+    let j1 = ((ymax / cell - 0.5).floor()).min(grid.h as f64 - 1.0);
+    if j1 < 0.0 {
+        return;
+    }
+    let mut xs: Vec<f64> = Vec::with_capacity(8);
+    for j in j0..=(j1 as usize) {
+        let y = (j as f64 + 0.5) * cell;
+        xs.clear();
+        for k in 0..n {
+            let (a, b) = (vertices[k], vertices[(k + 1) % n]);
+            if (a[1] > y) != (b[1] > y) {
+                xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+            }
+        }
+        xs.sort_unstable_by(f64::total_cmp);
+        for pair in xs.chunks_exact(2) {
+            let i0 = (pair[0] / cell - 0.5).ceil().max(0.0);
+            let i1 = (pair[1] / cell - 0.5).floor().min(grid.w as f64 - 1.0);
+            if i1 >= i0 {
+                grid.set_span(j, i0 as usize, i1 as usize);
+            }
+        }
+    }
+}
+
+/// Visits every cell the segment `a -> b` (in cell units) passes through (Amanatides-Woo),
+/// so that no diagonal step leaks between two cells. Works for any direction, vertical too.
+pub fn for_each_cell_on_segment(a: (f64, f64), b: (f64, f64), mut f: impl FnMut(i64, i64)) {
+    let (mut i, mut j) = (a.0.floor() as i64, a.1.floor() as i64);
+    let (ie, je) = (b.0.floor() as i64, b.1.floor() as i64);
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (si, sj) = (dx.signum() as i64, dy.signum() as i64);
+    let t_delta_x = if dx != 0.0 {
+        1.0 / dx.abs()
+    } else {
+        f64::INFINITY
+    };
+    let t_delta_y = if dy != 0.0 {
+        1.0 / dy.abs()
+    } else {
+        f64::INFINITY
+    };
+    let frac = |v: f64, s: i64| {
+        if s > 0 {
+            v.floor() + 1.0 - v
+        } else {
+            v - v.floor()
+        }
+    };
+    let mut t_max_x = if dx != 0.0 {
+        frac(a.0, si) * t_delta_x
+    } else {
+        f64::INFINITY
+    };
+    let mut t_max_y = if dy != 0.0 {
+        frac(a.1, sj) * t_delta_y
+    } else {
+        f64::INFINITY
+    };
+    f(i, j);
+    let n = (ie - i).abs() + (je - j).abs();
+    for _ in 0..n {
+        if t_max_x < t_max_y {
+            i += si;
+            t_max_x += t_delta_x;
+        } else {
+            j += sj;
+            t_max_y += t_delta_y;
+        }
+        f(i, j);
+    }
+}
+
+/// The true world: occupancy, boundary cells by block, obstacle area fraction.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Map and cell size.
+    pub spec: WorldSpec,
+    /// Occupied cells, the border ring included.
+    pub occ: BitGrid,
+    /// Blocks per row.
+    pub bw: usize,
+    /// Block rows.
+    pub bh: usize,
+    block_start: Vec<u32>,
+    block_cells: Vec<u32>,
+    /// Obstacle cells / all cells, measured before the border ring is added.
+    pub obstacle_area_frac: f64,
+}
+
+impl World {
+    /// Rasterizes a scenario's obstacles and border.
+    pub fn build(s: &Scenario) -> World {
+        World::from_polygons(s.world, s.obstacles.iter().map(|o| o.vertices.as_slice()))
+    }
+
+    /// Rasterizes polygons into a map.
+    pub fn from_polygons<'a>(
+        spec: WorldSpec,
+        polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
+    ) -> World {
+        let w = (spec.width_m / spec.cell_m).ceil() as usize;
+        let h = (spec.height_m / spec.cell_m).ceil() as usize;
+        let mut occ = BitGrid::new(w, h);
+        for p in polys {
+            rasterize_polygon(&mut occ, p, spec.cell_m);
+        }
+        let obstacle_area_frac = occ.count() as f64 / (w * h) as f64;
+        for i in 0..w {
+            occ.set(i, 0);
+            occ.set(i, h - 1);
+        }
+        for j in 0..h {
+            occ.set(0, j);
+            occ.set(w - 1, j);
+        }
+        let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
+        let boundary = boundary_cells(&occ);
+        let mut counts = vec![0u32; bw * bh + 1];
+        for &c in &boundary {
+            let (i, j) = (c as usize % w, c as usize / w);
+            counts[(j / BLOCK) * bw + i / BLOCK + 1] += 1;
+        }
+        for k in 1..counts.len() {
+            counts[k] += counts[k - 1];
+        }
+        let mut fill = counts.clone();
+        let mut block_cells = vec![0u32; boundary.len()];
+        for &c in &boundary {
+            let (i, j) = (c as usize % w, c as usize / w);
+            let b = (j / BLOCK) * bw + i / BLOCK;
+            block_cells[fill[b] as usize] = c;
+            fill[b] += 1;
+        }
+        World {
+            spec,
+            occ,
+            bw,
+            bh,
+            block_start: counts,
+            block_cells,
+            obstacle_area_frac,
+        }
+    }
+
+    /// Width in cells.
+    pub fn w(&self) -> usize {
+        self.occ.w
+    }
+
+    /// Height in cells.
+    pub fn h(&self) -> usize {
+        self.occ.h
+    }
+
+    /// Cell containing a point (may be outside the map).
+    #[inline]
+    pub fn cell_of(&self, p: Point) -> (i64, i64) {
+        (
+            (p.x / self.spec.cell_m).floor() as i64,
+            (p.y / self.spec.cell_m).floor() as i64,
+        )
+    }
+
+    /// Centre of a cell.
+    #[inline]
+    pub fn center(&self, c: u32) -> Point {
+        let w = self.occ.w as u32;
+        Point::new(
+            ((c % w) as f64 + 0.5) * self.spec.cell_m,
+            ((c / w) as f64 + 0.5) * self.spec.cell_m,
+        )
+    }
+
+    /// Is the point in an occupied cell or off the map?
+    #[inline]
+    pub fn blocked(&self, p: Point) -> bool {
+        let (i, j) = self.cell_of(p);
+        self.occ.get(i, j)
+    }
+
+    /// Boundary cells (occupied with a free 4-neighbour) of block `b`.
+    #[inline]
+    pub fn block_boundary(&self, b: usize) -> &[u32] {
+        &self.block_cells[self.block_start[b] as usize..self.block_start[b + 1] as usize]
+    }
+
+    /// Index range of the blocks overlapping the disc of `radius` around `p`, as
+    /// `(bi0, bi1, bj0, bj1)` inclusive.
+    #[inline]
+    pub fn blocks_around(&self, p: Point, radius: f64) -> (usize, usize, usize, usize) {
+        let bs = BLOCK as f64 * self.spec.cell_m;
+        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        (
+            clamp((p.x - radius) / bs, self.bw),
+            clamp((p.x + radius) / bs, self.bw),
+            clamp((p.y - radius) / bs, self.bh),
+            clamp((p.y + radius) / bs, self.bh),
+        )
+    }
+
+    /// Distance from `p` to the rectangle of block `(bi, bj)`.
+    #[inline]
+    pub fn block_distance(&self, p: Point, bi: usize, bj: usize) -> f64 {
+        let bs = BLOCK as f64 * self.spec.cell_m;
+        let (x0, y0) = (bi as f64 * bs, bj as f64 * bs);
+        let dx = (x0 - p.x).max(p.x - x0 - bs).max(0.0);
+        let dy = (y0 - p.y).max(p.y - y0 - bs).max(0.0);
+        (dx * dx + dy * dy).sqrt()
+    }
+
+    /// Distance from `p` to the nearest boundary cell centre within `radius` (None beyond).
+    pub fn nearest_obstacle(&self, p: Point, radius: f64) -> Option<f64> {
+        let (bi0, bi1, bj0, bj1) = self.blocks_around(p, radius);
+        let mut best = f64::INFINITY;
+        for bj in bj0..=bj1 {
+            for bi in bi0..=bi1 {
+                if self.block_distance(p, bi, bj) > radius.min(best) {
+                    continue;
+                }
+                for &c in self.block_boundary(bj * self.bw + bi) {
+                    best = best.min((self.center(c) - p).norm());
+                }
+            }
+        }
+        (best <= radius).then_some(best)
+    }
+}
+
+/// Occupied cells with at least one free 4-neighbour, in row-major order (word-parallel).
+fn boundary_cells(g: &BitGrid) -> Vec<u32> {
+    let wpr = g.words_per_row;
+    let full_last = if g.w % 64 == 0 {
+        u64::MAX
+    } else {
+        (1u64 << (g.w % 64)) - 1
+    };
+    let ones = vec![u64::MAX; wpr];
+    let mut out = Vec::new();
+    for j in 0..g.h {
+        let r = g.row(j);
+        let up = if j + 1 < g.h { g.row(j + 1) } else { &ones };
+        let down = if j > 0 { g.row(j - 1) } else { &ones };
+        for k in 0..wpr {
+            let mut word = r[k];
+            if k == wpr - 1 {
+                word &= full_last;
+            }
+            if word == 0 {
+                continue;
+            }
+            // Bits beyond the map read as occupied.
+            let pad = |k: usize, v: u64| if k == wpr - 1 { v | !full_last } else { v };
+            let cur = pad(k, r[k]);
+            let prev = if k > 0 { r[k - 1] } else { u64::MAX };
+            let next = if k + 1 < wpr {
+                pad(k + 1, r[k + 1])
+            } else {
+                u64::MAX
+            };
+            let left = (cur << 1) | (prev >> 63);
+            let right = (cur >> 1) | (next << 63);
+            let interior = cur & left & right & pad(k, up[k]) & pad(k, down[k]);
+            let mut b = word & !interior;
+            while b != 0 {
+                let t = b.trailing_zeros() as usize;
+                out.push((j * g.w + k * 64 + t) as u32);
+                b &= b - 1;
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square_world() -> World {
+        let spec = WorldSpec {
+            width_m: 100.0,
+            height_m: 80.0,
+            cell_m: 1.0,
+        };
+        let sq = [[10.0, 10.0], [30.0, 10.0], [30.0, 20.0], [10.0, 20.0]];
+        World::from_polygons(spec, [sq.as_slice()])
+    }
+
+    #[test]
+    fn rasterized_area_and_boundary_match_hand_count() {
+        let w = square_world();
+        // Centres 10.5..29.5 by 10.5..19.5: 20 x 10 cells.
+        assert_eq!(w.obstacle_area_frac, 200.0 / 8000.0);
+        assert!(w.blocked(Point::new(15.0, 15.0)));
+        assert!(!w.blocked(Point::new(5.0, 15.0)));
+        assert!(w.blocked(Point::new(-1.0, 15.0)));
+        let boundary: usize = (0..w.bw * w.bh).map(|b| w.block_boundary(b).len()).sum();
+        // Square perimeter 2*(20+10)-4 = 56; border ring 2*100 + 2*78 = 356 less its 4 corners,
+        // whose neighbours are all wall.
+        assert_eq!(boundary, 56 + 352);
+        assert_eq!(w.nearest_obstacle(Point::new(40.5, 15.5), 50.0), Some(11.0));
+    }
+
+    #[test]
+    fn segment_traversal_covers_vertical_and_diagonal_segments() {
+        let mut cells = vec![];
+        for_each_cell_on_segment((2.5, 1.5), (2.5, 5.5), |i, j| cells.push((i, j)));
+        assert_eq!(cells, vec![(2, 1), (2, 2), (2, 3), (2, 4), (2, 5)]);
+        let mut cells = vec![];
+        for_each_cell_on_segment((0.5, 0.5), (3.5, 2.5), |i, j| cells.push((i, j)));
+        assert_eq!(cells.first(), Some(&(0, 0)));
+        assert_eq!(cells.last(), Some(&(3, 2)));
+        // 4-connected: each step changes one coordinate by one.
+        for w in cells.windows(2) {
+            assert_eq!((w[1].0 - w[0].0).abs() + (w[1].1 - w[0].1).abs(), 1);
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Vehicle and simulation parameters (paper Table 2), with the rulings of SPEC section 2.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+
+/// UAV and simulation parameters. Names follow Table 2 of the paper; angles in degrees except
+/// the turn-rate limit, which is in rad/s (the paper's "25 rpm" is 2.618 rad/s; its "2.618 °/s"
+/// is a unit slip that would give a 219 m turn radius).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UavParams {
+    /// Sensing range r_s (m).
+    pub r_s: f64,
+    /// Safe distance r_f (m): obstacle redefinition joins known points closer than this.
+    pub r_f: f64,
+    /// Maximum speed (m/s).
+    pub v_max: f64,
+    /// Minimum speed (m/s).
+    pub v_min: f64,
+    /// Maximum |acceleration| (m/s²).
+    pub a_max: f64,
+    /// Maximum |commanded heading change| per step (degrees); the bound of the FIS output.
+    pub theta_max_deg: f64,
+    /// Maximum |turn rate| (rad/s).
+    pub omega_max: f64,
+    /// Heading time constant τ_θ (s).
+    pub tau_theta: f64,
+    /// Speed time constant τ_v (s).
+    pub tau_v: f64,
+    /// Step T (s).
+    pub dt: f64,
+    /// Half-angle of the sensor's field of view (degrees; the paper's ±90°).
+    pub fov_half_deg: f64,
+}
+
+impl Default for UavParams {
+    fn default() -> Self {
+        UavParams {
+            r_s: 50.0,
+            r_f: 25.0,
+            v_max: 10.0,
+            v_min: 3.0,
+            a_max: 3.0,
+            theta_max_deg: 30.0,
+            omega_max: 25.0 * std::f64::consts::TAU / 60.0,
+            tau_theta: 0.4,
+            tau_v: 4.0,
+            dt: 0.05,
+            fov_half_deg: 90.0,
+        }
+    }
+}
+
+impl UavParams {
+    /// Checks that the parameters describe a possible vehicle.
+    ///
+    /// ```
+    /// use fuzzypilot_sim::UavParams;
+    /// let p = UavParams { v_min: 12.0, ..UavParams::default() };
+    /// assert_eq!(p.validate().unwrap_err().to_string(),
+    ///            "uav: v_min (12) must not exceed v_max (10)");
+    /// ```
+    pub fn validate(&self) -> Result<(), SimError> {
+        let named = [
+            ("r_s", self.r_s),
+            ("r_f", self.r_f),
+            ("v_max", self.v_max),
+            ("a_max", self.a_max),
+            ("theta_max_deg", self.theta_max_deg),
+            ("omega_max", self.omega_max),
+            ("tau_theta", self.tau_theta),
+            ("tau_v", self.tau_v),
+            ("dt", self.dt),
+            ("fov_half_deg", self.fov_half_deg),
+        ];
+        for (name, v) in named {
+            if !v.is_finite() || v <= 0.0 {
+                return Err(SimError::Params(format!(
+                    "uav: {name} must be a positive number, got {v}"
+                )));
+            }
+        }
+        if !self.v_min.is_finite() || self.v_min < 0.0 {
+            return Err(SimError::Params(format!(
+                "uav: v_min must be a non-negative number, got {}",
+                self.v_min
+            )));
+        }
+        if self.v_min > self.v_max {
+            return Err(SimError::Params(format!(
+                "uav: v_min ({}) must not exceed v_max ({})",
+                self.v_min, self.v_max
+            )));
+        }
+        if self.fov_half_deg > 180.0 {
+            return Err(SimError::Params(format!(
+                "uav: fov_half_deg must be at most 180, got {}",
+                self.fov_half_deg
+            )));
+        }
+        if self.theta_max_deg > 180.0 {
+            return Err(SimError::Params(format!(
+                "uav: theta_max_deg must be at most 180, got {}",
+                self.theta_max_deg
+            )));
+        }
+        Ok(())
+    }
+}

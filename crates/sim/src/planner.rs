@@ -1,0 +1,58 @@
+//! The planner interface: what the vehicle knows in, a command out.
+
+use crate::dynamics::{Command, State};
+use crate::grid::World;
+use crate::math::Point;
+use crate::params::UavParams;
+use crate::sensor::{MemoryMap, Nearest};
+
+/// What a planner is given every step.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// Time since the start (s).
+    pub t: f64,
+    /// The vehicle state.
+    pub state: &'a State,
+    /// The current target position.
+    pub target: Point,
+    /// Index of the current target in the active list.
+    pub target_index: usize,
+    /// The vehicle parameters.
+    pub params: &'a UavParams,
+    /// Nearest memory obstacle in the field of view (None when nothing is within `r_s`).
+    pub nearest: Option<Nearest>,
+    /// Boundary cells the sensor sees this step (filled only for planners that ask).
+    pub visible: &'a [Point],
+    /// The memory map (empty for planners that do not learn).
+    pub memory: &'a MemoryMap,
+    /// The true world. Only a reference planner that is allowed to know the map (the optimal
+    /// path follower) may read it.
+    pub world: &'a World,
+}
+
+/// What a planner needs from the sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SensorNeeds {
+    /// Keep the memory map and run obstacle redefinition (the FLC).
+    pub memory: bool,
+    /// Fill `Observation::visible` with the cells in view (the APF).
+    pub visible: bool,
+}
+
+/// A motion planner. Implementations keep their own state (a fuzzy workspace, a path index).
+pub trait Planner {
+    /// Short name (`flc`, `apf`, `optimal`).
+    fn name(&self) -> &str;
+
+    /// What it needs sensed.
+    fn needs(&self) -> SensorNeeds;
+
+    /// The command for this step.
+    fn command(&mut self, obs: &Observation<'_>) -> Command;
+
+    /// Whether collisions of this planner's flight end it (false for the optimal reference,
+    /// which ignores the vehicle's size, as in the paper).
+    fn judged_for_collisions(&self) -> bool {
+        true
+    }
+}

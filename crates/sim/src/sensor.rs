@@ -1,0 +1,292 @@
+//! The range sensor, the vehicle's memory map and obstacle redefinition (paper 4.3, eq. 10-12).
+//!
+//! The sensor sees the true boundary cells within `r_s` and within `±fov` of the heading. Each
+//! newly seen cell enters the memory map; then it is joined to every known cell within `r_f` of
+//! it that is also within `r_s` of the vehicle (eq. 10-11) by a rasterized segment (eq. 12,
+//! done with a proper grid traversal so vertical segments work). Pairs are formed when the later
+//! of their two points is first sensed, which gives the all-pairs loop's result for every pair
+//! that is in view together, at a cost proportional to what is new. A pair whose midpoint is
+//! already an obstacle in memory is skipped: its segment runs along a known wall or through a
+//! filled region and would add nothing that changes what the planner reads (the nearest cell).
+
+use crate::grid::{BLOCK, BitGrid, World, for_each_cell_on_segment};
+use crate::math::{Point, Vec2};
+
+/// What the sensor returns for the planner: the nearest obstacle in the field of view.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nearest {
+    /// Distance to the cell centre (m).
+    pub distance: f64,
+    /// Bearing relative to the heading (radians, counter-clockwise positive).
+    pub bearing: f64,
+    /// The cell centre.
+    pub point: Point,
+}
+
+/// The vehicle's own map of what it has sensed and redefined.
+#[derive(Debug, Clone)]
+pub struct MemoryMap {
+    known: BitGrid,
+    mem: BitGrid,
+    bw: usize,
+    known_blocks: Vec<Vec<u32>>,
+    mem_blocks: Vec<Vec<u32>>,
+    redefined: Vec<u32>,
+}
+
+impl MemoryMap {
+    /// An empty memory of the size of `world`.
+    pub fn new(world: &World) -> Self {
+        let n = world.bw * world.bh;
+        MemoryMap {
+            known: BitGrid::new(world.w(), world.h()),
+            mem: BitGrid::new(world.w(), world.h()),
+            bw: world.bw,
+            known_blocks: vec![Vec::new(); n],
+            mem_blocks: vec![Vec::new(); n],
+            redefined: Vec::new(),
+        }
+    }
+
+    /// Is cell `(i, j)` an obstacle in memory (sensed or redefined)?
+    pub fn is_obstacle(&self, i: i64, j: i64) -> bool {
+        i >= 0
+            && j >= 0
+            && (i as usize) < self.mem.w
+            && (j as usize) < self.mem.h
+            && self.mem.get(i, j)
+    }
+
+    /// Cells added by redefinition (not sensed), in the order they were added.
+    pub fn redefined_cells(&self) -> &[u32] {
+        &self.redefined
+    }
+
+    /// Number of sensed cells.
+    pub fn n_known(&self) -> usize {
+        self.known_blocks.iter().map(Vec::len).sum()
+    }
+
+    fn add_mem(&mut self, w: usize, c: u32, redefined: bool) {
+        let (i, j) = (c as usize % w, c as usize / w);
+        if self.mem.set(i, j) {
+            self.mem_blocks[(j / BLOCK) * self.bw + i / BLOCK].push(c);
+            if redefined {
+                self.redefined.push(c);
+            }
+        }
+    }
+
+    /// Records a newly sensed cell and redefines around it (see the module docs).
+    fn learn(&mut self, world: &World, c: u32, vehicle: Point, r_s: f64, r_f: f64) {
+        let w = world.w();
+        let (ci, cj) = (c as usize % w, c as usize / w);
+        if !self.known.set(ci, cj) {
+            return;
+        }
+        let p = world.center(c);
+        let (bi0, bi1, bj0, bj1) = world.blocks_around(p, r_f);
+        let cell = world.spec.cell_m;
+        let mut partners: Vec<u32> = Vec::new();
+        for bj in bj0..=bj1 {
+            for bi in bi0..=bi1 {
+                if world.block_distance(p, bi, bj) > r_f {
+                    continue;
+                }
+                for &q in &self.known_blocks[bj * self.bw + bi] {
+                    let qp = world.center(q);
+                    let d = (qp - p).norm();
+                    // Neighbouring cells leave no gap to close.
+                    if d <= r_f && d > 1.5 * cell && (qp - vehicle).norm() <= r_s {
+                        partners.push(q);
+                    }
+                }
+            }
+        }
+        self.known_blocks[(cj / BLOCK) * self.bw + ci / BLOCK].push(c);
+        self.add_mem(w, c, false);
+        for q in partners {
+            let qp = world.center(q);
+            let mid = Point::from((p.coords + qp.coords) * 0.5);
+            let (mi, mj) = world.cell_of(mid);
+            if self.is_obstacle(mi, mj) {
+                continue;
+            }
+            let a = (p.x / cell, p.y / cell);
+            let b = (qp.x / cell, qp.y / cell);
+            let (wi, hi) = (w as i64, world.h() as i64);
+            for_each_cell_on_segment(a, b, |i, j| {
+                if i >= 0 && j >= 0 && i < wi && j < hi {
+                    let idx = (j as usize * w + i as usize) as u32;
+                    self.add_mem(w, idx, true);
+                }
+            });
+        }
+    }
+
+    /// The nearest memory obstacle within `r_s` and within `fov_half` of `heading`.
+    pub fn nearest_in_view(
+        &self,
+        world: &World,
+        pos: Point,
+        heading: f64,
+        r_s: f64,
+        fov_half: f64,
+    ) -> Option<Nearest> {
+        let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, r_s);
+        let mut blocks: [(f64, usize); 64] = [(0.0, 0); 64];
+        let mut nb = 0;
+        let mut overflow = false;
+        for bj in bj0..=bj1 {
+            for bi in bi0..=bi1 {
+                let b = bj * self.bw + bi;
+                if self.mem_blocks[b].is_empty() {
+                    continue;
+                }
+                let d = world.block_distance(pos, bi, bj);
+                if d > r_s {
+                    continue;
+                }
+                if nb == blocks.len() {
+                    overflow = true;
+                    break;
+                }
+                blocks[nb] = (d, b);
+                nb += 1;
+            }
+        }
+        let list = &mut blocks[..nb];
+        list.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let dir = Vec2::new(heading.cos(), heading.sin());
+        let cos_fov = fov_half.cos();
+        let mut best: Option<(f64, u32)> = None;
+        let scan = |b: usize, best: &mut Option<(f64, u32)>| {
+            for &c in &self.mem_blocks[b] {
+                let v = world.center(c) - pos;
+                let d2 = v.norm_squared();
+                if d2 > r_s * r_s {
+                    continue;
+                }
+                let d = d2.sqrt();
+                if d > 0.0 && v.dot(&dir) < cos_fov * d {
+                    continue;
+                }
+                if best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
+                    *best = Some((d, c));
+                }
+            }
+        };
+        if overflow {
+            for bj in bj0..=bj1 {
+                for bi in bi0..=bi1 {
+                    scan(bj * self.bw + bi, &mut best);
+                }
+            }
+        } else {
+            for &(d, b) in list.iter() {
+                if best.is_some_and(|(bd, _)| d > bd) {
+                    break;
+                }
+                scan(b, &mut best);
+            }
+        }
+        best.map(|(d, c)| {
+            let p = world.center(c);
+            let v = p - pos;
+            let bearing = crate::math::wrap_angle(v.y.atan2(v.x) - heading);
+            Nearest {
+                distance: d,
+                bearing,
+                point: p,
+            }
+        })
+    }
+}
+
+/// Options of one sensor pass.
+#[derive(Debug, Clone, Copy)]
+pub struct SensePass {
+    /// Sensing range (m).
+    pub r_s: f64,
+    /// Redefinition distance (m).
+    pub r_f: f64,
+    /// Half field of view (radians).
+    pub fov_half: f64,
+    /// Update the memory map (FLC).
+    pub learn: bool,
+}
+
+/// Result of one sensor pass over the true world.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SenseSummary {
+    /// Nearest true obstacle in any direction within `r_s` (None beyond).
+    pub clearance: Option<f64>,
+    /// Lower bound on the distance to any true obstacle (for skipping passes).
+    pub lower_bound: f64,
+}
+
+/// One pass: finds the clearance, collects the visible boundary cells into `visible` (when
+/// given), and teaches the memory map what is new.
+pub fn sense(
+    world: &World,
+    memory: Option<&mut MemoryMap>,
+    pos: Point,
+    heading: f64,
+    opts: SensePass,
+    mut visible: Option<&mut Vec<Point>>,
+    scratch: &mut Vec<u32>,
+) -> SenseSummary {
+    let reach = opts.r_s + 2.0 * BLOCK as f64 * world.spec.cell_m;
+    let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
+    let dir = Vec2::new(heading.cos(), heading.sin());
+    let cos_fov = opts.fov_half.cos();
+    let mut clearance = f64::INFINITY;
+    let mut lower = reach;
+    scratch.clear();
+    if let Some(v) = visible.as_deref_mut() {
+        v.clear();
+    }
+    for bj in bj0..=bj1 {
+        for bi in bi0..=bi1 {
+            let b = bj * world.bw + bi;
+            let cells = world.block_boundary(b);
+            if cells.is_empty() {
+                continue;
+            }
+            let bd = world.block_distance(pos, bi, bj);
+            lower = lower.min(bd);
+            if bd > opts.r_s {
+                continue;
+            }
+            for &c in cells {
+                let v = world.center(c) - pos;
+                let d2 = v.norm_squared();
+                if d2 > opts.r_s * opts.r_s {
+                    continue;
+                }
+                let d = d2.sqrt();
+                clearance = clearance.min(d);
+                if d > 0.0 && v.dot(&dir) < cos_fov * d {
+                    continue;
+                }
+                if let Some(vis) = visible.as_deref_mut() {
+                    vis.push(world.center(c));
+                }
+                if opts.learn {
+                    scratch.push(c);
+                }
+            }
+        }
+    }
+    if let Some(m) = memory {
+        if opts.learn {
+            for &c in scratch.iter() {
+                m.learn(world, c, pos, opts.r_s, opts.r_f);
+            }
+        }
+    }
+    SenseSummary {
+        clearance: clearance.is_finite().then_some(clearance),
+        lower_bound: lower,
+    }
+}
