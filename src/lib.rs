@@ -1,1 +1,28 @@
-//! fuzzypilot: Monte Carlo study runner.
+//! # fuzzypilot
+//!
+//! The Monte Carlo study of the paper "Fuzzy Logic Unmanned Air Vehicle Motion Planning":
+//! random environments of three densities, the fuzzy controller, the APF planner and the
+//! optimal reference flown on each, and the paper's Table 4 and Figures 17-19 computed from the
+//! runs. Used by the `fuzzypilot` CLI and the Python package.
+//!
+//! ```
+//! use fuzzypilot::{run_study, summarize, StudyConfig, StudySpec, PlannerKind};
+//! use fuzzypilot_sim::Density;
+//! let spec = StudySpec { runs: 2, densities: vec![Density::Simple], planners: vec![PlannerKind::Optimal], seed: 1 };
+//! let rows = run_study(&spec, &StudyConfig::default(), &Default::default(), |_| Ok(())).unwrap();
+//! assert_eq!(rows.len(), 2);
+//! let s = summarize(&rows, 1, 2);
+//! assert_eq!(s.cells[0].failures, 0); // the optimal reference never fails on generated maps
+//! ```
+
+mod error;
+pub mod output;
+mod study;
+pub mod summary;
+
+pub use error::StudyError;
+pub use study::{
+    FollowerConfig, PlannerKind, Planners, RunRow, StudyConfig, StudySpec, completed, optimality,
+    run_environment, run_study, sort_rows,
+};
+pub use summary::{Summary, render_tables, summarize};

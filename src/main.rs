@@ -1,1 +1,408 @@
-fn main() {}
+//! The `fuzzypilot` command line: parses arguments, calls the library, prints.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::{Parser, Subcommand};
+use fuzzypilot::output::{RowAppender, read_rows, write_rows};
+use fuzzypilot::{
+    PlannerKind, Planners, StudyConfig, StudySpec, completed, render_tables, run_study, sort_rows,
+    summarize,
+};
+use fuzzypilot_fuzzy::{Engine, Format};
+use fuzzypilot_sim::{Density, Scenario, World, generate};
+use indicatif::{ProgressBar, ProgressStyle};
+
+#[derive(Parser)]
+#[command(
+    name = "fuzzypilot",
+    version,
+    about = "Fuzzy-logic UAV motion planning: the paper's study, flights, and a fuzzy engine"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// The Monte Carlo study: Table 4 and Figures 17-19 of the paper.
+    Montecarlo {
+        /// Environments per density.
+        #[arg(long, default_value_t = 300)]
+        runs: usize,
+        /// Comma-separated densities.
+        #[arg(long, default_value = "simple,moderate,complex")]
+        densities: String,
+        /// Comma-separated planners.
+        #[arg(long, default_value = "flc,apf,optimal")]
+        planners: String,
+        /// Master seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder for runs.csv and summary.json.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// TOML config of every vehicle, world and planner parameter.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Keep the rows in OUT/runs.csv and run only what is missing.
+        #[arg(long)]
+        resume: bool,
+    },
+    /// One random environment as scenario JSON.
+    Generate {
+        /// simple, moderate or complex.
+        #[arg(long)]
+        density: String,
+        /// Environment seed (runs.csv's env_seed).
+        #[arg(long)]
+        seed: u64,
+        /// Output file (stdout when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// TOML config (its [uav] and [generator] sections).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+    /// One flight; writes the result JSON.
+    Run {
+        /// Scenario JSON.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// flc, apf or optimal.
+        #[arg(long, default_value = "flc")]
+        planner: String,
+        /// Output file (stdout when absent).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// TOML config (flight, apf, follower, controller).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+    /// The optimal route of a scenario as JSON.
+    Optimal {
+        /// Scenario JSON.
+        #[arg(long)]
+        scenario: PathBuf,
+    },
+    /// Fuzzy inference systems on their own.
+    Fis {
+        #[command(subcommand)]
+        cmd: FisCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum FisCmd {
+    /// Evaluates a FIS file (.fis, .fll, .json) on CSV rows (header of input names).
+    Eval {
+        /// The FIS file.
+        file: PathBuf,
+        /// Input CSV (stdin when absent).
+        #[arg(long)]
+        input: Option<PathBuf>,
+    },
+    /// Writes the paper's controller (or FILE) in a format.
+    Export {
+        /// fis, fll or json.
+        #[arg(long)]
+        format: String,
+        /// A FIS file to convert (the paper's controller when absent).
+        file: Option<PathBuf>,
+    },
+}
+
+fn load_config(path: &Option<PathBuf>) -> Result<StudyConfig> {
+    Ok(match path {
+        Some(p) => StudyConfig::load(p)?,
+        None => StudyConfig::default(),
+    })
+}
+
+fn write_out(out: &Option<PathBuf>, text: &str) -> Result<()> {
+    match out {
+        Some(p) => {
+            std::fs::write(p, text).with_context(|| format!("{}: cannot write", p.display()))
+        }
+        None => {
+            let mut so = std::io::stdout().lock();
+            so.write_all(text.as_bytes())?;
+            so.write_all(b"\n")?;
+            Ok(())
+        }
+    }
+}
+
+fn list<T>(s: &str, what: &str, parse: impl Fn(&str) -> Result<T, String>) -> Result<Vec<T>> {
+    let v: Vec<T> = s
+        .split(',')
+        .map(str::trim)
+        .filter(|x| !x.is_empty())
+        .map(|x| parse(x).map_err(|e| anyhow!(e)))
+        .collect::<Result<_>>()?;
+    if v.is_empty() {
+        bail!("--{what} needs at least one value");
+    }
+    Ok(v)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn montecarlo(
+    runs: usize,
+    densities: &str,
+    planners: &str,
+    seed: u64,
+    threads: Option<usize>,
+    out: &Path,
+    config: &Option<PathBuf>,
+    resume: bool,
+) -> Result<()> {
+    let spec = StudySpec {
+        runs,
+        densities: list(densities, "densities", |s| {
+            Density::parse(s).map_err(|e| e.to_string())
+        })?,
+        planners: list(planners, "planners", |s| {
+            PlannerKind::parse(s).map_err(|e| e.to_string())
+        })?,
+        seed,
+    };
+    spec.validate()?;
+    if threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    let cfg = load_config(config)?;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let csv_path = out.join("runs.csv");
+    let mut previous = Vec::new();
+    if resume && csv_path.exists() {
+        previous = read_rows(&csv_path)?;
+        previous.retain(|r| {
+            spec.densities.contains(&r.density)
+                && spec.planners.contains(&r.planner)
+                && (r.env_index as usize) < runs
+        });
+    } else if csv_path.exists() {
+        std::fs::remove_file(&csv_path)
+            .with_context(|| format!("{}: cannot replace", csv_path.display()))?;
+    }
+    let done = completed(&previous, &spec);
+    previous.retain(|r| done.contains(&(r.density, r.env_index)));
+    write_rows(&csv_path, &previous)?;
+    let total = spec.runs * spec.densities.len();
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} environments, {msg} [{elapsed} < {eta}]",
+        )
+        .expect("valid template"),
+    );
+    bar.set_position(done.len() as u64);
+    let mut failures = previous
+        .iter()
+        .filter(|r| {
+            r.planner != PlannerKind::Optimal && r.outcome != fuzzypilot_sim::Outcome::Reached
+        })
+        .count();
+    bar.set_message(format!("{failures} failed flights"));
+    let mut appender = RowAppender::open(&csv_path)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    let used_threads = pool.current_num_threads();
+    let t0 = Instant::now();
+    let new_rows = pool.install(|| {
+        run_study(&spec, &cfg, &done, |rows| {
+            appender.append(rows)?;
+            failures += rows
+                .iter()
+                .filter(|r| {
+                    r.planner != PlannerKind::Optimal
+                        && r.outcome != fuzzypilot_sim::Outcome::Reached
+                })
+                .count();
+            bar.set_message(format!("{failures} failed flights"));
+            bar.inc(1);
+            Ok(())
+        })
+    })?;
+    bar.finish_and_clear();
+    let mut rows = previous;
+    rows.extend(new_rows);
+    sort_rows(&mut rows);
+    write_rows(&csv_path, &rows)?;
+    let mut summary = summarize(&rows, spec.seed, spec.runs);
+    summary.wall_time_s = Some(t0.elapsed().as_secs_f64());
+    summary.threads = Some(used_threads);
+    let json = serde_json::to_string_pretty(&summary)?;
+    std::fs::write(out.join("summary.json"), json)
+        .with_context(|| format!("{}: cannot write summary.json", out.display()))?;
+    print!("{}", render_tables(&summary));
+    println!(
+        "\n{} environments x {} planners in {:.1} s on {used_threads} threads; rows in {}",
+        total,
+        spec.planners.len(),
+        t0.elapsed().as_secs_f64(),
+        csv_path.display()
+    );
+    Ok(())
+}
+
+fn fmt_value(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else {
+        format!("{x}")
+    }
+}
+
+fn fis_eval(file: &Path, input: &Option<PathBuf>) -> Result<()> {
+    let fis = fuzzypilot_fuzzy::load(file)?;
+    let engine = Engine::new(fis)?;
+    let mut text = String::new();
+    let source = match input {
+        Some(p) => {
+            text = std::fs::read_to_string(p)
+                .with_context(|| format!("{}: cannot read", p.display()))?;
+            p.display().to_string()
+        }
+        None => {
+            std::io::stdin().read_to_string(&mut text)?;
+            "<stdin>".to_string()
+        }
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = rdr
+        .headers()
+        .with_context(|| format!("{source}: cannot read the header"))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let names = engine.input_names();
+    let mut cols = Vec::new();
+    for n in &names {
+        let k = header.iter().position(|h| h == n).ok_or_else(|| {
+            anyhow!(
+                "{source}: line 1: no column for input `{n}` (header has {})",
+                header.join(", ")
+            )
+        })?;
+        cols.push(k);
+    }
+    if let Some(extra) = header.iter().find(|h| !names.contains(&h.as_str())) {
+        bail!(
+            "{source}: line 1: column `{extra}` is not an input of the system (inputs: {})",
+            names.join(", ")
+        );
+    }
+    let mut ws = engine.workspace();
+    let mut out = vec![0.0; engine.n_outputs()];
+    let mut x = vec![0.0; names.len()];
+    let mut so = std::io::BufWriter::new(std::io::stdout().lock());
+    writeln!(so, "{}", engine.output_names().join(","))?;
+    for (i, rec) in rdr.records().enumerate() {
+        let rec = rec.with_context(|| format!("{source}: line {}", i + 2))?;
+        for (k, &c) in cols.iter().enumerate() {
+            let v = rec.get(c).unwrap_or("");
+            x[k] = v.parse::<f64>().map_err(|_| {
+                anyhow!(
+                    "{source}: line {}: `{}` value `{v}` is not a number",
+                    i + 2,
+                    names[k]
+                )
+            })?;
+        }
+        engine.process(&x, &mut ws, &mut out);
+        writeln!(
+            so,
+            "{}",
+            out.iter()
+                .map(|v| fmt_value(*v))
+                .collect::<Vec<_>>()
+                .join(",")
+        )?;
+    }
+    so.flush()?;
+    Ok(())
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Montecarlo {
+            runs,
+            densities,
+            planners,
+            seed,
+            threads,
+            out,
+            config,
+            resume,
+        } => montecarlo(
+            runs, &densities, &planners, seed, threads, &out, &config, resume,
+        ),
+        Cmd::Generate {
+            density,
+            seed,
+            out,
+            config,
+        } => {
+            let cfg = load_config(&config)?;
+            let g = generate(Density::parse(&density)?, seed, &cfg.generator, &cfg.uav)?;
+            write_out(&out, &g.scenario.to_json())
+        }
+        Cmd::Run {
+            scenario,
+            planner,
+            out,
+            config,
+        } => {
+            let cfg = load_config(&config)?;
+            let s = Scenario::load(&scenario)?;
+            let kind = PlannerKind::parse(&planner)?;
+            let world = World::build(&s);
+            let r = Planners::new(&cfg)?.fly(kind, &s, &world, true)?;
+            write_out(&out, &serde_json::to_string(&r)?)
+        }
+        Cmd::Optimal { scenario } => {
+            let s = Scenario::load(&scenario)?;
+            let p = fuzzypilot_baselines::optimal_path(&s)?;
+            write_out(&None, &serde_json::to_string(&p)?)
+        }
+        Cmd::Fis {
+            cmd: FisCmd::Eval { file, input },
+        } => fis_eval(&file, &input),
+        Cmd::Fis {
+            cmd: FisCmd::Export { format, file },
+        } => {
+            let f = Format::from_name(&format)
+                .ok_or_else(|| anyhow!("--format `{format}`: expected fis, fll or json"))?;
+            let fis = match file {
+                Some(p) => fuzzypilot_fuzzy::load(p)?,
+                None => fuzzypilot_sim::paper_fis(),
+            };
+            let text = fuzzypilot_fuzzy::to_string(&fis, f)?;
+            write_out(&None, text.trim_end())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match real_main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

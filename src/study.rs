@@ -1,0 +1,423 @@
+//! The Monte Carlo study: environments per density, every planner on each, Table 3 metrics.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use fuzzypilot_baselines::{ApfConfig, ApfPlanner, PathFollower, optimal_path};
+use fuzzypilot_fuzzy::Engine;
+use fuzzypilot_sim::{
+    Density, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome, Scenario, UavParams,
+    World, env_seed, fly, generate,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::StudyError;
+
+/// A planner of the study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlannerKind {
+    /// The optimal reference (visibility graph + path follower).
+    Optimal,
+    /// The fuzzy logic controller.
+    Flc,
+    /// The artificial potential field planner.
+    Apf,
+}
+
+impl PlannerKind {
+    /// All, in table order.
+    pub const ALL: [PlannerKind; 3] = [PlannerKind::Optimal, PlannerKind::Flc, PlannerKind::Apf];
+
+    /// Lower-case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlannerKind::Optimal => "optimal",
+            PlannerKind::Flc => "flc",
+            PlannerKind::Apf => "apf",
+        }
+    }
+
+    /// Parses a lower-case name.
+    pub fn parse(s: &str) -> Result<PlannerKind, StudyError> {
+        match s {
+            "optimal" => Ok(PlannerKind::Optimal),
+            "flc" => Ok(PlannerKind::Flc),
+            "apf" => Ok(PlannerKind::Apf),
+            _ => Err(StudyError::Options(format!(
+                "unknown planner `{s}` (expected flc, apf or optimal)"
+            ))),
+        }
+    }
+}
+
+/// Every tunable of a study, read from `--config FILE` (TOML; unknown keys are errors).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct StudyConfig {
+    /// Vehicle parameters (Table 2).
+    pub uav: UavParams,
+    /// Termination rules of a flight.
+    pub flight: FlightConfig,
+    /// APF gains.
+    pub apf: ApfConfig,
+    /// Environment generator.
+    pub generator: GeneratorConfig,
+    /// Path follower of the optimal reference.
+    pub follower: FollowerConfig,
+    /// A FIS file (.fll, .fis, .json) to fly instead of the paper's controller.
+    pub controller: Option<PathBuf>,
+}
+
+/// Path follower settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FollowerConfig {
+    /// Pure-pursuit look-ahead (m).
+    pub lookahead_m: f64,
+}
+
+impl Default for FollowerConfig {
+    fn default() -> Self {
+        FollowerConfig { lookahead_m: 15.0 }
+    }
+}
+
+impl StudyConfig {
+    /// Reads a TOML config.
+    pub fn load(path: &std::path::Path) -> Result<StudyConfig, StudyError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
+        let cfg: StudyConfig = toml::from_str(&text)
+            .map_err(|e| StudyError::Config(format!("{}: {e}", path.display())))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every section.
+    pub fn validate(&self) -> Result<(), StudyError> {
+        self.uav.validate()?;
+        self.flight.validate()?;
+        self.apf.validate()?;
+        if !(self.follower.lookahead_m.is_finite() && self.follower.lookahead_m > 0.0) {
+            return Err(StudyError::Config(format!(
+                "follower.lookahead_m must be positive, got {}",
+                self.follower.lookahead_m
+            )));
+        }
+        Ok(())
+    }
+
+    /// The FLC engine: the configured controller or the paper's.
+    pub fn engine(&self) -> Result<Arc<Engine>, StudyError> {
+        let fis = match &self.controller {
+            Some(p) => fuzzypilot_fuzzy::load(p)?,
+            None => fuzzypilot_sim::paper_fis(),
+        };
+        Ok(Arc::new(Engine::new(fis)?))
+    }
+}
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudySpec {
+    /// Environments per density.
+    pub runs: usize,
+    /// Densities, in order.
+    pub densities: Vec<Density>,
+    /// Planners, in order.
+    pub planners: Vec<PlannerKind>,
+    /// Master seed.
+    pub seed: u64,
+}
+
+impl Default for StudySpec {
+    fn default() -> Self {
+        StudySpec {
+            runs: 300,
+            densities: Density::ALL.to_vec(),
+            planners: PlannerKind::ALL.to_vec(),
+            seed: 0,
+        }
+    }
+}
+
+impl StudySpec {
+    /// Checks the options.
+    pub fn validate(&self) -> Result<(), StudyError> {
+        if self.runs == 0 {
+            return Err(StudyError::Options("--runs must be at least 1".into()));
+        }
+        if self.densities.is_empty() || self.planners.is_empty() {
+            return Err(StudyError::Options(
+                "at least one density and one planner are needed".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One row of `runs.csv`: one planner on one environment. Only what the seed determines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// Density name.
+    pub density: Density,
+    /// Environment index within the density.
+    pub env_index: u64,
+    /// The environment's seed (`fuzzypilot generate --density D --seed S` rebuilds it).
+    pub env_seed: u64,
+    /// Planner name.
+    pub planner: PlannerKind,
+    /// `reached`, `collision`, `timeout` or `stuck`.
+    pub outcome: Outcome,
+    /// Distance D (m); for `optimal`, the polyline length D_o.
+    pub distance_m: f64,
+    /// Control effort C ((rad/s)²).
+    pub control_effort: f64,
+    /// D_o (m); empty when no path exists.
+    pub optimal_length_m: Option<f64>,
+    /// J = D / D_o for flights that reached their targets.
+    pub optimality: Option<f64>,
+    /// Obstacle area fraction OA.
+    pub obstacle_area_frac: f64,
+    /// Steps flown.
+    pub steps: u64,
+    /// Flight time (s).
+    pub time_s: f64,
+    /// Minimum clearance (m, capped at r_s).
+    pub min_clearance_m: f64,
+    /// Targets reached.
+    pub targets_reached: usize,
+}
+
+/// The planners of one environment, built from a config (cheap: the engine is shared).
+pub struct Planners {
+    engine: Arc<Engine>,
+    cfg: StudyConfig,
+}
+
+impl Planners {
+    /// Builds from a config.
+    pub fn new(cfg: &StudyConfig) -> Result<Planners, StudyError> {
+        cfg.validate()?;
+        let engine = cfg.engine()?;
+        FlcPlanner::new(engine.clone())?;
+        Ok(Planners {
+            engine,
+            cfg: cfg.clone(),
+        })
+    }
+
+    /// Flies one planner on a scenario. For `optimal`, the path follower on the optimal path;
+    /// the result's `distance_m` is then the flown distance (see [`run_environment`] for D_o).
+    pub fn fly(
+        &self,
+        kind: PlannerKind,
+        s: &Scenario,
+        world: &World,
+        record: bool,
+    ) -> Result<FlightResult, StudyError> {
+        let fc = FlightConfig {
+            record,
+            ..self.cfg.flight
+        };
+        let mut r = match kind {
+            PlannerKind::Flc => fly(s, world, &mut FlcPlanner::new(self.engine.clone())?, &fc)?,
+            PlannerKind::Apf => fly(s, world, &mut ApfPlanner::new(self.cfg.apf)?, &fc)?,
+            PlannerKind::Optimal => {
+                let opt = optimal_path(s)?;
+                fly(
+                    s,
+                    world,
+                    &mut PathFollower::new(&opt.path, self.cfg.follower.lookahead_m),
+                    &fc,
+                )?
+            }
+        };
+        if let Ok(opt) = optimal_path(s) {
+            r.optimal_length_m = Some(opt.length);
+            if r.outcome == Outcome::Reached {
+                r.optimality = Some(optimality(
+                    r.distance_m,
+                    opt.length,
+                    self.cfg.flight.target_radius_m,
+                ));
+            }
+        }
+        Ok(r)
+    }
+}
+
+/// J = D / (D_o - r): a flight ends on entering the target's radius `r`, and the last leg of
+/// the optimal polyline is straight into the target, so `D_o - r` is the shortest distance
+/// to where the flight ends (exact for one target; intermediate targets are passed through).
+pub fn optimality(distance: f64, d_o: f64, target_radius: f64) -> f64 {
+    let reference = d_o - target_radius;
+    if reference > 0.0 {
+        distance / reference
+    } else {
+        f64::NAN
+    }
+}
+
+/// Generates environment `index` of `density` and flies every planner on it.
+pub fn run_environment(
+    spec: &StudySpec,
+    planners: &Planners,
+    density: Density,
+    index: u64,
+) -> Result<Vec<RunRow>, StudyError> {
+    let cfg = &planners.cfg;
+    let seed = env_seed(spec.seed, density, index);
+    let g = generate(density, seed, &cfg.generator, &cfg.uav)?;
+    let opt = optimal_path(&g.scenario).ok();
+    let d_o = opt.as_ref().map(|o| o.length);
+    let mut rows = Vec::new();
+    for &kind in &spec.planners {
+        let row = |r: &FlightResult, outcome: Outcome, distance: f64, j: Option<f64>| RunRow {
+            density,
+            env_index: index,
+            env_seed: seed,
+            planner: kind,
+            outcome,
+            distance_m: distance,
+            control_effort: r.control_effort,
+            optimal_length_m: d_o,
+            optimality: j,
+            obstacle_area_frac: g.world.obstacle_area_frac,
+            steps: r.steps,
+            time_s: r.time_s,
+            min_clearance_m: r.min_clearance_m,
+            targets_reached: r.targets_reached,
+        };
+        let fc = FlightConfig {
+            record: false,
+            ..cfg.flight
+        };
+        match kind {
+            PlannerKind::Optimal => match &opt {
+                // The reference fails only where no path exists; its flight gives C_o.
+                Some(o) => {
+                    let r = fly(
+                        &g.scenario,
+                        &g.world,
+                        &mut PathFollower::new(&o.path, cfg.follower.lookahead_m),
+                        &fc,
+                    )?;
+                    rows.push(row(&r, Outcome::Reached, o.length, Some(1.0)));
+                }
+                None => {
+                    let empty = FlightResult {
+                        planner: "optimal".into(),
+                        outcome: Outcome::Stuck,
+                        targets_reached: 0,
+                        steps: 0,
+                        time_s: 0.0,
+                        distance_m: 0.0,
+                        control_effort: 0.0,
+                        optimal_length_m: None,
+                        optimality: None,
+                        min_clearance_m: 0.0,
+                        trajectory: Default::default(),
+                    };
+                    rows.push(row(&empty, Outcome::Stuck, 0.0, None));
+                }
+            },
+            PlannerKind::Flc | PlannerKind::Apf => {
+                let r = match kind {
+                    PlannerKind::Flc => fly(
+                        &g.scenario,
+                        &g.world,
+                        &mut FlcPlanner::new(planners.engine.clone())?,
+                        &fc,
+                    )?,
+                    _ => fly(&g.scenario, &g.world, &mut ApfPlanner::new(cfg.apf)?, &fc)?,
+                };
+                let j = match (r.outcome, d_o) {
+                    (Outcome::Reached, Some(d)) => {
+                        Some(optimality(r.distance_m, d, cfg.flight.target_radius_m))
+                    }
+                    _ => None,
+                };
+                rows.push(row(&r, r.outcome, r.distance_m, j));
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// Runs the study on the current rayon pool. `skip` holds `(density, index)` pairs already
+/// done (resume); `on_env` is called with each finished environment's rows, in completion
+/// order, from the calling thread. Returns all new rows sorted by density, index, planner.
+pub fn run_study(
+    spec: &StudySpec,
+    cfg: &StudyConfig,
+    skip: &BTreeSet<(Density, u64)>,
+    mut on_env: impl FnMut(&[RunRow]) -> Result<(), StudyError>,
+) -> Result<Vec<RunRow>, StudyError> {
+    spec.validate()?;
+    let planners = Planners::new(cfg)?;
+    let jobs: Vec<(Density, u64)> = spec
+        .densities
+        .iter()
+        .flat_map(|&d| (0..spec.runs as u64).map(move |i| (d, i)))
+        .filter(|k| !skip.contains(k))
+        .collect();
+    let (tx, rx) = std::sync::mpsc::channel::<Result<Vec<RunRow>, StudyError>>();
+    let mut all = Vec::new();
+    let mut first_err = None;
+    std::thread::scope(|scope| {
+        let planners = &planners;
+        let jobs = &jobs;
+        scope.spawn(move || {
+            jobs.par_iter().for_each_with(tx, |tx, &(d, i)| {
+                let _ = tx.send(run_environment(spec, planners, d, i));
+            });
+        });
+        for res in rx {
+            match res {
+                Ok(rows) => {
+                    if first_err.is_none() {
+                        if let Err(e) = on_env(&rows) {
+                            first_err = Some(e);
+                        }
+                    }
+                    all.extend(rows);
+                }
+                Err(e) => {
+                    if first_err.is_none() {
+                        first_err = Some(e);
+                    }
+                }
+            }
+        }
+    });
+    if let Some(e) = first_err {
+        return Err(e);
+    }
+    sort_rows(&mut all);
+    Ok(all)
+}
+
+/// Sorts rows by density, environment, planner (the order of `runs.csv`).
+pub fn sort_rows(rows: &mut [RunRow]) {
+    rows.sort_by(|a, b| {
+        (a.density, a.env_index, a.planner).cmp(&(b.density, b.env_index, b.planner))
+    });
+}
+
+/// Environments whose rows for every planner of `spec` are present.
+pub fn completed(rows: &[RunRow], spec: &StudySpec) -> BTreeSet<(Density, u64)> {
+    let mut seen: BTreeMap<(Density, u64), BTreeSet<PlannerKind>> = BTreeMap::new();
+    for r in rows {
+        seen.entry((r.density, r.env_index))
+            .or_default()
+            .insert(r.planner);
+    }
+    seen.into_iter()
+        .filter(|(_, p)| spec.planners.iter().all(|k| p.contains(k)))
+        .map(|(k, _)| k)
+        .collect()
+}
