@@ -68,9 +68,9 @@ pub enum Shape {
     Linear { coefficients: Vec<f64> },
 }
 
-/// A named term of a variable.
+/// A named term of a variable. (serde's `flatten` cannot deny unknown fields here; the
+/// shape's parameters are still checked by name.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Term {
     /// Name used by the rules.
     pub name: String,

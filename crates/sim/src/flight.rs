@@ -177,6 +177,26 @@ pub fn fly(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
 ) -> Result<FlightResult, SimError> {
+    fly_inner(scenario, world, planner, cfg).map(|(r, _)| r)
+}
+
+/// Like [`fly`], and returns the vehicle's memory map at the end (what it sensed and
+/// redefined), for inspection and plots.
+pub fn fly_with_memory(
+    scenario: &Scenario,
+    world: &World,
+    planner: &mut dyn Planner,
+    cfg: &FlightConfig,
+) -> Result<MemoryMap, SimError> {
+    fly_inner(scenario, world, planner, cfg).map(|(_, m)| m)
+}
+
+fn fly_inner(
+    scenario: &Scenario,
+    world: &World,
+    planner: &mut dyn Planner,
+    cfg: &FlightConfig,
+) -> Result<(FlightResult, MemoryMap), SimError> {
     cfg.validate()?;
     let p = scenario.uav;
     p.validate()?;
@@ -318,7 +338,7 @@ pub fn fly(
             },
         );
     }
-    Ok(FlightResult {
+    let result = FlightResult {
         planner: planner.name().to_string(),
         outcome,
         targets_reached: idx,
@@ -334,7 +354,8 @@ pub fn fly(
         optimality: None,
         min_clearance_m: min_clear,
         trajectory: traj,
-    })
+    };
+    Ok((result, memory))
 }
 
 fn tiny_world() -> World {

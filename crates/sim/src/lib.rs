@@ -34,7 +34,7 @@ mod sensor;
 pub use dynamics::{Command, State, limit_command, step};
 pub use error::SimError;
 pub use flc::{FlcPlanner, PAPER_FLL, paper_engine, paper_fis};
-pub use flight::{FlightConfig, FlightResult, Outcome, Trajectory, fly};
+pub use flight::{FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_with_memory};
 pub use generator::{
     Density, Generated, GeneratorConfig, Reachability, env_seed, generate, obstacle_types,
 };

@@ -1,0 +1,35 @@
+# `make test` installs everything the tests need into .venv and runs every check and test.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PYDEPS := maturin pytest numpy scipy networkx matplotlib pandas scikit-fuzzy shapely
+
+.PHONY: test venv wheel rust-checks pytest bench results
+
+test: rust-checks pytest
+
+$(PY):
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet $(PYDEPS)
+
+venv: $(PY)
+
+rust-checks:
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	cargo test --workspace
+
+wheel: venv
+	$(PY) -m pip install --quiet --no-build-isolation --force-reinstall --no-deps ./crates/pybind
+
+pytest: wheel
+	MPLBACKEND=Agg MPLCONFIGDIR=$$(mktemp -d) $(PY) -m pytest -q crates/pybind/tests
+
+# Criterion benchmarks (rule evaluation latency, one step, one flight); see docs/performance.md.
+bench:
+	cargo bench --bench rule_eval --bench flight
+
+# Regenerates docs/results.md's numbers and figures (see docs/results.md).
+results: wheel
+	cargo run --release -- montecarlo --out results
+	MPLBACKEND=Agg $(PY) examples/paper_figures.py results docs/img

@@ -1,0 +1,116 @@
+"""fuzzypilot: fuzzy-logic UAV motion planning from Python.
+
+>>> import fuzzypilot as fp
+>>> fis = fp.Fis.paper()
+>>> out = fis.evaluate({"obstacle_distance": 100, "obstacle_angle": 0,
+...                     "target_distance": 3000, "target_angle": 0})
+>>> round(out["heading_change"], 9)
+0.0
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Dict, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _core
+from ._core import (
+    Fis,
+    FisFileError,
+    FuzzyPilotError,
+    ParameterError,
+    Scenario,
+    ScenarioError,
+    generate,
+    optimal,
+    paper_fll,
+    redefined_cells,
+)
+
+__all__ = [
+    "Fis",
+    "Scenario",
+    "Result",
+    "StudyResult",
+    "generate",
+    "simulate",
+    "optimal",
+    "montecarlo",
+    "redefined_cells",
+    "paper_fll",
+    "FuzzyPilotError",
+    "FisFileError",
+    "ScenarioError",
+    "ParameterError",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+@dataclass
+class Result:
+    """One flight: metrics as attributes, ``trajectory`` as numpy float64 columns
+    (t, x, y, heading_deg, speed_mps, turn_rate_rad_s, heading_cmd_deg, speed_cmd_mps)."""
+
+    planner: str
+    outcome: str
+    targets_reached: int
+    steps: int
+    time_s: float
+    distance_m: float
+    control_effort: float
+    optimal_length_m: Optional[float]
+    optimality: Optional[float]
+    min_clearance_m: float
+    trajectory: Dict[str, np.ndarray] = field(repr=False)
+
+
+def simulate(scenario: Scenario, planner: str = "flc", config: Optional[PathLike] = None,
+             controller: Optional[PathLike] = None) -> Result:
+    """Flies ``planner`` ("flc", "apf" or "optimal") through ``scenario``.
+
+    ``config`` is a TOML study config (flight, apf, follower sections); ``controller`` a FIS
+    file flown instead of the paper's controller.
+    """
+    d = _core.simulate(scenario, planner,
+                       None if config is None else str(config),
+                       None if controller is None else str(controller))
+    return Result(**d)
+
+
+@dataclass
+class StudyResult:
+    """Runs of a Monte Carlo study (a pandas DataFrame when pandas is installed, else a dict
+    of numpy columns), its summary (the dict of ``summary.json``) and the printed tables."""
+
+    runs: Any
+    summary: Dict[str, Any]
+    tables: str
+
+    def __iter__(self):
+        return iter((self.runs, self.summary))
+
+
+def montecarlo(runs: int = 300, seed: int = 0, planners: Optional[Sequence[str]] = None,
+               densities: Optional[Sequence[str]] = None, threads: Optional[int] = None,
+               config: Optional[PathLike] = None) -> StudyResult:
+    """Runs the paper's study: ``runs`` environments per density, every planner on each.
+
+    The same arguments give the same numbers as ``fuzzypilot montecarlo``.
+    """
+    cols, summary, tables = _core.montecarlo(
+        runs, seed,
+        None if planners is None else list(planners),
+        None if densities is None else list(densities),
+        threads,
+        None if config is None else str(config),
+    )
+    try:
+        import pandas as pd
+        table: Any = pd.DataFrame(cols)
+    except ImportError:
+        table = {k: (v if isinstance(v, np.ndarray) else np.asarray(v)) for k, v in cols.items()}
+    return StudyResult(table, json.loads(summary), tables)

@@ -1,0 +1,171 @@
+"""Plots of scenarios, flights, fuzzy systems and studies (matplotlib). Every function
+returns a matplotlib Figure."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Iterable, Optional, Sequence
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use(matplotlib.get_backend() if matplotlib.get_backend() else "Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _results(result: Any) -> list:
+    if result is None:
+        return []
+    if isinstance(result, (list, tuple)):
+        return list(result)
+    return [result]
+
+
+def trajectory(scenario, result=None, *, sensor_every: Optional[float] = None,
+               redefined: Optional[np.ndarray] = None, ax=None, title: Optional[str] = None):
+    """Obstacles, start, targets and one or more flights (``result`` a Result or a list).
+
+    ``sensor_every`` draws the ±90° sensor footprint every so many seconds of the first
+    flight; ``redefined`` (from ``fp.redefined_cells``) marks cells added by redefinition.
+    """
+    plt = _plt()
+    from matplotlib.patches import Polygon as MplPolygon, Wedge
+
+    fig = ax.figure if ax is not None else plt.figure(figsize=(7, 7))
+    ax = ax or fig.add_subplot(1, 1, 1)
+    for v in scenario.obstacles:
+        ax.add_patch(MplPolygon(v, closed=True, facecolor="0.55", edgecolor="0.2", lw=0.6, alpha=0.8))
+    if redefined is not None and len(redefined):
+        ax.scatter(redefined[:, 0], redefined[:, 1], s=0.3, c="tab:red", label="redefined", zorder=3)
+    colors = {"flc": "tab:blue", "apf": "tab:orange", "optimal": "tab:green"}
+    for r in _results(result):
+        tr = r.trajectory
+        ax.plot(tr["x"], tr["y"], lw=1.2, color=colors.get(r.planner), label=f"{r.planner} ({r.outcome})", zorder=4)
+    rs = _results(result)
+    if sensor_every and rs:
+        tr = rs[0].trajectory
+        dt = tr["t"][1] - tr["t"][0] if len(tr["t"]) > 1 else 1.0
+        k = max(1, int(round(sensor_every / dt)))
+        for i in range(0, len(tr["t"]), k):
+            h = tr["heading_deg"][i]
+            ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), 50.0, h - 90, h + 90, color="tab:cyan", alpha=0.15, lw=0))
+    sx, sy, _, _ = scenario.start
+    ax.plot([sx], [sy], "k^", ms=8, label="start", zorder=5)
+    t = scenario.targets
+    ax.plot(t[:, 0], t[:, 1], "r*", ms=12, label="target", zorder=5)
+    w, h = scenario.size
+    ax.set_xlim(0, w)
+    ax.set_ylim(0, h)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="best", fontsize=8)
+    if title:
+        ax.set_title(title)
+    return fig
+
+
+def _variables(fis) -> list:
+    d = json.loads(fis.to_json())
+    return [("input", v) for v in d["inputs"]] + [("output", v) for v in d["outputs"]]
+
+
+def membership(fis, *, n: int = 801):
+    """Every variable's membership functions (the paper's Figures 4-9), one panel each."""
+    plt = _plt()
+    vs = _variables(fis)
+    cols = 2
+    rows = (len(vs) + 1) // 2
+    fig, axes = plt.subplots(rows, cols, figsize=(11, 3 * rows), squeeze=False)
+    for ax, (kind, v) in zip(axes.flat, vs):
+        x = np.linspace(v["min"], v["max"], n)
+        for t in v["terms"]:
+            ax.plot(x, fis.membership(v["name"], t["name"], x), label=t["name"])
+        ax.set_title(f"{kind}: {v['name']}")
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_ylabel("membership")
+        ax.legend(fontsize=7, loc="best")
+    for ax in list(axes.flat)[len(vs):]:
+        ax.set_visible(False)
+    fig.tight_layout()
+    return fig
+
+
+def timeseries(result):
+    """Acceleration, turn rate, commanded vs actual heading and speed (Figures 12-16)."""
+    plt = _plt()
+    tr = result.trajectory
+    t = tr["t"]
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    dv = np.diff(tr["speed_mps"]) / np.diff(t) if len(t) > 1 else np.array([])
+    axes[0, 0].plot(t[:-1], dv, lw=0.8)
+    axes[0, 0].set_ylabel("acceleration (m/s²)")
+    axes[0, 1].plot(t, tr["turn_rate_rad_s"], lw=0.8)
+    axes[0, 1].set_ylabel("turn rate ω (rad/s)")
+    axes[1, 0].plot(t, tr["heading_cmd_deg"], lw=0.8, label="commanded")
+    axes[1, 0].plot(t, tr["heading_deg"], lw=0.8, label="actual")
+    axes[1, 0].set_ylabel("heading (deg)")
+    axes[1, 0].legend(fontsize=8)
+    axes[1, 1].plot(t, tr["speed_cmd_mps"], lw=0.8, label="commanded")
+    axes[1, 1].plot(t, tr["speed_mps"], lw=0.8, label="actual")
+    axes[1, 1].set_ylabel("speed (m/s)")
+    axes[1, 1].legend(fontsize=8)
+    for ax in axes[1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle(f"{result.planner}: {result.outcome}")
+    fig.tight_layout()
+    return fig
+
+
+def optimality_hist(study, *, density: Optional[str] = None, planners: Sequence[str] = ("flc", "apf"),
+                    bins: Optional[Iterable[float]] = None):
+    """Histogram of the extra distance D / D_o - 1 (%) of reached flights, per planner
+    (Figures 17-19); ``density`` selects one density, else one panel per density."""
+    plt = _plt()
+    runs = study.runs if hasattr(study, "runs") else study
+    cols = {k: np.asarray(runs[k]) for k in ("density", "planner", "optimality")}
+    dens = [density] if density else [d for d in ("simple", "moderate", "complex") if (cols["density"] == d).any()]
+    bins = np.asarray(list(bins) if bins is not None else np.arange(0, 52.5, 2.5))
+    fig, axes = plt.subplots(1, len(dens), figsize=(5 * len(dens), 4), squeeze=False)
+    for ax, d in zip(axes[0], dens):
+        for p in planners:
+            sel = (cols["density"] == d) & (cols["planner"] == p)
+            j = cols["optimality"][sel].astype(float)
+            j = j[np.isfinite(j)]
+            ax.hist(np.clip(100 * (j - 1), bins[0], bins[-1]), bins=bins, alpha=0.6, label=f"{p} (n={len(j)})")
+        ax.set_title(f"{d} environments")
+        ax.set_xlabel("extra distance over optimal (%)")
+        ax.set_ylabel("cases")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def control_surface(fis, x: str, y: str, *, output: Optional[str] = None, fixed: Optional[dict] = None, n: int = 41):
+    """A 3-D surface of one output over two inputs, the others held at ``fixed`` (default:
+    their range midpoints)."""
+    plt = _plt()
+    vs = {v["name"]: v for _, v in _variables(fis)}
+    names = fis.input_names
+    output = output or fis.output_names[0]
+    base = {k: 0.5 * (vs[k]["min"] + vs[k]["max"]) for k in names}
+    base.update(fixed or {})
+    xs = np.linspace(vs[x]["min"], vs[x]["max"], n)
+    ys = np.linspace(vs[y]["min"], vs[y]["max"], n)
+    X, Y = np.meshgrid(xs, ys)
+    rows = np.tile([base[k] for k in names], (X.size, 1)).astype(float)
+    rows[:, names.index(x)] = X.ravel()
+    rows[:, names.index(y)] = Y.ravel()
+    Z = fis.evaluate_batch(rows)[:, fis.output_names.index(output)].reshape(X.shape)
+    fig = plt.figure(figsize=(7, 5))
+    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    ax.plot_surface(X, Y, Z, cmap="viridis", linewidth=0)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_zlabel(output)
+    return fig

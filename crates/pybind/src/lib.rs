@@ -1,0 +1,633 @@
+//! Python bindings of fuzzypilot: thin wrappers that convert arguments, release the GIL for
+//! the Rust work, and convert the results (numpy arrays for columns). Rust errors become
+//! exceptions of the package's own classes.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use fuzzypilot::{
+    PlannerKind, Planners, StudyConfig, StudyError, StudySpec, render_tables, run_study, summarize,
+};
+use fuzzypilot_fuzzy::{Engine, FisError, Format};
+use fuzzypilot_sim::{
+    Density, Scenario as ScenarioModel, SimError, World, generate as sim_generate,
+};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+create_exception!(
+    _core,
+    FuzzyPilotError,
+    PyException,
+    "Base class of fuzzypilot's errors."
+);
+create_exception!(
+    _core,
+    FisFileError,
+    FuzzyPilotError,
+    "A fuzzy system file or description is invalid."
+);
+create_exception!(
+    _core,
+    ScenarioError,
+    FuzzyPilotError,
+    "A scenario is invalid or no route exists."
+);
+create_exception!(
+    _core,
+    ParameterError,
+    FuzzyPilotError,
+    "Impossible parameters or options."
+);
+
+fn fis_err(e: FisError) -> PyErr {
+    FisFileError::new_err(e.to_string())
+}
+
+fn sim_err(e: SimError) -> PyErr {
+    match e {
+        SimError::Params(m) => ParameterError::new_err(m),
+        SimError::Fuzzy(f) => fis_err(f),
+        other => ScenarioError::new_err(other.to_string()),
+    }
+}
+
+fn study_err(e: StudyError) -> PyErr {
+    match e {
+        StudyError::Sim(s) => sim_err(s),
+        StudyError::Fuzzy(f) => fis_err(f),
+        StudyError::Optimal(o) => ScenarioError::new_err(o.to_string()),
+        StudyError::Options(m) | StudyError::Config(m) => ParameterError::new_err(m),
+        StudyError::Io(m) => FuzzyPilotError::new_err(m),
+    }
+}
+
+/// A compiled fuzzy inference system.
+#[pyclass(module = "fuzzypilot._core", frozen)]
+struct Fis {
+    engine: Arc<Engine>,
+}
+
+fn format_of(path: &str) -> PyResult<Format> {
+    Format::from_path(std::path::Path::new(path)).ok_or_else(|| {
+        FisFileError::new_err(format!(
+            "{path}: unknown format (expected .fll, .fis or .json)"
+        ))
+    })
+}
+
+#[pymethods]
+impl Fis {
+    /// The paper's controller.
+    #[staticmethod]
+    fn paper() -> Self {
+        Fis {
+            engine: Arc::new(fuzzypilot_sim::paper_engine()),
+        }
+    }
+
+    /// Loads a .fll, .fis or .json file.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let fis = fuzzypilot_fuzzy::load(&path).map_err(fis_err)?;
+        Ok(Fis {
+            engine: Arc::new(Engine::new(fis).map_err(fis_err)?),
+        })
+    }
+
+    /// Parses text in a format (`fll`, `fis`, `json`).
+    #[staticmethod]
+    fn from_string(text: &str, format: &str) -> PyResult<Self> {
+        let f = Format::from_name(format).ok_or_else(|| {
+            ParameterError::new_err(format!("format `{format}`: expected fll, fis or json"))
+        })?;
+        let fis = fuzzypilot_fuzzy::load_str(text, f, "<string>").map_err(fis_err)?;
+        Ok(Fis {
+            engine: Arc::new(Engine::new(fis).map_err(fis_err)?),
+        })
+    }
+
+    /// Writes the system to a file, the format by extension.
+    fn save(&self, path: &str) -> PyResult<()> {
+        format_of(path)?;
+        fuzzypilot_fuzzy::save(self.engine.fis(), path).map_err(fis_err)
+    }
+
+    /// The system as text in a format.
+    fn to_string(&self, format: &str) -> PyResult<String> {
+        let f = Format::from_name(format).ok_or_else(|| {
+            ParameterError::new_err(format!("format `{format}`: expected fll, fis or json"))
+        })?;
+        fuzzypilot_fuzzy::to_string(self.engine.fis(), f).map_err(fis_err)
+    }
+
+    /// Input names.
+    #[getter]
+    fn input_names(&self) -> Vec<String> {
+        self.engine
+            .input_names()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    }
+
+    /// Output names.
+    #[getter]
+    fn output_names(&self) -> Vec<String> {
+        self.engine
+            .output_names()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    }
+
+    /// The description as JSON text (variables, terms, rules).
+    fn to_json(&self) -> PyResult<String> {
+        self.to_string("json")
+    }
+
+    /// Evaluates one row given as `{input name: value}`; returns `{output name: value}`.
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        inputs: &Bound<'py, PyDict>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (x, _) = self.row(inputs)?;
+        let mut ws = self.engine.workspace();
+        let mut out = vec![0.0; self.engine.n_outputs()];
+        self.engine.process(&x, &mut ws, &mut out);
+        let d = PyDict::new(py);
+        for (n, v) in self.engine.output_names().iter().zip(out) {
+            d.set_item(n, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Activation degree of every rule for one row.
+    fn rule_activations(&self, inputs: &Bound<'_, PyDict>) -> PyResult<Vec<f64>> {
+        let (x, _) = self.row(inputs)?;
+        let mut ws = self.engine.workspace();
+        let mut out = vec![0.0; self.engine.n_outputs()];
+        self.engine.process(&x, &mut ws, &mut out);
+        Ok(ws.rule_activations().to_vec())
+    }
+
+    /// Rule texts in order.
+    #[getter]
+    fn rules(&self) -> Vec<String> {
+        self.engine
+            .fis()
+            .rule_blocks
+            .iter()
+            .flat_map(|b| b.rules.clone())
+            .collect()
+    }
+
+    /// Evaluates an `(n, inputs)` float64 array into an `(n, outputs)` array, without the GIL.
+    fn evaluate_batch<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let shape = x.shape();
+        let (n, ni) = (shape[0], shape[1]);
+        if ni != self.engine.n_inputs() {
+            return Err(ParameterError::new_err(format!(
+                "expected an array with {} columns (inputs {}), got {ni}",
+                self.engine.n_inputs(),
+                self.engine.input_names().join(", ")
+            )));
+        }
+        let data: Vec<f64> = x.as_array().iter().copied().collect();
+        let engine = self.engine.clone();
+        let no = engine.n_outputs();
+        let out = py
+            .detach(move || {
+                let mut out = vec![0.0; n * no];
+                let mut ws = engine.workspace();
+                engine.evaluate_batch(&data, &mut ws, &mut out).map(|_| out)
+            })
+            .map_err(fis_err)?;
+        Ok(numpy::ndarray::Array2::from_shape_vec((n, no), out)
+            .expect("shape matches")
+            .into_pyarray(py))
+    }
+
+    /// Membership of every `x` in term `term` of variable `variable`.
+    fn membership<'py>(
+        &self,
+        py: Python<'py>,
+        variable: &str,
+        term: &str,
+        x: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let fis = self.engine.fis();
+        let terms = fis
+            .inputs
+            .iter()
+            .find(|v| v.name == variable)
+            .map(|v| &v.terms)
+            .or_else(|| {
+                fis.outputs
+                    .iter()
+                    .find(|v| v.name == variable)
+                    .map(|v| &v.terms)
+            })
+            .ok_or_else(|| ParameterError::new_err(format!("no variable `{variable}`")))?;
+        let t = terms.iter().find(|t| t.name == term).ok_or_else(|| {
+            ParameterError::new_err(format!("variable `{variable}` has no term `{term}`"))
+        })?;
+        Ok(x.as_array()
+            .iter()
+            .map(|v| t.membership(*v, &[]))
+            .collect::<Vec<_>>()
+            .into_pyarray(py))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Fis({:?}, inputs={:?}, outputs={:?}, rules={})",
+            self.engine.fis().name,
+            self.engine.input_names(),
+            self.engine.output_names(),
+            self.engine.n_rules()
+        )
+    }
+}
+
+impl Fis {
+    fn row(&self, inputs: &Bound<'_, PyDict>) -> PyResult<(Vec<f64>, ())> {
+        let names = self.engine.input_names();
+        for k in inputs.keys() {
+            let k: String = k.extract()?;
+            if !names.contains(&k.as_str()) {
+                return Err(ParameterError::new_err(format!(
+                    "`{k}` is not an input (inputs: {})",
+                    names.join(", ")
+                )));
+            }
+        }
+        let x = names
+            .iter()
+            .map(|n| match inputs.get_item(n)? {
+                Some(v) => v
+                    .extract::<f64>()
+                    .map_err(|_| ParameterError::new_err(format!("input `{n}` must be a number"))),
+                None => Err(ParameterError::new_err(format!("missing input `{n}`"))),
+            })
+            .collect::<PyResult<Vec<f64>>>()?;
+        Ok((x, ()))
+    }
+}
+
+/// A scenario: world, obstacles, start, targets, vehicle parameters.
+#[pyclass(module = "fuzzypilot._core", frozen)]
+struct Scenario {
+    inner: ScenarioModel,
+}
+
+#[pymethods]
+impl Scenario {
+    /// Reads and validates a scenario JSON file.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Ok(Scenario {
+            inner: ScenarioModel::load(&path).map_err(sim_err)?,
+        })
+    }
+
+    /// Parses and validates scenario JSON text.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Ok(Scenario {
+            inner: ScenarioModel::from_json(text).map_err(sim_err)?,
+        })
+    }
+
+    /// Writes the scenario as JSON.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        self.inner.save(&path).map_err(sim_err)
+    }
+
+    /// The scenario as JSON text.
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+
+    /// Obstacles as a list of `(k, 2)` arrays.
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray2<f64>>> {
+        self.inner
+            .obstacles
+            .iter()
+            .map(|o| {
+                numpy::ndarray::Array2::from_shape_fn((o.vertices.len(), 2), |(i, j)| {
+                    o.vertices[i][j]
+                })
+                .into_pyarray(py)
+            })
+            .collect()
+    }
+
+    /// Start `(x, y, heading_deg, speed_mps)`.
+    #[getter]
+    fn start(&self) -> (f64, f64, f64, f64) {
+        let s = self.inner.start;
+        (s.x, s.y, s.heading_deg, s.speed_mps)
+    }
+
+    /// Targets as an `(n, 2)` array (positions at t = 0).
+    #[getter]
+    fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let t = &self.inner.targets;
+        numpy::ndarray::Array2::from_shape_fn(
+            (t.len(), 2),
+            |(i, j)| if j == 0 { t[i].x } else { t[i].y },
+        )
+        .into_pyarray(py)
+    }
+
+    /// Map size `(width_m, height_m)`.
+    #[getter]
+    fn size(&self) -> (f64, f64) {
+        (self.inner.world.width_m, self.inner.world.height_m)
+    }
+
+    /// Obstacle area fraction measured on the grid.
+    fn obstacle_area_frac(&self, py: Python<'_>) -> f64 {
+        let s = self.inner.clone();
+        py.detach(move || World::build(&s).obstacle_area_frac)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({} obstacles, {} targets, {}x{} m)",
+            self.inner.obstacles.len(),
+            self.inner.targets.len(),
+            self.inner.world.width_m,
+            self.inner.world.height_m
+        )
+    }
+}
+
+/// One random environment of a density (`simple`, `moderate`, `complex`) from its seed.
+#[pyfunction]
+#[pyo3(signature = (density, seed, config=None))]
+fn generate(
+    py: Python<'_>,
+    density: &str,
+    seed: u64,
+    config: Option<PathBuf>,
+) -> PyResult<Scenario> {
+    let d = Density::parse(density).map_err(sim_err)?;
+    let cfg = load_config(config)?;
+    let g = py
+        .detach(move || sim_generate(d, seed, &cfg.generator, &cfg.uav))
+        .map_err(sim_err)?;
+    Ok(Scenario { inner: g.scenario })
+}
+
+fn load_config(config: Option<PathBuf>) -> PyResult<StudyConfig> {
+    match config {
+        Some(p) => StudyConfig::load(&p).map_err(study_err),
+        None => Ok(StudyConfig::default()),
+    }
+}
+
+/// Flies one planner; returns a dict of metrics with `trajectory` as numpy columns.
+#[pyfunction]
+#[pyo3(signature = (scenario, planner="flc", config=None, controller=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    planner: &str,
+    config: Option<PathBuf>,
+    controller: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kind = PlannerKind::parse(planner).map_err(study_err)?;
+    let mut cfg = load_config(config)?;
+    if controller.is_some() {
+        cfg.controller = controller;
+    }
+    let s = scenario.inner.clone();
+    let r = py
+        .detach(move || -> Result<_, StudyError> {
+            let world = World::build(&s);
+            Planners::new(&cfg)?.fly(kind, &s, &world, true)
+        })
+        .map_err(study_err)?;
+    let d = PyDict::new(py);
+    d.set_item("planner", &r.planner)?;
+    d.set_item("outcome", r.outcome.as_str())?;
+    d.set_item("targets_reached", r.targets_reached)?;
+    d.set_item("steps", r.steps)?;
+    d.set_item("time_s", r.time_s)?;
+    d.set_item("distance_m", r.distance_m)?;
+    d.set_item("control_effort", r.control_effort)?;
+    d.set_item("optimal_length_m", r.optimal_length_m)?;
+    d.set_item("optimality", r.optimality)?;
+    d.set_item("min_clearance_m", r.min_clearance_m)?;
+    let t = PyDict::new(py);
+    let tr = r.trajectory;
+    for (name, col) in [
+        ("t", tr.t),
+        ("x", tr.x),
+        ("y", tr.y),
+        ("heading_deg", tr.heading_deg),
+        ("speed_mps", tr.speed_mps),
+        ("turn_rate_rad_s", tr.turn_rate_rad_s),
+        ("heading_cmd_deg", tr.heading_cmd_deg),
+        ("speed_cmd_mps", tr.speed_cmd_mps),
+    ] {
+        t.set_item(name, col.into_pyarray(py))?;
+    }
+    d.set_item("trajectory", t)?;
+    Ok(d)
+}
+
+/// The optimal route: `(length, path as an (n, 2) array)`.
+#[pyfunction]
+fn optimal<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+) -> PyResult<(f64, Bound<'py, PyArray2<f64>>)> {
+    let s = scenario.inner.clone();
+    let p = py
+        .detach(move || fuzzypilot_baselines::optimal_path(&s))
+        .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+    let n = p.path.len();
+    Ok((
+        p.length,
+        numpy::ndarray::Array2::from_shape_fn((n, 2), |(i, j)| p.path[i][j]).into_pyarray(py),
+    ))
+}
+
+/// Cells added by obstacle redefinition during an FLC flight, as an `(n, 2)` array of cell
+/// centres (for plots).
+#[pyfunction]
+#[pyo3(signature = (scenario, config=None))]
+fn redefined_cells<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    config: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let cfg = load_config(config)?;
+    let s = scenario.inner.clone();
+    let pts = py
+        .detach(move || -> Result<Vec<[f64; 2]>, StudyError> {
+            let world = World::build(&s);
+            let mut planner = fuzzypilot_sim::FlcPlanner::new(cfg.engine()?)?;
+            let mem = fuzzypilot_sim::fly_with_memory(&s, &world, &mut planner, &cfg.flight)?;
+            Ok(mem
+                .redefined_cells()
+                .iter()
+                .map(|c| {
+                    let p = world.center(*c);
+                    [p.x, p.y]
+                })
+                .collect())
+        })
+        .map_err(study_err)?;
+    let n = pts.len();
+    Ok(numpy::ndarray::Array2::from_shape_fn((n, 2), |(i, j)| pts[i][j]).into_pyarray(py))
+}
+
+/// Runs the Monte Carlo study; returns `(columns dict, summary JSON text, tables text)`.
+#[pyfunction]
+#[pyo3(signature = (runs=300, seed=0, planners=None, densities=None, threads=None, config=None))]
+fn montecarlo<'py>(
+    py: Python<'py>,
+    runs: usize,
+    seed: u64,
+    planners: Option<Vec<String>>,
+    densities: Option<Vec<String>>,
+    threads: Option<usize>,
+    config: Option<PathBuf>,
+) -> PyResult<(Bound<'py, PyDict>, String, String)> {
+    let planners = match planners {
+        Some(v) => v
+            .iter()
+            .map(|s| PlannerKind::parse(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(study_err)?,
+        None => PlannerKind::ALL.to_vec(),
+    };
+    let densities = match densities {
+        Some(v) => v
+            .iter()
+            .map(|s| Density::parse(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(sim_err)?,
+        None => Density::ALL.to_vec(),
+    };
+    if threads == Some(0) {
+        return Err(ParameterError::new_err("threads must be at least 1"));
+    }
+    let cfg = load_config(config)?;
+    let spec = StudySpec {
+        runs,
+        densities,
+        planners,
+        seed,
+    };
+    let rows = py
+        .detach(move || -> Result<_, StudyError> {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .map_err(|e| StudyError::Options(e.to_string()))?;
+            pool.install(|| run_study(&spec, &cfg, &Default::default(), |_| Ok(())))
+        })
+        .map_err(study_err)?;
+    let summary = summarize(&rows, seed, runs);
+    let tables = render_tables(&summary);
+    let json =
+        serde_json::to_string(&summary).map_err(|e| FuzzyPilotError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "density",
+        rows.iter().map(|r| r.density.as_str()).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "env_index",
+        rows.iter()
+            .map(|r| r.env_index)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "env_seed",
+        rows.iter()
+            .map(|r| r.env_seed)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "planner",
+        rows.iter().map(|r| r.planner.as_str()).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "outcome",
+        rows.iter().map(|r| r.outcome.as_str()).collect::<Vec<_>>(),
+    )?;
+    let col = |f: &dyn Fn(&fuzzypilot::RunRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    d.set_item("distance_m", col(&|r| r.distance_m).into_pyarray(py))?;
+    d.set_item(
+        "control_effort",
+        col(&|r| r.control_effort).into_pyarray(py),
+    )?;
+    d.set_item(
+        "optimal_length_m",
+        col(&|r| r.optimal_length_m.unwrap_or(f64::NAN)).into_pyarray(py),
+    )?;
+    d.set_item(
+        "optimality",
+        col(&|r| r.optimality.unwrap_or(f64::NAN)).into_pyarray(py),
+    )?;
+    d.set_item(
+        "obstacle_area_frac",
+        col(&|r| r.obstacle_area_frac).into_pyarray(py),
+    )?;
+    d.set_item(
+        "steps",
+        rows.iter()
+            .map(|r| r.steps)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item("time_s", col(&|r| r.time_s).into_pyarray(py))?;
+    d.set_item(
+        "min_clearance_m",
+        col(&|r| r.min_clearance_m).into_pyarray(py),
+    )?;
+    Ok((d, json, tables))
+}
+
+/// The paper's controller as FLL text.
+#[pyfunction]
+fn paper_fll() -> &'static str {
+    fuzzypilot_sim::PAPER_FLL
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<Fis>()?;
+    m.add_class::<Scenario>()?;
+    m.add_function(wrap_pyfunction!(generate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(optimal, m)?)?;
+    m.add_function(wrap_pyfunction!(redefined_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_fll, m)?)?;
+    m.add("FuzzyPilotError", py.get_type::<FuzzyPilotError>())?;
+    m.add("FisFileError", py.get_type::<FisFileError>())?;
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("ParameterError", py.get_type::<ParameterError>())?;
+    Ok(())
+}
