@@ -379,10 +379,10 @@ pub fn run_study(
         for res in rx {
             match res {
                 Ok(rows) => {
-                    if first_err.is_none() {
-                        if let Err(e) = on_env(&rows) {
-                            first_err = Some(e);
-                        }
+                    if first_err.is_none()
+                        && let Err(e) = on_env(&rows)
+                    {
+                        first_err = Some(e);
                     }
                     all.extend(rows);
                 }

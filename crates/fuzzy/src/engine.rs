@@ -153,13 +153,13 @@ fn check_terms(kind: &str, name: &str, terms: &[Term]) -> Result<(), FisError> {
                 t.name
             )));
         }
-        if let Shape::Discrete { xy } = &t.shape {
-            if xy.is_empty() {
-                return Err(FisError::Invalid(format!(
-                    "{kind} `{name}`, term `{}`: Discrete needs points",
-                    t.name
-                )));
-            }
+        if let Shape::Discrete { xy } = &t.shape
+            && xy.is_empty()
+        {
+            return Err(FisError::Invalid(format!(
+                "{kind} `{name}`, term `{}`: Discrete needs points",
+                t.name
+            )));
         }
     }
     Ok(())
@@ -277,16 +277,16 @@ impl Engine {
                 }
             }
             for t in &v.terms {
-                if let Shape::Linear { coefficients } = &t.shape {
-                    if coefficients.len() != fis.inputs.len() + 1 {
-                        return Err(FisError::Invalid(format!(
-                            "output variable `{}`, term `{}`: Linear needs {} coefficients (one per input and a constant), got {}",
-                            v.name,
-                            t.name,
-                            fis.inputs.len() + 1,
-                            coefficients.len()
-                        )));
-                    }
+                if let Shape::Linear { coefficients } = &t.shape
+                    && coefficients.len() != fis.inputs.len() + 1
+                {
+                    return Err(FisError::Invalid(format!(
+                        "output variable `{}`, term `{}`: Linear needs {} coefficients (one per input and a constant), got {}",
+                        v.name,
+                        t.name,
+                        fis.inputs.len() + 1,
+                        coefficients.len()
+                    )));
                 }
             }
         }
@@ -445,7 +445,7 @@ impl Engine {
         outputs: &mut [f64],
     ) -> Result<(), FisError> {
         let (ni, no) = (self.n_inputs(), self.n_outputs());
-        if ni == 0 || inputs.len() % ni != 0 || outputs.len() != inputs.len() / ni * no {
+        if ni == 0 || !inputs.len().is_multiple_of(ni) || outputs.len() != inputs.len() / ni * no {
             return Err(FisError::Invalid(format!(
                 "batch shapes do not match: {} input values for {ni} inputs, {} output slots for {no} outputs",
                 inputs.len(),

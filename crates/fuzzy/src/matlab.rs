@@ -334,16 +334,16 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
             rules.push(rule_text(&fis, text).map_err(|r| perr(*l, r))?);
         }
     }
-    if let Ok(n) = count(sys, "NumRules") {
-        if n != rules.len() {
-            return Err(perr(
-                get(sys, "NumRules")?.1,
-                format!(
-                    "NumRules={n} but the [Rules] section has {} rules",
-                    rules.len()
-                ),
-            ));
-        }
+    if let Ok(n) = count(sys, "NumRules")
+        && n != rules.len()
+    {
+        return Err(perr(
+            get(sys, "NumRules")?.1,
+            format!(
+                "NumRules={n} but the [Rules] section has {} rules",
+                rules.len()
+            ),
+        ));
     }
     fis.rule_blocks.push(RuleBlock {
         name: String::new(),

@@ -394,7 +394,7 @@ impl Shape {
                 }
             }
             "Discrete" => {
-                if p.len() < 2 || p.len() % 2 != 0 {
+                if p.len() < 2 || !p.len().is_multiple_of(2) {
                     return Err(ShapeError::Arity {
                         expected: "an even number (x y pairs), at least 2".into(),
                         got: p.len(),

@@ -81,12 +81,12 @@ impl FlightConfig {
                 )));
             }
         }
-        if let Some(t) = self.time_limit_s {
-            if !t.is_finite() || t <= 0.0 {
-                return Err(SimError::Params(format!(
-                    "flight: time_limit_s must be a positive number, got {t}"
-                )));
-            }
+        if let Some(t) = self.time_limit_s
+            && (!t.is_finite() || t <= 0.0)
+        {
+            return Err(SimError::Params(format!(
+                "flight: time_limit_s must be a positive number, got {t}"
+            )));
         }
         Ok(())
     }

@@ -333,7 +333,7 @@ impl World {
 /// Occupied cells with at least one free 4-neighbour, in row-major order (word-parallel).
 fn boundary_cells(g: &BitGrid) -> Vec<u32> {
     let wpr = g.words_per_row;
-    let full_last = if g.w % 64 == 0 {
+    let full_last = if g.w.is_multiple_of(64) {
         u64::MAX
     } else {
         (1u64 << (g.w % 64)) - 1

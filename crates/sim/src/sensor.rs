@@ -278,11 +278,11 @@ pub fn sense(
             }
         }
     }
-    if let Some(m) = memory {
-        if opts.learn {
-            for &c in scratch.iter() {
-                m.learn(world, c, pos, opts.r_s, opts.r_f);
-            }
+    if let Some(m) = memory
+        && opts.learn
+    {
+        for &c in scratch.iter() {
+            m.learn(world, c, pos, opts.r_s, opts.r_f);
         }
     }
     SenseSummary {

@@ -1,0 +1,248 @@
+//! Behaviour of whole flights: limits, straight lines, U-turns, targets, redefinition.
+
+use fuzzypilot_baselines::{ApfConfig, ApfPlanner};
+use fuzzypilot_sim::{
+    FlcPlanner, FlightConfig, Outcome, Planner, Scenario, Target, World, fly, fly_with_memory,
+};
+
+fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
+    Scenario::from_json(&format!(
+        r#"{{"world": {{"width_m": 1500, "height_m": 1500}}, "obstacles": [{obstacles}], "start": {start}, "targets": [{targets}]}}"#
+    ))
+    .unwrap()
+}
+
+fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> String {
+    format!(r#"{{"vertices": [[{x0},{y0}],[{x1},{y0}],[{x1},{y1}],[{x0},{y1}]]}}"#)
+}
+
+fn flc(s: &Scenario) -> fuzzypilot_sim::FlightResult {
+    fly(
+        s,
+        &World::build(s),
+        &mut FlcPlanner::paper(),
+        &FlightConfig::default(),
+    )
+    .unwrap()
+}
+
+fn assert_limits(r: &fuzzypilot_sim::FlightResult, s: &Scenario) {
+    let p = s.uav;
+    let t = &r.trajectory;
+    for k in 0..t.len() {
+        assert!(t.turn_rate_rad_s[k].abs() <= p.omega_max + 1e-12);
+        assert!(t.speed_mps[k] >= p.v_min - 1e-12 && t.speed_mps[k] <= p.v_max + 1e-12);
+        let dh = (t.heading_cmd_deg[k] - t.heading_deg[k] + 540.0).rem_euclid(360.0) - 180.0;
+        assert!(
+            dh.abs() <= p.theta_max_deg + 1e-9,
+            "heading change {dh} at {k}"
+        );
+        if k + 1 < t.len() {
+            assert!(((t.speed_mps[k + 1] - t.speed_mps[k]) / p.dt).abs() <= p.a_max + 1e-9);
+        }
+    }
+}
+
+#[test]
+fn straight_flight_distance_is_the_line_less_the_target_radius() {
+    let s = scenario(
+        "",
+        r#"{"x": 100, "y": 700, "heading_deg": 0, "speed_mps": 10}"#,
+        r#"{"x": 1300, "y": 700}"#,
+    );
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    assert!((r.distance_m - 1190.0).abs() < 0.6, "{}", r.distance_m);
+    assert!(r.control_effort < 1e-20);
+    assert_limits(&r, &s);
+}
+
+#[test]
+fn u_turn_to_a_target_behind_keeps_every_limit() {
+    let s = scenario(
+        "",
+        r#"{"x": 700, "y": 700, "heading_deg": 0, "speed_mps": 10}"#,
+        r#"{"x": 200, "y": 700}"#,
+    );
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    assert!(r.trajectory.turn_rate_rad_s.iter().any(|w| w.abs() > 0.5));
+    assert_limits(&r, &s);
+}
+
+#[test]
+fn several_targets_are_visited_in_order() {
+    let s = scenario(
+        "",
+        r#"{"x": 100, "y": 100, "heading_deg": 45}"#,
+        r#"{"x": 600, "y": 600}, {"x": 1200, "y": 200}, {"x": 300, "y": 1200}"#,
+    );
+    let r = flc(&s);
+    assert_eq!((r.outcome, r.targets_reached), (Outcome::Reached, 3));
+    let t = &r.trajectory;
+    let near = |x: f64, y: f64| {
+        (0..t.len())
+            .position(|k| ((t.x[k] - x).powi(2) + (t.y[k] - y).powi(2)).sqrt() <= 10.0)
+            .unwrap()
+    };
+    assert!(near(600.0, 600.0) < near(1200.0, 200.0) && near(1200.0, 200.0) < near(300.0, 1200.0));
+}
+
+#[test]
+fn a_moving_target_is_caught_and_retasking_changes_course() {
+    let mut s = scenario(
+        "",
+        r#"{"x": 100, "y": 100, "heading_deg": 0}"#,
+        r#"{"x": 1000, "y": 300}"#,
+    );
+    s.targets[0] = Target {
+        x: 1000.0,
+        y: 300.0,
+        vx_mps: 0.0,
+        vy_mps: 2.0,
+    };
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    let k = r.trajectory.len() - 1;
+    assert!((r.trajectory.y[k] - (300.0 + 2.0 * r.time_s)).abs() <= 10.5);
+    let mut s = scenario(
+        "",
+        r#"{"x": 100, "y": 100, "heading_deg": 0}"#,
+        r#"{"x": 1400, "y": 100}"#,
+    );
+    s.retask = vec![fuzzypilot_sim::Retask {
+        t_s: 30.0,
+        targets: vec![Target::at(100.0, 1400.0)],
+    }];
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    let k = r.trajectory.len() - 1;
+    assert!((r.trajectory.x[k] - 100.0).abs() < 11.0 && (r.trajectory.y[k] - 1400.0).abs() < 11.0);
+}
+
+#[test]
+fn two_obstacles_20m_apart_are_flown_around_as_one() {
+    // Two walls with a 20 m gap on the direct line; r_f = 25 m closes it.
+    let obs = format!(
+        "{}, {}",
+        rect(600.0, 400.0, 640.0, 740.0),
+        rect(600.0, 760.0, 640.0, 1100.0)
+    );
+    let s = scenario(
+        &obs,
+        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1300, "y": 750}"#,
+    );
+    let world = World::build(&s);
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    let t = &r.trajectory;
+    let crossing = (0..t.len()).find(|&k| t.x[k] >= 620.0).unwrap();
+    assert!(
+        t.y[crossing] < 400.0 || t.y[crossing] > 1100.0,
+        "went through the gap at y = {}",
+        t.y[crossing]
+    );
+    let mem = fly_with_memory(
+        &s,
+        &world,
+        &mut FlcPlanner::paper(),
+        &FlightConfig::default(),
+    )
+    .unwrap();
+    assert!(
+        (741..760).all(|j| (600..640).any(|i| mem.is_obstacle(i, j))),
+        "gap not closed in memory"
+    );
+}
+
+#[test]
+fn a_40m_gap_stays_open_and_is_flown_through() {
+    let obs = format!(
+        "{}, {}",
+        rect(600.0, 400.0, 640.0, 730.0),
+        rect(600.0, 770.0, 640.0, 1100.0)
+    );
+    let s = scenario(
+        &obs,
+        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1300, "y": 750}"#,
+    );
+    let world = World::build(&s);
+    let mem = fly_with_memory(
+        &s,
+        &world,
+        &mut FlcPlanner::paper(),
+        &FlightConfig::default(),
+    )
+    .unwrap();
+    assert!(
+        !(731..770).all(|j| (600..640).any(|i| mem.is_obstacle(i, j))),
+        "a 40 m gap was closed"
+    );
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    let t = &r.trajectory;
+    let crossing = (0..t.len()).find(|&k| t.x[k] >= 620.0).unwrap();
+    assert!(
+        t.y[crossing] > 730.0 && t.y[crossing] < 770.0,
+        "y = {}",
+        t.y[crossing]
+    );
+}
+
+fn c_pocket() -> Scenario {
+    // A large C opening towards the start; the target lies behind it.
+    let c = r#"{"vertices": [[900,300],[1100,300],[1100,1200],[900,1200],[900,1050],[1000,1050],[1000,450],[900,450]]}"#;
+    scenario(
+        c,
+        r#"{"x": 200, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1350, "y": 750}"#,
+    )
+}
+
+#[test]
+#[ignore = "known gap (issue 4): the FLC enters the pocket and oscillates along its back wall until the stuck rule ends the flight; redefinition only fills the pocket's corners"]
+fn flc_escapes_a_large_c_pocket_entered_head_on() {
+    let s = c_pocket();
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.outcome);
+    assert!(
+        r.trajectory.x.iter().any(|x| *x > 880.0),
+        "never entered the pocket"
+    );
+}
+
+#[test]
+fn apf_is_trapped_in_the_c_pocket_and_reports_a_failure() {
+    let s = c_pocket();
+    let mut apf = ApfPlanner::new(ApfConfig::default()).unwrap();
+    assert_eq!(apf.name(), "apf");
+    let r = fly(&s, &World::build(&s), &mut apf, &FlightConfig::default()).unwrap();
+    assert!(
+        matches!(
+            r.outcome,
+            Outcome::Stuck | Outcome::Timeout | Outcome::Collision
+        ),
+        "{:?}",
+        r.outcome
+    );
+}
+
+#[test]
+fn apf_reaches_an_open_target() {
+    let s = scenario(
+        &rect(600.0, 100.0, 700.0, 500.0),
+        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1300, "y": 750}"#,
+    );
+    let r = fly(
+        &s,
+        &World::build(&s),
+        &mut ApfPlanner::new(ApfConfig::default()).unwrap(),
+        &FlightConfig::default(),
+    )
+    .unwrap();
+    assert_eq!(r.outcome, Outcome::Reached);
+    assert_limits(&r, &s);
+}

@@ -1,0 +1,143 @@
+//! The Monte Carlo runner: determinism across thread counts, resume, CSV schema, bands.
+
+use std::collections::BTreeSet;
+
+use fuzzypilot::output::{RowAppender, read_rows, write_rows};
+use fuzzypilot::{PlannerKind, StudyConfig, StudySpec, completed, run_study, summarize};
+use fuzzypilot_sim::{Density, Outcome};
+
+fn spec(runs: usize) -> StudySpec {
+    StudySpec {
+        runs,
+        densities: Density::ALL.to_vec(),
+        planners: PlannerKind::ALL.to_vec(),
+        seed: 42,
+    }
+}
+
+fn study(
+    threads: usize,
+    s: &StudySpec,
+    skip: &BTreeSet<(Density, u64)>,
+) -> Vec<fuzzypilot::RunRow> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| run_study(s, &StudyConfig::default(), skip, |_| Ok(())))
+        .unwrap()
+}
+
+#[test]
+fn same_seed_gives_bit_identical_rows_whatever_the_thread_count() {
+    let s = spec(2);
+    let a = study(1, &s, &BTreeSet::new());
+    let b = study(2, &s, &BTreeSet::new());
+    assert_eq!(a.len(), 2 * 3 * 3);
+    assert_eq!(a, b);
+    let (dir_a, dir_b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    write_rows(&dir_a.path().join("runs.csv"), &a).unwrap();
+    write_rows(&dir_b.path().join("runs.csv"), &b).unwrap();
+    assert_eq!(
+        std::fs::read(dir_a.path().join("runs.csv")).unwrap(),
+        std::fs::read(dir_b.path().join("runs.csv")).unwrap()
+    );
+}
+
+#[test]
+fn killed_and_resumed_study_equals_an_uninterrupted_one() {
+    let s = spec(2);
+    let full = study(2, &s, &BTreeSet::new());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("runs.csv");
+    // A "killed" run: the first environments' rows and half a line of the next.
+    let mut app = RowAppender::open(&path).unwrap();
+    app.append(&full[..3]).unwrap();
+    app.append(&full[3..6]).unwrap();
+    drop(app);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str("complex,1,123,fl");
+    std::fs::write(&path, text).unwrap();
+    let kept = read_rows(&path).unwrap();
+    assert_eq!(kept, full[..6].to_vec());
+    let done = completed(&kept, &s);
+    assert_eq!(done.len(), 2);
+    let mut app = RowAppender::open(&path).unwrap();
+    let rest = study(1, &s, &done);
+    app.append(&rest).unwrap();
+    let mut all = read_rows(&path).unwrap();
+    fuzzypilot::sort_rows(&mut all);
+    assert_eq!(all, full);
+}
+
+#[test]
+fn csv_has_the_spec_columns_and_bands_hold() {
+    let s = StudySpec { runs: 3, ..spec(3) };
+    let rows = study(2, &s, &BTreeSet::new());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("runs.csv");
+    write_rows(&path, &rows).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let header = text.lines().next().unwrap();
+    for col in [
+        "density",
+        "env_seed",
+        "planner",
+        "outcome",
+        "distance_m",
+        "control_effort",
+        "optimal_length_m",
+        "optimality",
+        "obstacle_area_frac",
+        "steps",
+        "time_s",
+        "min_clearance_m",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "missing column {col} in {header}"
+        );
+    }
+    for r in &rows {
+        let (lo, hi) = r.density.band();
+        assert!(
+            r.obstacle_area_frac >= lo && r.obstacle_area_frac < hi,
+            "{r:?}"
+        );
+        if r.planner == PlannerKind::Optimal {
+            // The reference never fails on generated (solvable) environments.
+            assert_eq!(r.outcome, Outcome::Reached);
+            assert_eq!(r.optimality, Some(1.0));
+        }
+        if r.outcome == Outcome::Reached && r.planner != PlannerKind::Optimal {
+            assert!(r.optimality.unwrap() > 0.99, "{r:?}");
+        }
+    }
+    let summary = summarize(&rows, 42, 3);
+    assert_eq!(summary.cells.len(), 9);
+    assert!(summary.cells.iter().all(|c| c.runs == 3));
+}
+
+#[test]
+fn bad_options_and_configs_are_named() {
+    let mut s = spec(0);
+    assert_eq!(
+        run_study(&s, &StudyConfig::default(), &BTreeSet::new(), |_| Ok(()))
+            .unwrap_err()
+            .to_string(),
+        "--runs must be at least 1"
+    );
+    s.runs = 1;
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("c.toml");
+    std::fs::write(&p, "[uav]\nv_max = 10\nvmin = 2\n").unwrap();
+    let e = StudyConfig::load(&p).unwrap_err().to_string();
+    assert!(e.contains("unknown field `vmin`"), "{e}");
+    std::fs::write(&p, "[uav]\nv_min = 12\n").unwrap();
+    let e = StudyConfig::load(&p).unwrap_err().to_string();
+    assert_eq!(e, "uav: v_min (12) must not exceed v_max (10)");
+    assert_eq!(
+        PlannerKind::parse("rrt").unwrap_err().to_string(),
+        "unknown planner `rrt` (expected flc, apf or optimal)"
+    );
+}
