@@ -1,0 +1,29 @@
+//! Latency of the paper's controller: one evaluation and batch throughput.
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let engine = fuzzypilot_sim::paper_engine();
+    let mut ws = engine.workspace();
+    let mut out = [0.0; 2];
+    // An obstacle in view (several rules fire) and open sky (few fire).
+    c.bench_function("paper_flc/evaluate/obstacle_in_view", |b| {
+        b.iter(|| engine.process(black_box(&[20.0, 10.0, 3000.0, 30.0]), &mut ws, &mut out))
+    });
+    c.bench_function("paper_flc/evaluate/open_sky", |b| {
+        b.iter(|| engine.process(black_box(&[100.0, 0.0, 3000.0, 12.0]), &mut ws, &mut out))
+    });
+    let n = 10_000;
+    let x: Vec<f64> = (0..n).flat_map(|i| {
+        let f = i as f64;
+        [(f * 7.3) % 100.0, (f * 13.1) % 180.0 - 90.0, (f * 37.7) % 4000.0, (f * 3.9) % 360.0 - 180.0]
+    }).collect();
+    let mut y = vec![0.0; 2 * n];
+    let mut g = c.benchmark_group("paper_flc/batch");
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("10000_rows", |b| b.iter(|| engine.evaluate_batch(black_box(&x), &mut ws, &mut y).unwrap()));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
