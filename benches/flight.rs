@@ -1,21 +1,65 @@
 //! One sensor pass, one whole FLC flight, one environment generation.
 use criterion::{Criterion, criterion_group, criterion_main};
-use fuzzypilot_sim::{Density, FlcPlanner, FlightConfig, GeneratorConfig, SensePass, UavParams, env_seed, fly, generate, sense};
+use fuzzypilot_sim::{
+    Density, FlcPlanner, FlightConfig, GeneratorConfig, SensePass, UavParams, env_seed, fly,
+    generate, sense,
+};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let uav = UavParams::default();
-    let g = generate(Density::Moderate, env_seed(0, Density::Moderate, 0), &GeneratorConfig::default(), &uav).unwrap();
-    let fc = FlightConfig { record: false, ..Default::default() };
+    let g = generate(
+        Density::Moderate,
+        env_seed(0, Density::Moderate, 0),
+        &GeneratorConfig::default(),
+        &uav,
+    )
+    .unwrap();
+    let fc = FlightConfig {
+        record: false,
+        ..Default::default()
+    };
     let r = fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &fc).unwrap();
-    eprintln!("benchmark flight: {} steps, outcome {:?}", r.steps, r.outcome);
-    c.bench_function("flight/flc_moderate_0", |b| b.iter(|| fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &fc).unwrap()));
-    let pass = SensePass { r_s: 50.0, r_f: 25.0, fov_half: std::f64::consts::FRAC_PI_2, learn: false };
+    eprintln!(
+        "benchmark flight: {} steps, outcome {:?}",
+        r.steps, r.outcome
+    );
+    c.bench_function("flight/flc_moderate_0", |b| {
+        b.iter(|| fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &fc).unwrap())
+    });
+    let pass = SensePass {
+        r_s: 50.0,
+        r_f: 25.0,
+        fov_half: std::f64::consts::FRAC_PI_2,
+        learn: false,
+    };
     let mut scratch = Vec::new();
     let mut vis = Vec::new();
     let p = fuzzypilot_sim::math::Point::new(g.scenario.start.x, g.scenario.start.y);
-    c.bench_function("sense/one_pass", |b| b.iter(|| sense(&g.world, None, black_box(p), 0.7, pass, Some(&mut vis), &mut scratch)));
-    c.bench_function("generate/moderate", |b| b.iter(|| generate(Density::Moderate, black_box(3), &GeneratorConfig::default(), &uav).unwrap()));
+    c.bench_function("sense/one_pass", |b| {
+        b.iter(|| {
+            sense(
+                &g.world,
+                None,
+                black_box(p),
+                0.7,
+                pass,
+                Some(&mut vis),
+                &mut scratch,
+            )
+        })
+    });
+    c.bench_function("generate/moderate", |b| {
+        b.iter(|| {
+            generate(
+                Density::Moderate,
+                black_box(3),
+                &GeneratorConfig::default(),
+                &uav,
+            )
+            .unwrap()
+        })
+    });
 }
 
 criterion_group!(benches, bench);

@@ -14,14 +14,27 @@ fn bench(c: &mut Criterion) {
         b.iter(|| engine.process(black_box(&[100.0, 0.0, 3000.0, 12.0]), &mut ws, &mut out))
     });
     let n = 10_000;
-    let x: Vec<f64> = (0..n).flat_map(|i| {
-        let f = i as f64;
-        [(f * 7.3) % 100.0, (f * 13.1) % 180.0 - 90.0, (f * 37.7) % 4000.0, (f * 3.9) % 360.0 - 180.0]
-    }).collect();
+    let x: Vec<f64> = (0..n)
+        .flat_map(|i| {
+            let f = i as f64;
+            [
+                (f * 7.3) % 100.0,
+                (f * 13.1) % 180.0 - 90.0,
+                (f * 37.7) % 4000.0,
+                (f * 3.9) % 360.0 - 180.0,
+            ]
+        })
+        .collect();
     let mut y = vec![0.0; 2 * n];
     let mut g = c.benchmark_group("paper_flc/batch");
     g.throughput(Throughput::Elements(n as u64));
-    g.bench_function("10000_rows", |b| b.iter(|| engine.evaluate_batch(black_box(&x), &mut ws, &mut y).unwrap()));
+    g.bench_function("10000_rows", |b| {
+        b.iter(|| {
+            engine
+                .evaluate_batch(black_box(&x), &mut ws, &mut y)
+                .unwrap()
+        })
+    });
     g.finish();
 }
 
