@@ -11,7 +11,10 @@ use fuzzypilot_sim::math::Vec2;
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError};
 use serde::{Deserialize, Serialize};
 
-/// APF gains (tuned as described in docs/baselines.md).
+/// APF gains. The defaults come from the sweep of `examples/tune_apf.rs` over 90 tuning
+/// environments (master seed 1000, disjoint from the study's): failures fall from 55/90 at
+/// k_rep = 1 to a plateau of 22-24/90 from k_rep = 20 up; we take k_rep = 100, rho0 = 30 m
+/// inside the plateau rather than its noisy minimum (docs/baselines.md).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ApfConfig {

@@ -5,8 +5,9 @@ use crate::term::Term;
 /// A straight piece `(x0, y0) -> (x1, y1)` of a piecewise-linear aggregate.
 pub(crate) type Seg = [f64; 4];
 
-/// One activated term of an exactly integrable aggregate: the term, its activation level and
+/// One activated term of an exactly integrable aggregate (test reference form): the term, its activation level and
 /// whether the implication is the product (else the minimum).
+#[cfg(test)]
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PlFunc {
     pub term: usize,
@@ -17,9 +18,12 @@ pub(crate) struct PlFunc {
 /// Scratch buffers for the exact path.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PlScratch {
+    #[cfg(test)]
     pts: Vec<f64>,
     local: Vec<f64>,
     lines: Vec<(f64, f64)>,
+    raw: Vec<(f64, f64, f64, bool)>,
+    active: Vec<usize>,
     fine: Vec<f64>,
     pub segs: Vec<Seg>,
 }
@@ -40,7 +44,9 @@ fn sort_dedup(v: &mut Vec<f64>) {
     v.dedup();
 }
 
-/// Builds the pieces of `max_k imp(level_k, term_k(x))` over `[min, max]`.
+/// Builds the pieces of `max_k imp(level_k, term_k(x))` over `[min, max]` from the terms
+/// directly (the reference for the tabulated form used by the engine).
+#[cfg(test)]
 pub(crate) fn build_segments(
     terms: &[Term],
     funcs: &[PlFunc],
@@ -70,13 +76,13 @@ pub(crate) fn build_segments(
         s.local.clear();
         s.local.push(a);
         s.local.push(b);
-        let mut any = false;
+        s.raw.clear();
         for f in funcs {
             let (m, c) = term_line(&terms[f.term], a, b);
             if m == 0.0 && c == 0.0 {
                 continue;
             }
-            any = true;
+            s.raw.push((m, c, f.level, f.product));
             if !f.product && m != 0.0 {
                 let x = a + (f.level - c) / m;
                 if x > a && x < b {
@@ -84,60 +90,164 @@ pub(crate) fn build_segments(
                 }
             }
         }
-        if !any {
-            s.segs.push([a, 0.0, b, 0.0]);
+        // Zero pieces add no area and no maximum.
+        if s.raw.is_empty() {
             continue;
         }
+        envelope(a, s);
+    }
+}
+
+/// Upper envelope on `(a, b)` of the lines in `s.raw`, with bends at `s.local` (sorted in
+/// here); appends its straight pieces to `s.segs`.
+fn envelope(a: f64, s: &mut PlScratch) {
+    if s.local.len() > 2 {
         sort_dedup(&mut s.local);
-        for v in 0..s.local.len() - 1 {
-            let (c0, c1) = (s.local[v], s.local[v + 1]);
-            if c1 <= c0 {
-                continue;
-            }
-            // The clipped terms are straight on (c0, c1); their upper envelope bends only where
-            // two of them cross.
-            s.lines.clear();
-            let mid = 0.5 * (c0 + c1);
-            for f in funcs {
-                let (m, c) = term_line(&terms[f.term], a, b);
-                let at = |x: f64| c + m * (x - a);
-                let line = if f.product {
-                    (f.level * m, f.level * at(c0))
-                } else if at(mid) >= f.level {
-                    (0.0, f.level)
-                } else {
-                    (m, at(c0))
-                };
-                s.lines.push(line);
-            }
-            s.fine.clear();
-            s.fine.push(c0);
-            s.fine.push(c1);
-            for i in 0..s.lines.len() {
-                for j in i + 1..s.lines.len() {
-                    let (mi, ci) = s.lines[i];
-                    let (mj, cj) = s.lines[j];
-                    if mi != mj {
-                        let x = c0 + (cj - ci) / (mi - mj);
-                        if x > c0 && x < c1 {
-                            s.fine.push(x);
-                        }
+    }
+    for v in 0..s.local.len() - 1 {
+        let (c0, c1) = (s.local[v], s.local[v + 1]);
+        if c1 <= c0 {
+            continue;
+        }
+        // The clipped terms are straight on (c0, c1); their upper envelope bends only where
+        // two of them cross.
+        s.lines.clear();
+        let mid = 0.5 * (c0 + c1);
+        for &(m, c, level, product) in &s.raw {
+            let at = |x: f64| c + m * (x - a);
+            let line = if product {
+                (level * m, level * at(c0))
+            } else if at(mid) >= level {
+                (0.0, level)
+            } else {
+                (m, at(c0))
+            };
+            s.lines.push(line);
+        }
+        s.fine.clear();
+        s.fine.push(c0);
+        s.fine.push(c1);
+        for i in 0..s.lines.len() {
+            for j in i + 1..s.lines.len() {
+                let (mi, ci) = s.lines[i];
+                let (mj, cj) = s.lines[j];
+                if mi != mj {
+                    let x = c0 + (cj - ci) / (mi - mj);
+                    if x > c0 && x < c1 {
+                        s.fine.push(x);
                     }
                 }
             }
+        }
+        if s.fine.len() > 2 {
             sort_dedup(&mut s.fine);
-            let env = |x: f64, lines: &[(f64, f64)]| {
-                lines
-                    .iter()
-                    .fold(0.0f64, |acc, &(m, c)| acc.max(c + m * (x - c0)))
-            };
-            for u in 0..s.fine.len() - 1 {
-                let (e0, e1) = (s.fine[u], s.fine[u + 1]);
-                if e1 > e0 {
-                    s.segs.push([e0, env(e0, &s.lines), e1, env(e1, &s.lines)]);
+        }
+        let env = |x: f64, lines: &[(f64, f64)]| {
+            lines
+                .iter()
+                .fold(0.0f64, |acc, &(m, c)| acc.max(c + m * (x - c0)))
+        };
+        for u in 0..s.fine.len() - 1 {
+            let (e0, e1) = (s.fine[u], s.fine[u + 1]);
+            if e1 > e0 {
+                s.segs.push([e0, env(e0, &s.lines), e1, env(e1, &s.lines)]);
+            }
+        }
+    }
+}
+
+/// The straight pieces of every term of a piecewise-linear output, precomputed at build time:
+/// `xs` are all the terms' breakpoints in the output range, and `lines[k][t]` is term `t`'s
+/// line `(slope, value at xs[k])` on `(xs[k], xs[k+1])`.
+#[derive(Debug, Clone)]
+pub(crate) struct PlTable {
+    xs: Vec<f64>,
+    lines: Vec<Vec<(f64, f64)>>,
+    /// Per term, the intervals where it is not zero: `span[t] = (first, last)` inclusive.
+    span: Vec<(usize, usize)>,
+}
+
+impl PlTable {
+    /// Tabulates `terms` over `[min, max]`.
+    pub(crate) fn new(terms: &[Term], min: f64, max: f64) -> PlTable {
+        let mut xs = vec![min, max];
+        for t in terms {
+            let start = xs.len();
+            t.breakpoints(&mut xs);
+            for x in &mut xs[start..] {
+                *x = x.clamp(min, max);
+            }
+        }
+        xs.retain(|x| x.is_finite());
+        sort_dedup(&mut xs);
+        let lines: Vec<Vec<(f64, f64)>> = xs
+            .windows(2)
+            .map(|w| terms.iter().map(|t| term_line(t, w[0], w[1])).collect())
+            .collect();
+        let span = (0..terms.len())
+            .map(|t| {
+                let nz: Vec<usize> = (0..lines.len())
+                    .filter(|&k| lines[k][t] != (0.0, 0.0))
+                    .collect();
+                match (nz.first(), nz.last()) {
+                    (Some(&a), Some(&b)) => (a, b),
+                    _ => (1, 0),
+                }
+            })
+            .collect();
+        PlTable { xs, lines, span }
+    }
+}
+
+/// [`build_segments`] over a precomputed table; `levels[t]` = (min-implication level,
+/// product-implication level) of term `t`, zero when not activated.
+pub(crate) fn build_segments_table(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) {
+    s.segs.clear();
+    // Only the activated terms, and only over the intervals where they are not zero.
+    s.active.clear();
+    let (mut lo, mut hi) = (usize::MAX, 0);
+    for (t, l) in levels.iter().enumerate() {
+        if (l[0] > 0.0 || l[1] > 0.0) && table.span[t].0 <= table.span[t].1 {
+            s.active.push(t);
+            lo = lo.min(table.span[t].0);
+            hi = hi.max(table.span[t].1);
+        }
+    }
+    if s.active.is_empty() {
+        return;
+    }
+    for k in lo..=hi {
+        let (a, b) = (table.xs[k], table.xs[k + 1]);
+        s.local.clear();
+        s.local.push(a);
+        s.local.push(b);
+        s.raw.clear();
+        for &t in &s.active {
+            if k < table.span[t].0 || k > table.span[t].1 {
+                continue;
+            }
+            let (m, c) = table.lines[k][t];
+            if m == 0.0 && c == 0.0 {
+                continue;
+            }
+            let l = levels[t];
+            for (level, product) in [(l[0], false), (l[1], true)] {
+                if level <= 0.0 {
+                    continue;
+                }
+                s.raw.push((m, c, level, product));
+                if !product && m != 0.0 {
+                    let x = a + (level - c) / m;
+                    if x > a && x < b {
+                        s.local.push(x);
+                    }
                 }
             }
         }
+        if s.raw.is_empty() {
+            continue;
+        }
+        envelope(a, s);
     }
 }
 
@@ -306,6 +416,41 @@ mod tests {
         assert!((centroid_exact(&s.segs) - 1.0).abs() < 1e-14);
         let b = 3.0 - 3.0 / 2f64.sqrt();
         assert!((bisector_exact(&s.segs) - b).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tabulated_segments_equal_direct_ones() {
+        let terms = [
+            tri(0.0, 2.0, 4.0),
+            tri(1.0, 3.0, 6.0),
+            Term::new(
+                "r",
+                Shape::Trapezoid {
+                    a: 3.0,
+                    b: 5.0,
+                    c: 6.0,
+                    d: 6.0,
+                },
+            ),
+        ];
+        let table = PlTable::new(&terms, 0.0, 6.0);
+        for (l0, l1, l2) in [(0.7, 0.4, 0.0), (0.2, 0.9, 0.5), (1.0, 0.0, 0.3)] {
+            let levels = [[l0, 0.0], [0.0, l1], [l2, 0.0]];
+            let funcs: Vec<PlFunc> = [(0, l0, false), (1, l1, true), (2, l2, false)]
+                .into_iter()
+                .filter(|f| f.1 > 0.0)
+                .map(|(term, level, product)| PlFunc {
+                    term,
+                    level,
+                    product,
+                })
+                .collect();
+            let (mut a, mut b) = (PlScratch::default(), PlScratch::default());
+            build_segments(&terms, &funcs, 0.0, 6.0, &mut a);
+            build_segments_table(&table, &levels, &mut b);
+            assert!((centroid_exact(&a.segs) - centroid_exact(&b.segs)).abs() < 1e-13);
+            assert!((bisector_exact(&a.segs) - bisector_exact(&b.segs)).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The compiled, immutable engine and its caller-owned evaluation workspace.
 
-use crate::defuzz::{self, PlFunc, PlScratch};
+use crate::defuzz::{self, PlScratch, PlTable};
 use crate::error::FisError;
 use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis};
 use crate::norm::{Hedge, SNorm, TNorm};
@@ -20,6 +20,8 @@ pub struct Engine {
     blocks: Vec<BlockOps>,
     /// Per output: can the aggregate be integrated exactly?
     exact: Vec<bool>,
+    /// Per exact output: its terms' straight pieces.
+    tables: Vec<Option<PlTable>>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -50,7 +52,6 @@ pub struct Workspace {
     levels: Vec<Vec<[f64; 2]>>,
     previous: Vec<f64>,
     pl: PlScratch,
-    funcs: Vec<PlFunc>,
 }
 
 impl Workspace {
@@ -330,7 +331,7 @@ impl Engine {
             }
             blocks.push(ops);
         }
-        let exact = (0..fis.outputs.len())
+        let exact: Vec<bool> = (0..fis.outputs.len())
             .map(|o| {
                 let v = &fis.outputs[o];
                 v.aggregation == Some(SNorm::Maximum)
@@ -346,6 +347,12 @@ impl Engine {
                     })
             })
             .collect();
+        let tables = fis
+            .outputs
+            .iter()
+            .zip(&exact)
+            .map(|(v, &e)| e.then(|| PlTable::new(&v.terms, v.min, v.max)))
+            .collect();
         Ok(Engine {
             fis,
             input_offsets,
@@ -354,6 +361,7 @@ impl Engine {
             rule_block,
             blocks,
             exact,
+            tables,
         })
     }
 
@@ -408,7 +416,6 @@ impl Engine {
                 .collect(),
             previous: vec![f64::NAN; self.n_outputs()],
             pl: PlScratch::default(),
-            funcs: Vec::with_capacity(16),
         }
     }
 
@@ -478,31 +485,18 @@ impl Engine {
         }
         for (r, rule) in self.rules.iter().enumerate() {
             let ops = self.blocks[self.rule_block[r]];
-            ws.stack.clear();
-            for node in &rule.postfix {
-                match node {
-                    Node::Prop(p) => {
-                        let mut m = if p.term == usize::MAX {
-                            1.0
-                        } else {
-                            ws.memb[p.term]
-                        };
-                        for h in p.hedges.iter().rev() {
-                            m = h.apply(m);
-                        }
-                        ws.stack.push(m);
-                    }
-                    Node::And | Node::Or => {
-                        let b = ws.stack.pop().unwrap_or(f64::NAN);
-                        let a = ws.stack.pop().unwrap_or(f64::NAN);
-                        ws.stack.push(match node {
-                            Node::And => ops.conjunction.map_or(f64::NAN, |t| t.apply(a, b)),
-                            _ => ops.disjunction.map_or(f64::NAN, |s| s.apply(a, b)),
-                        });
-                    }
-                }
-            }
-            let degree = rule.weight * ws.stack.pop().unwrap_or(f64::NAN);
+            let value = if let (Some(terms), Some(conj)) = (
+                &rule.conjunction_of,
+                ops.conjunction.or(Some(TNorm::Minimum)),
+            ) {
+                // a and b and c: left fold, as the postfix form would compute it.
+                let mut it = terms.iter();
+                let first = it.next().map_or(f64::NAN, |&t| ws.memb[t]);
+                it.fold(first, |acc, &t| conj.apply(acc, ws.memb[t]))
+            } else {
+                self.eval_postfix(rule, ops, ws)
+            };
+            let degree = rule.weight * value;
             ws.activations[r] = degree;
             if degree > 0.0 {
                 for (ci, c) in rule.consequents.iter().enumerate() {
@@ -530,6 +524,34 @@ impl Engine {
             ws.previous[o] = y;
             outputs[o] = y;
         }
+    }
+
+    fn eval_postfix(&self, rule: &CompiledRule, ops: BlockOps, ws: &mut Workspace) -> f64 {
+        ws.stack.clear();
+        for node in &rule.postfix {
+            match node {
+                Node::Prop(p) => {
+                    let mut m = if p.term == usize::MAX {
+                        1.0
+                    } else {
+                        ws.memb[p.term]
+                    };
+                    for h in p.hedges.iter().rev() {
+                        m = h.apply(m);
+                    }
+                    ws.stack.push(m);
+                }
+                Node::And | Node::Or => {
+                    let b = ws.stack.pop().unwrap_or(f64::NAN);
+                    let a = ws.stack.pop().unwrap_or(f64::NAN);
+                    ws.stack.push(match node {
+                        Node::And => ops.conjunction.map_or(f64::NAN, |t| t.apply(a, b)),
+                        _ => ops.disjunction.map_or(f64::NAN, |s| s.apply(a, b)),
+                    });
+                }
+            }
+        }
+        ws.stack.pop().unwrap_or(f64::NAN)
     }
 
     fn implication(&self, f: &Fired) -> TNorm {
@@ -585,19 +607,9 @@ impl Engine {
                     let k = usize::from(self.implication(f) == TNorm::AlgebraicProduct);
                     levels[f.term][k] = levels[f.term][k].max(f.degree);
                 }
-                ws.funcs.clear();
-                for (t, l) in levels.iter().enumerate() {
-                    for (level, product) in [(l[0], false), (l[1], true)] {
-                        if level > 0.0 {
-                            ws.funcs.push(PlFunc {
-                                term: t,
-                                level,
-                                product,
-                            });
-                        }
-                    }
+                if let Some(table) = &self.tables[o] {
+                    defuzz::build_segments_table(table, levels, &mut ws.pl);
                 }
-                defuzz::build_segments(&v.terms, &ws.funcs, v.min, v.max, &mut ws.pl);
                 let segs = &ws.pl.segs;
                 match d {
                     Defuzzifier::Centroid { .. } => defuzz::centroid_exact(segs),

@@ -36,6 +36,9 @@ pub(crate) struct Consequent {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct CompiledRule {
     pub postfix: Vec<Node>,
+    /// When the antecedent is a plain conjunction of hedge-free propositions: their term
+    /// indices (the fast path of evaluation).
+    pub conjunction_of: Option<Vec<usize>>,
     pub consequents: Vec<Consequent>,
     pub weight: f64,
 }
@@ -221,8 +224,23 @@ pub(crate) fn parse_rule<N: Names>(text: &str, names: &N) -> Result<CompiledRule
             Some(t) => return Err(format!("expected `and` between consequents, found `{t}`")),
         }
     }
+    let plain = postfix.iter().all(|n| match n {
+        Node::Prop(p) => p.hedges.is_empty() && p.term != usize::MAX,
+        Node::And => true,
+        Node::Or => false,
+    });
+    let conjunction_of = plain.then(|| {
+        postfix
+            .iter()
+            .filter_map(|n| match n {
+                Node::Prop(p) => Some(p.term),
+                _ => None,
+            })
+            .collect()
+    });
     Ok(CompiledRule {
         postfix,
+        conjunction_of,
         consequents,
         weight,
     })
