@@ -107,8 +107,9 @@ def timeseries(result):
     axes[0, 0].set_ylabel("acceleration (m/s²)")
     axes[0, 1].plot(t, tr["turn_rate_rad_s"], lw=0.8)
     axes[0, 1].set_ylabel("turn rate ω (rad/s)")
-    axes[1, 0].plot(t, tr["heading_cmd_deg"], lw=0.8, label="commanded")
-    axes[1, 0].plot(t, tr["heading_deg"], lw=0.8, label="actual")
+    unwrap = lambda d: np.rad2deg(np.unwrap(np.deg2rad(d)))  # noqa: E731 - continuous curves
+    axes[1, 0].plot(t, unwrap(tr["heading_cmd_deg"]), lw=0.8, label="commanded")
+    axes[1, 0].plot(t, unwrap(tr["heading_deg"]), lw=0.8, label="actual")
     axes[1, 0].set_ylabel("heading (deg)")
     axes[1, 0].legend(fontsize=8)
     axes[1, 1].plot(t, tr["speed_cmd_mps"], lw=0.8, label="commanded")
