@@ -28,7 +28,11 @@ pub struct ApfConfig {
 
 impl Default for ApfConfig {
     fn default() -> Self {
-        ApfConfig { k_att: 1.0, k_rep: 100.0, rho0_m: 30.0 }
+        ApfConfig {
+            k_att: 1.0,
+            k_rep: 100.0,
+            rho0_m: 30.0,
+        }
     }
 }
 
