@@ -121,7 +121,7 @@ fn touching_edges_and_a_vertex_inside_another_polygon() {
         [60.0, 180.0],
     );
     let p = optimal_path(&s).unwrap();
-    assert!(!p.path.iter().any(|q| *q == [110.0, 100.0]));
+    assert!(!p.path.contains(&[110.0, 100.0]));
     assert_outside(&s, &p.path);
     // Shortest is around the triangle's left end at x = 20 or the rectangle's right side.
     let left = d([60.0, 20.0], [20.0, 90.0]) + 20.0 + d([20.0, 110.0], [60.0, 180.0]);
