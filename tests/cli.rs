@@ -1,0 +1,175 @@
+//! The `fuzzypilot` binary: outputs, formats, and errors with a non-zero exit status.
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str], stdin: Option<&str>) -> Output {
+    use std::io::Write;
+    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzypilot"));
+    c.args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    let mut child = c.spawn().unwrap();
+    if let Some(s) = stdin {
+        child.stdin.take().unwrap().write_all(s.as_bytes()).unwrap();
+    }
+    drop(child.stdin.take());
+    child.wait_with_output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn fis_eval_reads_csv_and_writes_full_precision() {
+    let o = run(&["fis", "export", "--format", "fll"], None);
+    assert!(o.status.success());
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("paper.fll");
+    std::fs::write(&f, &o.stdout).unwrap();
+    let csv = "target_angle,obstacle_distance,obstacle_angle,target_distance\n0,100,0,3000\n30,20,10,3000\n";
+    let o = run(&["fis", "eval", f.to_str().unwrap()], Some(csv));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "speed,heading_change");
+    // Same numbers as the library, printed so that they parse back bit for bit.
+    let e = fuzzypilot_sim::paper_engine();
+    let mut ws = e.workspace();
+    let mut out = [0.0; 2];
+    e.evaluate(&[20.0, 10.0, 3000.0, 30.0], &mut ws, &mut out)
+        .unwrap();
+    let got: Vec<f64> = lines[2].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(got, out.to_vec());
+    // NaN is written as `nan`: a system where nothing fires.
+    let g = dir.path().join("g.fll");
+    std::fs::write(&g, "Engine: g\nInputVariable: x\n  range: 0 1\n  term: a Triangle 0.5 0.75 1\nOutputVariable: y\n  range: 0 1\n  aggregation: Maximum\n  defuzzifier: Centroid\n  term: b Triangle 0 0.5 1\nRuleBlock: r\n  implication: Minimum\n  rule: if x is a then y is b\n").unwrap();
+    let o = run(&["fis", "eval", g.to_str().unwrap()], Some("x\n0.1\n"));
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), "y\nnan\n");
+}
+
+#[test]
+fn fis_export_formats_round_trip_through_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = "obstacle_distance,obstacle_angle,target_distance,target_angle\n35,-20,800,-75\n";
+    let mut outs = Vec::new();
+    for f in ["fll", "fis", "json"] {
+        let o = run(&["fis", "export", "--format", f], None);
+        assert!(o.status.success());
+        let p = dir.path().join(format!("c.{f}"));
+        std::fs::write(&p, &o.stdout).unwrap();
+        let e = run(&["fis", "eval", p.to_str().unwrap()], Some(csv));
+        assert!(e.status.success(), "{f}: {}", stderr(&e));
+        outs.push(e.stdout);
+    }
+    assert!(outs.windows(2).all(|w| w[0] == w[1]));
+}
+
+#[test]
+fn errors_name_the_problem_and_exit_non_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.fis");
+    std::fs::write(&bad, "[System]\nName='x'\nType='fuzzy'\n").unwrap();
+    let o = run(&["fis", "eval", bad.to_str().unwrap()], Some("a\n1\n"));
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("bad.fis:3: unknown Type `fuzzy`"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["fis", "eval", "/nonexistent/x.fll"], Some(""));
+    assert!(!o.status.success() && stderr(&o).contains("/nonexistent/x.fll"));
+    let p = dir.path().join("p.fll");
+    std::fs::write(&p, fuzzypilot_sim::PAPER_FLL).unwrap();
+    let o = run(
+        &["fis", "eval", p.to_str().unwrap()],
+        Some("obstacle_distance,obstacle_angle,target_distance,target_angle\n1,2,x,4\n"),
+    );
+    assert!(
+        stderr(&o).contains("line 2: `target_distance` value `x` is not a number"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(
+        &["fis", "eval", p.to_str().unwrap()],
+        Some("obstacle_distance\n1\n"),
+    );
+    assert!(
+        stderr(&o).contains("line 1: no column for input `obstacle_angle`"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["montecarlo", "--runs", "0"], None);
+    assert!(!o.status.success() && stderr(&o).contains("--runs must be at least 1"));
+    let o = run(&["montecarlo", "--runs", "1", "--densities", "dense"], None);
+    assert!(
+        stderr(&o).contains("unknown density `dense`"),
+        "{}",
+        stderr(&o)
+    );
+    let s = dir.path().join("s.json");
+    std::fs::write(
+        &s,
+        r#"{"start": {"x": 1, "y": 1}, "targets": [{"x": 5000, "y": 1}]}"#,
+    )
+    .unwrap();
+    let o = run(&["run", "--scenario", s.to_str().unwrap()], None);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("targets[0] (5000, 1) is off the map"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["generate", "--density", "simple", "--seed", "3"], None);
+    let scen: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(scen["obstacles"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn montecarlo_resume_after_a_kill_gives_the_uninterrupted_file() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let args = |d: &std::path::Path| {
+        vec![
+            "montecarlo".to_string(),
+            "--runs".into(),
+            "2".into(),
+            "--densities".into(),
+            "simple,moderate".into(),
+            "--out".into(),
+            d.to_str().unwrap().into(),
+        ]
+    };
+    let full = run(
+        &args(a.path())
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        None,
+    );
+    assert!(full.status.success(), "{}", stderr(&full));
+    let stdout = String::from_utf8_lossy(&full.stdout);
+    assert!(
+        stdout.contains("Table 4") && stdout.contains("| 2.0%"),
+        "{stdout}"
+    );
+    let want = std::fs::read_to_string(a.path().join("runs.csv")).unwrap();
+    // Simulate a kill: keep the header, the first environment's rows and a torn line.
+    let lines: Vec<&str> = want.lines().collect();
+    std::fs::write(
+        b.path().join("runs.csv"),
+        format!(
+            "{}\n{}\n{}\n{}\nmoder",
+            lines[0], lines[1], lines[2], lines[3]
+        ),
+    )
+    .unwrap();
+    let mut r = args(b.path());
+    r.push("--resume".into());
+    let o = run(&r.iter().map(String::as_str).collect::<Vec<_>>(), None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(b.path().join("runs.csv")).unwrap(),
+        want
+    );
+}
