@@ -155,3 +155,18 @@ fn a_target_walled_off_has_no_path() {
         "no path from the start to target 0: obstacles separate them"
     );
 }
+
+#[test]
+fn regression_seed0_complex_82_path_runs_along_an_obstacle_edge() {
+    // The exact orientation test called the rounded midpoint of a piece running along a wall
+    // "inside"; the study's complex environments 82 and 233 (seed 0) then had no path.
+    let cfg = fuzzypilot_sim::GeneratorConfig::default();
+    let uav = fuzzypilot_sim::UavParams::default();
+    for seed in [16116136779062134464u64, 1768956096297557119] {
+        let g =
+            fuzzypilot_sim::generate(fuzzypilot_sim::Density::Complex, seed, &cfg, &uav).unwrap();
+        let p = optimal_path(&g.scenario).unwrap();
+        assert!(p.length > g.scenario.straight_route_length());
+        assert_outside(&g.scenario, &p.path);
+    }
+}

@@ -222,6 +222,7 @@ impl FreeSpace {
             p[1].max(q[1]),
         ];
         let mut ts: Vec<f64> = vec![0.0, 1.0];
+        let mut along: Vec<(f64, f64)> = Vec::new();
         let len2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
         let param = |x: P| ((x[0] - p[0]) * (q[0] - p[0]) + (x[1] - p[1]) * (q[1] - p[1])) / len2;
         for (a, b, eb) in &self.edges {
@@ -232,6 +233,14 @@ impl FreeSpace {
             let (d3, d4) = (orient(*a, *b, p), orient(*a, *b, q));
             if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
                 return false; // proper crossing of a wall
+            }
+            if d1 == 0.0 && d2 == 0.0 {
+                // Collinear with this wall: the overlap runs along the boundary, which is free.
+                let (ta, tb) = (param(*a), param(*b));
+                let (lo, hi) = (ta.min(tb).max(0.0), ta.max(tb).min(1.0));
+                if hi > lo {
+                    along.push((lo, hi));
+                }
             }
             // Touching points split the segment; each piece is tested below.
             for (d, x) in [(d1, *a), (d2, *b)] {
@@ -247,7 +256,10 @@ impl FreeSpace {
         ts.dedup();
         ts.windows(2).all(|w| {
             let t = 0.5 * (w[0] + w[1]);
-            self.contains([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])])
+            // A rounded midpoint of a piece along a wall is not exactly on it: decide by the
+            // exact collinearity found above instead.
+            along.iter().any(|&(lo, hi)| lo <= w[0] && w[1] <= hi)
+                || self.contains([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])])
         })
     }
 }
