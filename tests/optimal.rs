@@ -159,14 +159,12 @@ fn a_target_walled_off_has_no_path() {
 #[test]
 fn regression_seed0_complex_82_path_runs_along_an_obstacle_edge() {
     // The exact orientation test called the rounded midpoint of a piece running along a wall
-    // "inside"; the study's complex environments 82 and 233 (seed 0) then had no path.
-    let cfg = fuzzypilot_sim::GeneratorConfig::default();
-    let uav = fuzzypilot_sim::UavParams::default();
-    for seed in [16116136779062134464u64, 1768956096297557119] {
-        let g =
-            fuzzypilot_sim::generate(fuzzypilot_sim::Density::Complex, seed, &cfg, &uav).unwrap();
-        let p = optimal_path(&g.scenario).unwrap();
-        assert!(p.length > g.scenario.straight_route_length());
-        assert_outside(&g.scenario, &p.path);
+    // "inside"; these two environments (complex 82 and 233 of the first seed-0 study, saved as
+    // JSON) then had no path.
+    for f in ["regression_complex_82.json", "regression_complex_233.json"] {
+        let s = Scenario::load(format!("{}/tests/data/{f}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let p = optimal_path(&s).unwrap();
+        assert!(p.length > s.straight_route_length());
+        assert_outside(&s, &p.path);
     }
 }

@@ -8,9 +8,8 @@
 //! measured on the grid and the whole draw repeated until it falls in the density's band.
 //! Targets are uniform on the map (50 m margin), at least `r_f` from every obstacle and at least
 //! 500 m from the start (so that every flight has a route to judge), and must be reachable from
-//! the start by a route with `r_f / 2` clearance, checked on a 5 m lattice.
-
-use std::collections::VecDeque;
+//! the start by a route with at least `r_f / 2` clearance, checked (conservatively) on a 10 m
+//! lattice.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -310,7 +309,7 @@ impl Reachability {
     /// Flood fill from `start` over lattice cells whose centre is at least `clearance` from
     /// every occupied fine cell (distance by a breadth-first chamfer, never an overestimate).
     pub fn new(world: &World, start: Point, clearance: f64) -> Self {
-        let cell = 5.0;
+        let cell = 10.0;
         let nx = (world.spec.width_m / cell).ceil() as usize;
         let ny = (world.spec.height_m / cell).ceil() as usize;
         let mut blocked = vec![false; nx * ny];
@@ -318,6 +317,14 @@ impl Reachability {
         let (fw, fh) = (world.w(), world.h());
         let wpr = fw.div_ceil(64);
         let mut acc = vec![0u64; wpr];
+        let cols: Vec<(usize, usize)> = (0..nx)
+            .map(|ci| {
+                (
+                    ((ci as f64 * cell) / f).floor() as usize,
+                    ((((ci + 1) as f64 * cell) / f).ceil() as usize).min(fw),
+                )
+            })
+            .collect();
         // OR the fine rows of each lattice row together, then test each lattice column's bits.
         for cj in 0..ny {
             let j0 = ((cj as f64 * cell) / f).floor() as usize;
@@ -328,42 +335,51 @@ impl Reachability {
                     *a |= *w;
                 }
             }
-            for ci in 0..nx {
-                let i0 = ((ci as f64 * cell) / f).floor() as usize;
-                let i1 = ((((ci + 1) as f64 * cell) / f).ceil() as usize).min(fw);
+            for (ci, &(i0, i1)) in cols.iter().enumerate() {
                 blocked[cj * nx + ci] = BitGrid::any_in(&acc, i0, i1);
             }
         }
-        // Chebyshev distance in lattice cells from blocked cells; a cell at distance k has its
-        // centre at least (k - 0.5) cells from any blocked fine cell.
-        let mut dist = vec![u32::MAX; nx * ny];
-        let mut q = VecDeque::new();
-        for (k, b) in blocked.iter().enumerate() {
-            if *b {
-                dist[k] = 0;
-                q.push_back(k);
-            }
-        }
-        while let Some(k) = q.pop_front() {
-            let (x, y) = ((k % nx) as i64, (k / nx) as i64);
-            for (dx, dy) in [
-                (-1, -1),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
-                let (a, b) = (x + dx, y + dy);
-                if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
-                    let n = b as usize * nx + a as usize;
-                    if dist[n] == u32::MAX {
-                        dist[n] = dist[k] + 1;
-                        q.push_back(n);
+        // Chebyshev distance in lattice cells from blocked cells (two raster passes, exact for
+        // the 8-neighbourhood); a cell at distance k has its centre at least (k - 0.5) cells
+        // from any blocked fine cell.
+        let big = u32::MAX / 2;
+        let mut dist: Vec<u32> = blocked.iter().map(|&b| if b { 0 } else { big }).collect();
+        for y in 0..ny {
+            for x in 0..nx {
+                let k = y * nx + x;
+                let mut d = dist[k];
+                if x > 0 {
+                    d = d.min(dist[k - 1] + 1);
+                }
+                if y > 0 {
+                    d = d.min(dist[k - nx] + 1);
+                    if x > 0 {
+                        d = d.min(dist[k - nx - 1] + 1);
+                    }
+                    if x + 1 < nx {
+                        d = d.min(dist[k - nx + 1] + 1);
                     }
                 }
+                dist[k] = d;
+            }
+        }
+        for y in (0..ny).rev() {
+            for x in (0..nx).rev() {
+                let k = y * nx + x;
+                let mut d = dist[k];
+                if x + 1 < nx {
+                    d = d.min(dist[k + 1] + 1);
+                }
+                if y + 1 < ny {
+                    d = d.min(dist[k + nx] + 1);
+                    if x + 1 < nx {
+                        d = d.min(dist[k + nx + 1] + 1);
+                    }
+                    if x > 0 {
+                        d = d.min(dist[k + nx - 1] + 1);
+                    }
+                }
+                dist[k] = d;
             }
         }
         let need = (clearance / cell + 0.5).ceil() as u32;
@@ -373,8 +389,8 @@ impl Reachability {
             ((start.y / cell) as usize).min(ny - 1) * nx + ((start.x / cell) as usize).min(nx - 1);
         // The start itself is validated separately; begin from its cell even if near a wall.
         reached[s] = true;
-        q.push_back(s);
-        while let Some(k) = q.pop_front() {
+        let mut q = vec![s];
+        while let Some(k) = q.pop() {
             let (x, y) = ((k % nx) as i64, (k / nx) as i64);
             for (dx, dy) in [(0, -1), (-1, 0), (1, 0), (0, 1)] {
                 let (a, b) = (x + dx, y + dy);
@@ -382,7 +398,7 @@ impl Reachability {
                     let n = b as usize * nx + a as usize;
                     if !reached[n] && free(n) {
                         reached[n] = true;
-                        q.push_back(n);
+                        q.push(n);
                     }
                 }
             }
