@@ -104,6 +104,24 @@ fn envelope(a: f64, s: &mut PlScratch) {
     if s.local.len() > 2 {
         sort_dedup(&mut s.local);
     }
+    if let [(m, c, level, product)] = s.raw[..] {
+        // One line: no crossings between lines, only the bend where it meets its level.
+        let at = |x: f64| c + m * (x - a);
+        for v in 0..s.local.len() - 1 {
+            let (c0, c1) = (s.local[v], s.local[v + 1]);
+            if c1 > c0 {
+                let (y0, y1) = if product {
+                    (level * at(c0), level * at(c1))
+                } else if at(0.5 * (c0 + c1)) >= level {
+                    (level, level)
+                } else {
+                    (at(c0), at(c1))
+                };
+                s.segs.push([c0, y0.max(0.0), c1, y1.max(0.0)]);
+            }
+        }
+        return;
+    }
     for v in 0..s.local.len() - 1 {
         let (c0, c1) = (s.local[v], s.local[v + 1]);
         if c1 <= c0 {

@@ -50,6 +50,7 @@ pub struct Workspace {
     activations: Vec<f64>,
     fired: Vec<Vec<Fired>>,
     levels: Vec<Vec<[f64; 2]>>,
+    any_fired: Vec<bool>,
     previous: Vec<f64>,
     pl: PlScratch,
 }
@@ -415,6 +416,7 @@ impl Engine {
                 .map(|o| vec![[0.0; 2]; o.terms.len()])
                 .collect(),
             previous: vec![f64::NAN; self.n_outputs()],
+            any_fired: vec![false; self.n_outputs()],
             pl: PlScratch::default(),
         }
     }
@@ -483,6 +485,12 @@ impl Engine {
         for f in &mut ws.fired {
             f.clear();
         }
+        for (o, levels) in ws.levels.iter_mut().enumerate() {
+            if self.exact[o] {
+                levels.iter_mut().for_each(|l| *l = [0.0; 2]);
+                ws.any_fired[o] = false;
+            }
+        }
         for (r, rule) in self.rules.iter().enumerate() {
             let ops = self.blocks[self.rule_block[r]];
             let value = if let (Some(terms), Some(conj)) = (
@@ -499,13 +507,22 @@ impl Engine {
             let degree = rule.weight * value;
             ws.activations[r] = degree;
             if degree > 0.0 {
+                let product = usize::from(ops.implication == Some(TNorm::AlgebraicProduct));
                 for (ci, c) in rule.consequents.iter().enumerate() {
-                    ws.fired[c.output].push(Fired {
-                        term: c.term,
-                        degree,
-                        rule: r,
-                        consequent: ci,
-                    });
+                    if self.exact[c.output] {
+                        // With max aggregation, rules sharing a term and implication reduce to
+                        // the strongest: max(min(a, f), min(b, f)) = min(max(a, b), f).
+                        let l = &mut ws.levels[c.output][c.term][product];
+                        *l = l.max(degree);
+                        ws.any_fired[c.output] = true;
+                    } else {
+                        ws.fired[c.output].push(Fired {
+                            term: c.term,
+                            degree,
+                            rule: r,
+                            consequent: ci,
+                        });
+                    }
                 }
             }
         }
@@ -567,6 +584,13 @@ impl Engine {
     /// The aggregated membership of output `o` at `x` (fuzzylite's `Aggregated::membership`).
     fn aggregated(&self, o: usize, ws: &Workspace, x: f64) -> f64 {
         let v = &self.fis.outputs[o];
+        if self.exact[o] {
+            // Levels per term and implication (see `process`); max aggregation.
+            return ws.levels[o].iter().zip(&v.terms).fold(0.0, |acc, (l, t)| {
+                let m = t.membership(x, &ws.inputs);
+                acc.max(l[0].min(m)).max(l[1] * m)
+            });
+        }
         let agg = v.aggregation.unwrap_or(SNorm::Maximum);
         ws.fired[o].iter().fold(0.0, |acc, f| {
             let mut m = v.terms[f.term].membership(x, &ws.inputs);
@@ -579,7 +603,11 @@ impl Engine {
 
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
         let v = &self.fis.outputs[o];
-        if ws.fired[o].is_empty() {
+        if if self.exact[o] {
+            !ws.any_fired[o]
+        } else {
+            ws.fired[o].is_empty()
+        } {
             return f64::NAN;
         }
         match v.defuzzifier {
@@ -599,14 +627,7 @@ impl Engine {
                 }
             }
             d if self.exact[o] => {
-                // With max aggregation, rules sharing a term and implication reduce to the
-                // strongest one: max(min(a, f), min(b, f)) = min(max(a, b), f).
-                let levels = &mut ws.levels[o];
-                levels.iter_mut().for_each(|l| *l = [0.0; 2]);
-                for f in &ws.fired[o] {
-                    let k = usize::from(self.implication(f) == TNorm::AlgebraicProduct);
-                    levels[f.term][k] = levels[f.term][k].max(f.degree);
-                }
+                let levels = &ws.levels[o];
                 if let Some(table) = &self.tables[o] {
                     defuzz::build_segments_table(table, levels, &mut ws.pl);
                 }
