@@ -60,7 +60,7 @@ impl Default for FlightConfig {
         FlightConfig {
             target_radius_m: 10.0,
             time_limit_s: None,
-            stuck_window_s: 120.0,
+            stuck_window_s: 300.0,
             progress_m: 1.0,
             record: true,
         }
