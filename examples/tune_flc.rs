@@ -13,17 +13,42 @@ fn scaled(sd: f64, sa: f64) -> Engine {
     for t in &mut fis.inputs[0].terms {
         let f = |x: f64| if x <= 40.0 { x * sd } else { x };
         t.shape = match t.shape.clone() {
-            Shape::Trapezoid { a, b, c, d } if t.name != "very_far" && t.name != "far" => Shape::Trapezoid { a: f(a), b: f(b), c: f(c), d: f(d) },
-            Shape::Triangle { a, b, c } => Shape::Triangle { a: f(a), b: f(b), c: f(c) },
-            Shape::Trapezoid { a, b, c, d } if t.name == "far" => Shape::Trapezoid { a: f(a), b: f(b).min(c), c, d },
+            Shape::Trapezoid { a, b, c, d } if t.name != "very_far" && t.name != "far" => {
+                Shape::Trapezoid {
+                    a: f(a),
+                    b: f(b),
+                    c: f(c),
+                    d: f(d),
+                }
+            }
+            Shape::Triangle { a, b, c } => Shape::Triangle {
+                a: f(a),
+                b: f(b),
+                c: f(c),
+            },
+            Shape::Trapezoid { a, b, c, d } if t.name == "far" => Shape::Trapezoid {
+                a: f(a),
+                b: f(b).min(c),
+                c,
+                d,
+            },
             s => s,
         };
     }
     for t in &mut fis.inputs[1].terms {
         let f = |x: f64| (x * sa).clamp(-90.0, 90.0);
         t.shape = match t.shape.clone() {
-            Shape::Trapezoid { a, b, c, d } => Shape::Trapezoid { a: f(a), b: f(b), c: f(c), d: f(d) },
-            Shape::Triangle { a, b, c } => Shape::Triangle { a: f(a), b: f(b), c: f(c) },
+            Shape::Trapezoid { a, b, c, d } => Shape::Trapezoid {
+                a: f(a),
+                b: f(b),
+                c: f(c),
+                d: f(d),
+            },
+            Shape::Triangle { a, b, c } => Shape::Triangle {
+                a: f(a),
+                b: f(b),
+                c: f(c),
+            },
             s => s,
         };
     }
@@ -39,7 +64,10 @@ fn main() {
         .into_par_iter()
         .map(|(d, i)| generate(d, env_seed(1000, d, i), &GeneratorConfig::default(), &uav).unwrap())
         .collect();
-    let fc = FlightConfig { record: false, ..Default::default() };
+    let fc = FlightConfig {
+        record: false,
+        ..Default::default()
+    };
     let mut results = Vec::new();
     for &sd in &[0.6, 0.8, 1.0, 1.2, 1.4] {
         for &sa in &[0.7, 1.0, 1.3] {
@@ -47,17 +75,35 @@ fn main() {
             let out: Vec<(bool, f64)> = envs
                 .par_iter()
                 .map(|g| {
-                    let r = fly(&g.scenario, &g.world, &mut FlcPlanner::new(e.clone()).unwrap(), &fc).unwrap();
-                    (r.outcome == Outcome::Reached, r.distance_m / g.scenario.straight_route_length())
+                    let r = fly(
+                        &g.scenario,
+                        &g.world,
+                        &mut FlcPlanner::new(e.clone()).unwrap(),
+                        &fc,
+                    )
+                    .unwrap();
+                    (
+                        r.outcome == Outcome::Reached,
+                        r.distance_m / g.scenario.straight_route_length(),
+                    )
                 })
                 .collect();
             let fails = out.iter().filter(|o| !o.0).count();
             let ok: Vec<f64> = out.iter().filter(|o| o.0).map(|o| o.1).collect();
             let mean = ok.iter().sum::<f64>() / ok.len().max(1) as f64;
-            println!("sd {sd:>4} sa {sa:>4}: failures {fails:>3}/{}  mean D/straight {mean:.3}", out.len());
+            println!(
+                "sd {sd:>4} sa {sa:>4}: failures {fails:>3}/{}  mean D/straight {mean:.3}",
+                out.len()
+            );
             results.push((fails, mean, sd, sa));
         }
     }
     results.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    println!("best: sd {} sa {} ({} failures of {})", results[0].2, results[0].3, results[0].0, envs.len());
+    println!(
+        "best: sd {} sa {} ({} failures of {})",
+        results[0].2,
+        results[0].3,
+        results[0].0,
+        envs.len()
+    );
 }

@@ -1,7 +1,9 @@
 //! The visibility-graph optimum: hand-computed lengths and merged-polygon cases.
 
 use fuzzypilot_baselines::optimal_path;
-use fuzzypilot_sim::{Scenario, point_in_polygon};
+use fuzzypilot_sim::Scenario;
+use parry2d_f64::math::Point as PPoint;
+use parry2d_f64::utils::point_in_poly2d;
 
 fn scene(obstacles: &[Vec<[f64; 2]>], start: [f64; 2], target: [f64; 2]) -> Scenario {
     let obs: Vec<String> = obstacles
@@ -33,10 +35,13 @@ fn assert_outside(s: &Scenario, path: &[[f64; 2]]) {
                 w[0][1] + t * (w[1][1] - w[0][1]),
             ];
             for o in &s.obstacles {
-                // Shrink-test: a point strictly inside stays inside when nudged in every direction.
+                // Shrink-test: a point strictly inside stays inside when nudged in every
+                // direction. parry's point-in-polygon is the independent reference.
+                let poly: Vec<PPoint<f64>> =
+                    o.vertices.iter().map(|v| PPoint::new(v[0], v[1])).collect();
                 let inside = [[0.01, 0.0], [-0.01, 0.0], [0.0, 0.01], [0.0, -0.01]]
                     .iter()
-                    .all(|e| point_in_polygon([p[0] + e[0], p[1] + e[1]], &o.vertices));
+                    .all(|e| point_in_poly2d(&PPoint::new(p[0] + e[0], p[1] + e[1]), &poly));
                 assert!(!inside, "path point {p:?} is inside an obstacle");
             }
         }
@@ -166,5 +171,18 @@ fn regression_seed0_complex_82_path_runs_along_an_obstacle_edge() {
         let p = optimal_path(&s).unwrap();
         assert!(p.length > s.straight_route_length());
         assert_outside(&s, &p.path);
+    }
+}
+
+#[test]
+fn the_reference_point_in_polygon_sees_insides_of_both_orientations() {
+    let ccw: Vec<PPoint<f64>> = rect(80.0, 80.0, 120.0, 120.0)
+        .iter()
+        .map(|v| PPoint::new(v[0], v[1]))
+        .collect();
+    let cw: Vec<PPoint<f64>> = ccw.iter().rev().copied().collect();
+    for poly in [&ccw, &cw] {
+        assert!(point_in_poly2d(&PPoint::new(100.0, 100.0), poly));
+        assert!(!point_in_poly2d(&PPoint::new(130.0, 100.0), poly));
     }
 }

@@ -63,3 +63,20 @@ def test_redefinition_closes_a_narrow_gap():
     cells = fp.redefined_cells(fp.Scenario.from_json(json.dumps(two)))
     in_gap = (cells[:, 0] > 400) & (cells[:, 0] < 440) & (cells[:, 1] > 490) & (cells[:, 1] < 510)
     assert in_gap.sum() > 20
+
+
+def test_optimal_path_checked_with_shapely():
+    from shapely.geometry import LineString, Polygon
+    from shapely.ops import unary_union
+
+    for density, seed in [("simple", 4), ("moderate", 9), ("complex", 13)]:
+        s = fp.generate(density, seed)
+        length, path = fp.optimal(s)
+        line = LineString(path)
+        assert line.length == pytest.approx(length, rel=1e-12)
+        blocked = unary_union([Polygon(v) for v in s.obstacles])
+        # The route may touch walls but never pass through an obstacle's interior.
+        assert line.intersection(blocked.buffer(-0.01)).length == 0.0
+        # ...and it does run along them (a straight line would have gone through).
+        assert LineString([path[0], path[-1]]).intersection(blocked).length > 0.0 or len(path) == 2
+        assert tuple(path[0]) == s.start[:2] and tuple(path[-1]) == tuple(s.targets[-1])
