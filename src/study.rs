@@ -355,7 +355,7 @@ pub fn run_study(
     spec: &StudySpec,
     cfg: &StudyConfig,
     skip: &BTreeSet<(Density, u64)>,
-    mut on_env: impl FnMut(&[RunRow]) -> Result<(), StudyError>,
+    mut on_env: impl FnMut(&[RunRow]) -> Result<(), StudyError> + Send,
 ) -> Result<Vec<RunRow>, StudyError> {
     spec.validate()?;
     let planners = Planners::new(cfg)?;
@@ -368,31 +368,32 @@ pub fn run_study(
     let (tx, rx) = std::sync::mpsc::channel::<Result<Vec<RunRow>, StudyError>>();
     let mut all = Vec::new();
     let mut first_err = None;
+    // The flights run on the caller's rayon pool (so `--threads` holds); a plain thread
+    // receives the finished environments and hands them to `on_env` in completion order.
     std::thread::scope(|scope| {
-        let planners = &planners;
-        let jobs = &jobs;
-        scope.spawn(move || {
-            jobs.par_iter().for_each_with(tx, |tx, &(d, i)| {
-                let _ = tx.send(run_environment(spec, planners, d, i));
-            });
-        });
-        for res in rx {
-            match res {
-                Ok(rows) => {
-                    if first_err.is_none()
-                        && let Err(e) = on_env(&rows)
-                    {
-                        first_err = Some(e);
+        let collector = scope.spawn(|| {
+            for res in rx {
+                match res {
+                    Ok(rows) => {
+                        if first_err.is_none()
+                            && let Err(e) = on_env(&rows)
+                        {
+                            first_err = Some(e);
+                        }
+                        all.extend(rows);
                     }
-                    all.extend(rows);
-                }
-                Err(e) => {
-                    if first_err.is_none() {
-                        first_err = Some(e);
+                    Err(e) => {
+                        if first_err.is_none() {
+                            first_err = Some(e);
+                        }
                     }
                 }
             }
-        }
+        });
+        jobs.par_iter().for_each_with(tx, |tx, &(d, i)| {
+            let _ = tx.send(run_environment(spec, &planners, d, i));
+        });
+        collector.join().expect("the collector does not panic");
     });
     if let Some(e) = first_err {
         return Err(e);

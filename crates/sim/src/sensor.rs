@@ -236,7 +236,7 @@ pub fn sense(
     mut visible: Option<&mut Vec<Point>>,
     scratch: &mut Vec<u32>,
 ) -> SenseSummary {
-    let reach = opts.r_s + 2.0 * BLOCK as f64 * world.spec.cell_m;
+    let reach = opts.r_s + BLOCK as f64 * world.spec.cell_m;
     let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
     let dir = Vec2::new(heading.cos(), heading.sin());
     let cos_fov = opts.fov_half.cos();
