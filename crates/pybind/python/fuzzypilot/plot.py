@@ -140,7 +140,7 @@ def optimality_hist(study, *, density: Optional[str] = None, planners: Sequence[
             j = j[np.isfinite(j)]
             ax.hist(np.clip(100 * (j - 1), bins[0], bins[-1]), bins=bins, alpha=0.6, label=f"{p} (n={len(j)})")
         ax.set_title(f"{d} environments")
-        ax.set_xlabel("extra distance over optimal (%)")
+        ax.set_xlabel(f"extra distance over optimal (%; the last bin holds all >= {bins[-2]:g})")
         ax.set_ylabel("cases")
         ax.legend(fontsize=8)
     fig.tight_layout()
