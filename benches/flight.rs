@@ -49,6 +49,16 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    let complex = generate(
+        Density::Complex,
+        env_seed(0, Density::Complex, 0),
+        &GeneratorConfig::default(),
+        &uav,
+    )
+    .unwrap();
+    c.bench_function("optimal/complex_15_obstacles", |b| {
+        b.iter(|| fuzzypilot_baselines::optimal_path(black_box(&complex.scenario)).unwrap())
+    });
     c.bench_function("generate/moderate", |b| {
         b.iter(|| {
             generate(
