@@ -22,6 +22,22 @@ pub struct Engine {
     exact: Vec<bool>,
     /// Per exact output: its terms' straight pieces.
     tables: Vec<Option<PlTable>>,
+    /// Start of each output's terms in the flat level table (and the total at the end).
+    level_off: Vec<usize>,
+    /// The compact form of every rule, when all are plain conjunctions into exact outputs.
+    fast_rules: Option<Vec<FastRule>>,
+}
+
+/// A rule in the compact form of the fast path.
+#[derive(Debug, Clone)]
+struct FastRule {
+    props: [u32; 4],
+    n_props: u8,
+    conjunction: TNorm,
+    weight: f64,
+    /// (flat level slot, product implication?, output)
+    slots: [(u32, u8, u32); 4],
+    n_slots: u8,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -49,7 +65,9 @@ pub struct Workspace {
     stack: Vec<f64>,
     activations: Vec<f64>,
     fired: Vec<Vec<Fired>>,
-    levels: Vec<Vec<[f64; 2]>>,
+    /// Activation levels (min, product implication) of the terms of exactly integrable
+    /// outputs, flat (see `Engine::level_off`).
+    levels: Vec<[f64; 2]>,
     any_fired: Vec<bool>,
     previous: Vec<f64>,
     pl: PlScratch,
@@ -354,6 +372,43 @@ impl Engine {
             .zip(&exact)
             .map(|(v, &e)| e.then(|| PlTable::new(&v.terms, v.min, v.max)))
             .collect();
+        let mut level_off = vec![0];
+        for v in &fis.outputs {
+            level_off.push(level_off.last().copied().unwrap_or(0) + v.terms.len());
+        }
+        let fast_rules = rules
+            .iter()
+            .zip(&rule_block)
+            .map(|(r, &b)| {
+                let props = r.conjunction_of.as_ref()?;
+                if props.is_empty() || props.len() > 4 || r.consequents.len() > 4 {
+                    return None;
+                }
+                let mut fr = FastRule {
+                    props: [0; 4],
+                    n_props: props.len() as u8,
+                    conjunction: blocks[b].conjunction.unwrap_or(TNorm::Minimum),
+                    weight: r.weight,
+                    slots: [(0, 0, 0); 4],
+                    n_slots: r.consequents.len() as u8,
+                };
+                for (k, &t) in props.iter().enumerate() {
+                    fr.props[k] = t as u32;
+                }
+                let product = u8::from(blocks[b].implication == Some(TNorm::AlgebraicProduct));
+                for (k, c) in r.consequents.iter().enumerate() {
+                    if !exact[c.output] {
+                        return None;
+                    }
+                    fr.slots[k] = (
+                        (level_off[c.output] + c.term) as u32,
+                        product,
+                        c.output as u32,
+                    );
+                }
+                Some(fr)
+            })
+            .collect::<Option<Vec<_>>>();
         Ok(Engine {
             fis,
             input_offsets,
@@ -363,6 +418,8 @@ impl Engine {
             blocks,
             exact,
             tables,
+            level_off,
+            fast_rules,
         })
     }
 
@@ -409,12 +466,7 @@ impl Engine {
             stack: Vec::with_capacity(16),
             activations: vec![0.0; self.rules.len()],
             fired: vec![Vec::with_capacity(16); self.n_outputs()],
-            levels: self
-                .fis
-                .outputs
-                .iter()
-                .map(|o| vec![[0.0; 2]; o.terms.len()])
-                .collect(),
+            levels: vec![[0.0; 2]; self.level_off.last().copied().unwrap_or(0)],
             previous: vec![f64::NAN; self.n_outputs()],
             any_fired: vec![false; self.n_outputs()],
             pl: PlScratch::default(),
@@ -485,12 +537,47 @@ impl Engine {
         for f in &mut ws.fired {
             f.clear();
         }
-        for (o, levels) in ws.levels.iter_mut().enumerate() {
-            if self.exact[o] {
-                levels.iter_mut().for_each(|l| *l = [0.0; 2]);
-                ws.any_fired[o] = false;
+        ws.levels.iter_mut().for_each(|l| *l = [0.0; 2]);
+        ws.any_fired.iter_mut().for_each(|f| *f = false);
+        if let Some(fast) = &self.fast_rules {
+            // Every rule is a plain conjunction into exactly integrable outputs.
+            for (r, fr) in fast.iter().enumerate() {
+                let mut v = ws.memb[fr.props[0] as usize];
+                for &t in &fr.props[1..fr.n_props as usize] {
+                    v = fr.conjunction.apply(v, ws.memb[t as usize]);
+                }
+                let degree = fr.weight * v;
+                ws.activations[r] = degree;
+                if degree > 0.0 {
+                    for &(slot, product, o) in &fr.slots[..fr.n_slots as usize] {
+                        let l = &mut ws.levels[slot as usize][product as usize];
+                        *l = l.max(degree);
+                        ws.any_fired[o as usize] = true;
+                    }
+                }
             }
+        } else {
+            self.activate_rules(ws);
         }
+        for (o, v) in self.fis.outputs.iter().enumerate() {
+            let mut y = self.defuzzify(o, ws);
+            if y.is_nan() {
+                y = if v.lock_previous && !ws.previous[o].is_nan() {
+                    ws.previous[o]
+                } else {
+                    v.default.unwrap_or(f64::NAN)
+                };
+            }
+            if v.lock_range && !y.is_nan() {
+                y = y.clamp(v.min, v.max);
+            }
+            ws.previous[o] = y;
+            outputs[o] = y;
+        }
+    }
+
+    /// The general rule loop (any antecedent, any output).
+    fn activate_rules(&self, ws: &mut Workspace) {
         for (r, rule) in self.rules.iter().enumerate() {
             let ops = self.blocks[self.rule_block[r]];
             let value = if let (Some(terms), Some(conj)) = (
@@ -512,7 +599,7 @@ impl Engine {
                     if self.exact[c.output] {
                         // With max aggregation, rules sharing a term and implication reduce to
                         // the strongest: max(min(a, f), min(b, f)) = min(max(a, b), f).
-                        let l = &mut ws.levels[c.output][c.term][product];
+                        let l = &mut ws.levels[self.level_off[c.output] + c.term][product];
                         *l = l.max(degree);
                         ws.any_fired[c.output] = true;
                     } else {
@@ -525,21 +612,6 @@ impl Engine {
                     }
                 }
             }
-        }
-        for (o, v) in self.fis.outputs.iter().enumerate() {
-            let mut y = self.defuzzify(o, ws);
-            if y.is_nan() {
-                y = if v.lock_previous && !ws.previous[o].is_nan() {
-                    ws.previous[o]
-                } else {
-                    v.default.unwrap_or(f64::NAN)
-                };
-            }
-            if v.lock_range && !y.is_nan() {
-                y = y.clamp(v.min, v.max);
-            }
-            ws.previous[o] = y;
-            outputs[o] = y;
         }
     }
 
@@ -586,10 +658,13 @@ impl Engine {
         let v = &self.fis.outputs[o];
         if self.exact[o] {
             // Levels per term and implication (see `process`); max aggregation.
-            return ws.levels[o].iter().zip(&v.terms).fold(0.0, |acc, (l, t)| {
-                let m = t.membership(x, &ws.inputs);
-                acc.max(l[0].min(m)).max(l[1] * m)
-            });
+            return ws.levels[self.level_off[o]..self.level_off[o + 1]]
+                .iter()
+                .zip(&v.terms)
+                .fold(0.0, |acc, (l, t)| {
+                    let m = t.membership(x, &ws.inputs);
+                    acc.max(l[0].min(m)).max(l[1] * m)
+                });
         }
         let agg = v.aggregation.unwrap_or(SNorm::Maximum);
         ws.fired[o].iter().fold(0.0, |acc, f| {
@@ -627,7 +702,7 @@ impl Engine {
                 }
             }
             d if self.exact[o] => {
-                let levels = &ws.levels[o];
+                let levels = &ws.levels[self.level_off[o]..self.level_off[o + 1]];
                 if let Some(table) = &self.tables[o] {
                     defuzz::build_segments_table(table, levels, &mut ws.pl);
                 }
