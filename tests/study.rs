@@ -141,3 +141,12 @@ fn bad_options_and_configs_are_named() {
         "unknown planner `rrt` (expected flc, apf or optimal)"
     );
 }
+
+#[test]
+fn the_example_config_is_the_default() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/study.toml");
+    let mut cfg = StudyConfig::load(&path).unwrap();
+    // `record` is ignored by the study (it never records); the rest must equal the defaults.
+    cfg.flight.record = true;
+    assert_eq!(cfg, StudyConfig::default());
+}
