@@ -30,6 +30,8 @@ pub struct MemoryMap {
     mem: BitGrid,
     bw: usize,
     known_blocks: Vec<Vec<u32>>,
+    /// Sensed cells per block (to skip blocks whose boundary is all known).
+    known_in_block: Vec<u32>,
     mem_blocks: Vec<Vec<u32>>,
     redefined: Vec<u32>,
 }
@@ -43,6 +45,7 @@ impl MemoryMap {
             mem: BitGrid::new(world.w(), world.h()),
             bw: world.bw,
             known_blocks: vec![Vec::new(); n],
+            known_in_block: vec![0; n],
             mem_blocks: vec![Vec::new(); n],
             redefined: Vec::new(),
         }
@@ -104,6 +107,7 @@ impl MemoryMap {
             }
         }
         self.known_blocks[(cj / BLOCK) * self.bw + ci / BLOCK].push(c);
+        self.known_in_block[(cj / BLOCK) * self.bw + ci / BLOCK] += 1;
         self.add_mem(w, c, false);
         for q in partners {
             let qp = world.center(q);
@@ -246,6 +250,7 @@ pub fn sense(
     if let Some(v) = visible.as_deref_mut() {
         v.clear();
     }
+    let want_visible = visible.is_some();
     for bj in bj0..=bj1 {
         for bi in bi0..=bi1 {
             let b = bj * world.bw + bi;
@@ -258,6 +263,15 @@ pub fn sense(
             if bd > opts.r_s {
                 continue;
             }
+            // A block whose cells are all known has nothing to teach; scan it only when it
+            // could hold a nearer cell or the planner wants what is in view.
+            let learn = opts.learn
+                && memory
+                    .as_deref()
+                    .is_none_or(|m| (m.known_in_block[b] as usize) < cells.len());
+            if !(learn || want_visible || bd < clearance) {
+                continue;
+            }
             for &c in cells {
                 let v = world.center(c) - pos;
                 let d2 = v.norm_squared();
@@ -266,13 +280,13 @@ pub fn sense(
                 }
                 let d = d2.sqrt();
                 clearance = clearance.min(d);
-                if d > 0.0 && v.dot(&dir) < cos_fov * d {
+                if !(learn || want_visible) || (d > 0.0 && v.dot(&dir) < cos_fov * d) {
                     continue;
                 }
                 if let Some(vis) = visible.as_deref_mut() {
                     vis.push(world.center(c));
                 }
-                if opts.learn {
+                if learn {
                     scratch.push(c);
                 }
             }
