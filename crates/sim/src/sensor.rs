@@ -141,6 +141,8 @@ impl MemoryMap {
         let mut blocks: [(f64, usize); 64] = [(0.0, 0); 64];
         let mut nb = 0;
         let mut overflow = false;
+        let (hx, hy) = (heading.cos(), heading.sin());
+        let bs = BLOCK as f64 * world.spec.cell_m;
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
                 let b = bj * self.bw + bi;
@@ -150,6 +152,16 @@ impl MemoryMap {
                 let d = world.block_distance(pos, bi, bj);
                 if d > r_s {
                     continue;
+                }
+                // A block wholly behind the vehicle is outside any field of view up to ±90°.
+                if fov_half <= std::f64::consts::FRAC_PI_2 {
+                    let (x0, y0) = (bi as f64 * bs - pos.x, bj as f64 * bs - pos.y);
+                    let ahead = [(x0, y0), (x0 + bs, y0), (x0, y0 + bs), (x0 + bs, y0 + bs)]
+                        .iter()
+                        .any(|&(x, y)| x * hx + y * hy >= 0.0);
+                    if !ahead {
+                        continue;
+                    }
                 }
                 if nb == blocks.len() {
                     overflow = true;
