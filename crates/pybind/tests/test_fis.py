@@ -83,3 +83,10 @@ def test_bad_files_raise_package_errors(tmp_path):
 def test_json_description_lists_terms():
     d = json.loads(fp.Fis.paper().to_json())
     assert [t["name"] for t in d["inputs"][0]["terms"]] == ["close", "medium", "far", "very_far"]
+
+
+def test_wheel_ships_stubs_and_marker():
+    import importlib.resources as res
+    files = {p.name for p in res.files("fuzzypilot").iterdir()}
+    assert {"py.typed", "_core.pyi", "plot.py"} <= files
+    assert any(n.startswith("_core") and ".abi3." in n for n in files), files
