@@ -2,11 +2,13 @@
 //! `tune_apf` (master seed 1000, disjoint from the study's): the obstacle-distance breakpoints
 //! (10, 25, 40 m) scaled by `sd`, the obstacle-angle breakpoints scaled by `sa`. Ranked by
 //! failures, then mean D / straight line. Run: `cargo run --release --example tune_flc`.
+#[path = "common/tuning.rs"]
+mod tuning;
+
 use std::sync::Arc;
 
 use fuzzypilot_fuzzy::{Engine, Shape};
 use fuzzypilot_sim::*;
-use rayon::prelude::*;
 
 fn scaled(sd: f64, sa: f64) -> Engine {
     let mut fis = paper_fis();
@@ -56,14 +58,7 @@ fn scaled(sd: f64, sa: f64) -> Engine {
 }
 
 fn main() {
-    let uav = UavParams::default();
-    let envs: Vec<Generated> = Density::ALL
-        .iter()
-        .flat_map(|&d| (0..30u64).map(move |i| (d, i)))
-        .collect::<Vec<_>>()
-        .into_par_iter()
-        .map(|(d, i)| generate(d, env_seed(1000, d, i), &GeneratorConfig::default(), &uav).unwrap())
-        .collect();
+    let envs = tuning::tuning_set();
     let fc = FlightConfig {
         record: false,
         ..Default::default()
@@ -72,28 +67,10 @@ fn main() {
     for &sd in &[0.6, 0.8, 1.0, 1.2, 1.4] {
         for &sa in &[0.7, 1.0, 1.3] {
             let e = Arc::new(scaled(sd, sa));
-            let out: Vec<(bool, f64)> = envs
-                .par_iter()
-                .map(|g| {
-                    let r = fly(
-                        &g.scenario,
-                        &g.world,
-                        &mut FlcPlanner::new(e.clone()).unwrap(),
-                        &fc,
-                    )
-                    .unwrap();
-                    (
-                        r.outcome == Outcome::Reached,
-                        r.distance_m / g.scenario.straight_route_length(),
-                    )
-                })
-                .collect();
-            let fails = out.iter().filter(|o| !o.0).count();
-            let ok: Vec<f64> = out.iter().filter(|o| o.0).map(|o| o.1).collect();
-            let mean = ok.iter().sum::<f64>() / ok.len().max(1) as f64;
+            let (fails, mean) = tuning::score(&envs, &fc, || FlcPlanner::new(e.clone()).unwrap());
             println!(
                 "sd {sd:>4} sa {sa:>4}: failures {fails:>3}/{}  mean D/straight {mean:.3}",
-                out.len()
+                envs.len()
             );
             results.push((fails, mean, sd, sa));
         }
