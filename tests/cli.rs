@@ -11,7 +11,9 @@ fn run(args: &[&str], stdin: Option<&str>) -> Output {
         .stderr(std::process::Stdio::piped());
     let mut child = c.spawn().unwrap();
     if let Some(s) = stdin {
-        child.stdin.take().unwrap().write_all(s.as_bytes()).unwrap();
+        // The program may exit on a bad argument before reading its input: a broken pipe here
+        // is its answer, not the test's failure.
+        let _ = child.stdin.take().unwrap().write_all(s.as_bytes());
     }
     drop(child.stdin.take());
     child.wait_with_output().unwrap()
