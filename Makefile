@@ -18,6 +18,7 @@ rust-checks:
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	cargo test --workspace
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
 wheel: venv
 	$(PY) -m pip install --quiet --no-build-isolation --force-reinstall --no-deps ./crates/pybind
