@@ -48,12 +48,14 @@ def trajectory(scenario, result=None, *, sensor_every: Optional[float] = None,
         ax.plot(tr["x"], tr["y"], lw=1.2, color=colors.get(r.planner), label=f"{r.planner} ({r.outcome})", zorder=4)
     rs = _results(result)
     if sensor_every and rs:
+        uav = json.loads(scenario.to_json()).get("uav", {})
+        r_s, fov = uav.get("r_s", 50.0), uav.get("fov_half_deg", 90.0)
         tr = rs[0].trajectory
         dt = tr["t"][1] - tr["t"][0] if len(tr["t"]) > 1 else 1.0
         k = max(1, int(round(sensor_every / dt)))
         for i in range(0, len(tr["t"]), k):
             h = tr["heading_deg"][i]
-            ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), 50.0, h - 90, h + 90, color="tab:cyan", alpha=0.15, lw=0))
+            ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), r_s, h - fov, h + fov, color="tab:cyan", alpha=0.15, lw=0))
     sx, sy, _, _ = scenario.start
     ax.plot([sx], [sy], "k^", ms=8, label="start", zorder=5)
     t = scenario.targets
