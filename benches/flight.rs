@@ -59,6 +59,20 @@ fn bench(c: &mut Criterion) {
     c.bench_function("optimal/complex_15_obstacles", |b| {
         b.iter(|| fuzzypilot_baselines::optimal_path(black_box(&complex.scenario)).unwrap())
     });
+    let st = fuzzypilot_sim::State {
+        pos: p,
+        heading: 0.7,
+        speed: 8.0,
+        turn_rate: 0.0,
+        accel: 0.0,
+    };
+    let cmd = fuzzypilot_sim::Command {
+        speed: 9.0,
+        heading: 0.9,
+    };
+    c.bench_function("dynamics/step", |b| {
+        b.iter(|| fuzzypilot_sim::step(&uav, black_box(&st), black_box(cmd)))
+    });
     c.bench_function("generate/moderate", |b| {
         b.iter(|| {
             generate(
