@@ -97,6 +97,15 @@ impl Format {
     }
 }
 
+fn format_of(path: &Path) -> Result<Format, FisError> {
+    Format::from_path(path).ok_or_else(|| {
+        FisError::Invalid(format!(
+            "{}: unknown fuzzy system format (expected a .fll, .fis or .json file)",
+            path.display()
+        ))
+    })
+}
+
 /// Parses a description from text. `file` names the source in error messages.
 pub fn load_str(text: &str, format: Format, file: &str) -> Result<Fis, FisError> {
     if text.trim().is_empty() {
@@ -119,12 +128,7 @@ pub fn load_str(text: &str, format: Format, file: &str) -> Result<Fis, FisError>
 /// Reads a description from a file, the format chosen by its extension, and checks it compiles.
 pub fn load(path: impl AsRef<Path>) -> Result<Fis, FisError> {
     let path = path.as_ref();
-    let format = Format::from_path(path).ok_or_else(|| {
-        FisError::Invalid(format!(
-            "{}: unknown fuzzy system format (expected a .fll, .fis or .json file)",
-            path.display()
-        ))
-    })?;
+    let format = format_of(path)?;
     let bytes = std::fs::read(path).map_err(|source| FisError::Io {
         path: path.into(),
         source,
@@ -175,12 +179,7 @@ pub fn to_string(fis: &Fis, format: Format) -> Result<String, FisError> {
 /// Writes a description to a file, the format chosen by its extension.
 pub fn save(fis: &Fis, path: impl AsRef<Path>) -> Result<(), FisError> {
     let path = path.as_ref();
-    let format = Format::from_path(path).ok_or_else(|| {
-        FisError::Invalid(format!(
-            "{}: unknown fuzzy system format (expected a .fll, .fis or .json file)",
-            path.display()
-        ))
-    })?;
+    let format = format_of(path)?;
     std::fs::write(path, to_string(fis, format)?).map_err(|source| FisError::Io {
         path: path.into(),
         source,
