@@ -4,7 +4,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use fuzzypilot_baselines::{ApfConfig, ApfPlanner, PathFollower, optimal_path};
+use fuzzypilot_baselines::{ApfConfig, ApfPlanner, OptimalPath, PathFollower, optimal_path};
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
     Density, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome, Scenario, UavParams,
@@ -219,6 +219,25 @@ impl Planners {
         world: &World,
         record: bool,
     ) -> Result<FlightResult, StudyError> {
+        let opt = optimal_path(s);
+        let opt = match (kind, opt) {
+            (PlannerKind::Optimal, Err(e)) => return Err(e.into()),
+            (_, opt) => opt.ok(),
+        };
+        self.fly_with_optimal(kind, s, world, opt.as_ref(), record)
+    }
+
+    /// [`Planners::fly`] with the optimal route already computed (`None`: no route exists,
+    /// which the `optimal` planner cannot fly). Sets `optimal_length_m` and, for a reached
+    /// flight, `optimality`.
+    fn fly_with_optimal(
+        &self,
+        kind: PlannerKind,
+        s: &Scenario,
+        world: &World,
+        opt: Option<&OptimalPath>,
+        record: bool,
+    ) -> Result<FlightResult, StudyError> {
         let fc = FlightConfig {
             record,
             ..self.cfg.flight
@@ -227,21 +246,23 @@ impl Planners {
             PlannerKind::Flc => fly(s, world, &mut FlcPlanner::new(self.engine.clone())?, &fc)?,
             PlannerKind::Apf => fly(s, world, &mut ApfPlanner::new(self.cfg.apf)?, &fc)?,
             PlannerKind::Optimal => {
-                let opt = optimal_path(s)?;
+                let path = &opt
+                    .ok_or_else(|| StudyError::Options("the optimal planner needs a route".into()))?
+                    .path;
                 fly(
                     s,
                     world,
-                    &mut PathFollower::new(&opt.path, self.cfg.follower.lookahead_m),
+                    &mut PathFollower::new(path, self.cfg.follower.lookahead_m),
                     &fc,
                 )?
             }
         };
-        if let Ok(opt) = optimal_path(s) {
-            r.optimal_length_m = Some(opt.length);
+        if let Some(o) = opt {
+            r.optimal_length_m = Some(o.length);
             if r.outcome == Outcome::Reached {
                 r.optimality = Some(optimality(
                     r.distance_m,
-                    opt.length,
+                    o.length,
                     self.cfg.flight.target_radius_m,
                 ));
             }
@@ -292,56 +313,32 @@ pub fn run_environment(
             min_clearance_m: r.min_clearance_m,
             targets_reached: r.targets_reached,
         };
-        let fc = FlightConfig {
-            record: false,
-            ..cfg.flight
-        };
-        match kind {
-            PlannerKind::Optimal => match &opt {
-                // The reference fails only where no path exists; its flight gives C_o.
-                Some(o) => {
-                    let r = fly(
-                        &g.scenario,
-                        &g.world,
-                        &mut PathFollower::new(&o.path, cfg.follower.lookahead_m),
-                        &fc,
-                    )?;
-                    rows.push(row(&r, Outcome::Reached, o.length, Some(1.0)));
-                }
-                None => {
-                    let empty = FlightResult {
-                        planner: "optimal".into(),
-                        outcome: Outcome::Stuck,
-                        targets_reached: 0,
-                        steps: 0,
-                        time_s: 0.0,
-                        distance_m: 0.0,
-                        control_effort: 0.0,
-                        optimal_length_m: None,
-                        optimality: None,
-                        min_clearance_m: 0.0,
-                        trajectory: Default::default(),
-                    };
-                    rows.push(row(&empty, Outcome::Stuck, 0.0, None));
-                }
-            },
-            PlannerKind::Flc | PlannerKind::Apf => {
-                let r = match kind {
-                    PlannerKind::Flc => fly(
-                        &g.scenario,
-                        &g.world,
-                        &mut FlcPlanner::new(planners.engine.clone())?,
-                        &fc,
-                    )?,
-                    _ => fly(&g.scenario, &g.world, &mut ApfPlanner::new(cfg.apf)?, &fc)?,
+        match (kind, &opt) {
+            // The reference fails only where no path exists; its flight gives C_o.
+            (PlannerKind::Optimal, None) => {
+                let empty = FlightResult {
+                    planner: "optimal".into(),
+                    outcome: Outcome::Stuck,
+                    targets_reached: 0,
+                    steps: 0,
+                    time_s: 0.0,
+                    distance_m: 0.0,
+                    control_effort: 0.0,
+                    optimal_length_m: None,
+                    optimality: None,
+                    min_clearance_m: 0.0,
+                    trajectory: Default::default(),
                 };
-                let j = match (r.outcome, d_o) {
-                    (Outcome::Reached, Some(d)) => {
-                        Some(optimality(r.distance_m, d, cfg.flight.target_radius_m))
-                    }
-                    _ => None,
-                };
-                rows.push(row(&r, r.outcome, r.distance_m, j));
+                rows.push(row(&empty, Outcome::Stuck, 0.0, None));
+            }
+            (PlannerKind::Optimal, Some(o)) => {
+                let r = planners.fly_with_optimal(kind, &g.scenario, &g.world, Some(o), false)?;
+                rows.push(row(&r, Outcome::Reached, o.length, Some(1.0)));
+            }
+            _ => {
+                let r =
+                    planners.fly_with_optimal(kind, &g.scenario, &g.world, opt.as_ref(), false)?;
+                rows.push(row(&r, r.outcome, r.distance_m, r.optimality));
             }
         }
     }
