@@ -10,49 +10,42 @@ use std::sync::Arc;
 use fuzzypilot_fuzzy::{Engine, Shape};
 use fuzzypilot_sim::*;
 
+/// The shape with every vertex of a Triangle or Trapezoid mapped by `f`.
+fn map_vertices(shape: &Shape, f: impl Fn(f64) -> f64) -> Shape {
+    match *shape {
+        Shape::Triangle { a, b, c } => Shape::Triangle {
+            a: f(a),
+            b: f(b),
+            c: f(c),
+        },
+        Shape::Trapezoid { a, b, c, d } => Shape::Trapezoid {
+            a: f(a),
+            b: f(b),
+            c: f(c),
+            d: f(d),
+        },
+        ref s => s.clone(),
+    }
+}
+
 fn scaled(sd: f64, sa: f64) -> Engine {
     let mut fis = paper_fis();
     for t in &mut fis.inputs[0].terms {
         let f = |x: f64| if x <= 40.0 { x * sd } else { x };
-        t.shape = match t.shape.clone() {
-            Shape::Trapezoid { a, b, c, d } if t.name != "very_far" && t.name != "far" => {
-                Shape::Trapezoid {
-                    a: f(a),
-                    b: f(b),
-                    c: f(c),
-                    d: f(d),
-                }
-            }
-            Shape::Triangle { a, b, c } => Shape::Triangle {
-                a: f(a),
-                b: f(b),
-                c: f(c),
-            },
-            Shape::Trapezoid { a, b, c, d } if t.name == "far" => Shape::Trapezoid {
+        t.shape = match (t.name.as_str(), &t.shape) {
+            ("very_far", s) => s.clone(),
+            // `far` keeps its plateau from 50 m on; its rise moves with the scale.
+            ("far", &Shape::Trapezoid { a, b, c, d }) => Shape::Trapezoid {
                 a: f(a),
                 b: f(b).min(c),
                 c,
                 d,
             },
-            s => s,
+            (_, s) => map_vertices(s, f),
         };
     }
     for t in &mut fis.inputs[1].terms {
-        let f = |x: f64| (x * sa).clamp(-90.0, 90.0);
-        t.shape = match t.shape.clone() {
-            Shape::Trapezoid { a, b, c, d } => Shape::Trapezoid {
-                a: f(a),
-                b: f(b),
-                c: f(c),
-                d: f(d),
-            },
-            Shape::Triangle { a, b, c } => Shape::Triangle {
-                a: f(a),
-                b: f(b),
-                c: f(c),
-            },
-            s => s,
-        };
+        t.shape = map_vertices(&t.shape, |x| (x * sa).clamp(-90.0, 90.0));
     }
     Engine::new(fis).unwrap()
 }

@@ -206,12 +206,15 @@ fn montecarlo(
         .expect("valid template"),
     );
     bar.set_position(done.len() as u64);
-    let mut failures = previous
-        .iter()
-        .filter(|r| {
-            r.planner != PlannerKind::Optimal && r.outcome != fuzzypilot_sim::Outcome::Reached
-        })
-        .count();
+    // Failed flights of the flyers (the optimal reference is not one).
+    let failed = |rows: &[fuzzypilot::RunRow]| {
+        rows.iter()
+            .filter(|r| {
+                r.planner != PlannerKind::Optimal && r.outcome != fuzzypilot_sim::Outcome::Reached
+            })
+            .count()
+    };
+    let mut failures = failed(&previous);
     bar.set_message(format!("{failures} failed flights"));
     let mut appender = RowAppender::open(&csv_path)?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -222,13 +225,7 @@ fn montecarlo(
     let new_rows = pool.install(|| {
         run_study(&spec, &cfg, &done, |rows| {
             appender.append(rows)?;
-            failures += rows
-                .iter()
-                .filter(|r| {
-                    r.planner != PlannerKind::Optimal
-                        && r.outcome != fuzzypilot_sim::Outcome::Reached
-                })
-                .count();
+            failures += failed(rows);
             bar.set_message(format!("{failures} failed flights"));
             bar.inc(1);
             Ok(())

@@ -120,75 +120,51 @@ fn a_moving_target_is_caught_and_retasking_changes_course() {
     assert!((r.trajectory.x[k] - 100.0).abs() < 11.0 && (r.trajectory.y[k] - 1400.0).abs() < 11.0);
 }
 
-#[test]
-fn two_obstacles_20m_apart_are_flown_around_as_one() {
-    // Two walls with a 20 m gap on the direct line; r_f = 25 m closes it.
+/// Two 40 m thick walls across the direct line with a gap from `lo` to `hi` (y); the FLC
+/// flies it once. Returns where it crossed the walls' line (y) and whether its memory closed
+/// the gap.
+fn gap_flight(lo: f64, hi: f64) -> (fuzzypilot_sim::FlightResult, f64, bool) {
     let obs = format!(
         "{}, {}",
-        rect(600.0, 400.0, 640.0, 740.0),
-        rect(600.0, 760.0, 640.0, 1100.0)
+        rect(600.0, 400.0, 640.0, lo),
+        rect(600.0, hi, 640.0, 1100.0)
     );
     let s = scenario(
         &obs,
         r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
         r#"{"x": 1300, "y": 750}"#,
     );
-    let world = World::build(&s);
-    let r = flc(&s);
-    assert_eq!(r.outcome, Outcome::Reached);
-    let t = &r.trajectory;
-    let crossing = (0..t.len()).find(|&k| t.x[k] >= 620.0).unwrap();
-    assert!(
-        t.y[crossing] < 400.0 || t.y[crossing] > 1100.0,
-        "went through the gap at y = {}",
-        t.y[crossing]
-    );
-    let mem = fly_with_memory(
+    let (r, mem) = fly_with_memory(
         &s,
-        &world,
+        &World::build(&s),
         &mut FlcPlanner::paper(),
         &FlightConfig::default(),
     )
     .unwrap();
+    let t = &r.trajectory;
+    let crossing = t.y[(0..t.len()).find(|&k| t.x[k] >= 620.0).unwrap()];
+    let closed = (lo as i64 + 1..hi as i64).all(|j| (600..640).any(|i| mem.is_obstacle(i, j)));
+    (r, crossing, closed)
+}
+
+#[test]
+fn two_obstacles_20m_apart_are_flown_around_as_one() {
+    // A 20 m gap on the direct line; r_f = 25 m closes it.
+    let (r, y, closed) = gap_flight(740.0, 760.0);
+    assert_eq!(r.outcome, Outcome::Reached);
     assert!(
-        (741..760).all(|j| (600..640).any(|i| mem.is_obstacle(i, j))),
-        "gap not closed in memory"
+        !(400.0..=1100.0).contains(&y),
+        "went through the gap at y = {y}"
     );
+    assert!(closed, "gap not closed in memory");
 }
 
 #[test]
 fn a_40m_gap_stays_open_and_is_flown_through() {
-    let obs = format!(
-        "{}, {}",
-        rect(600.0, 400.0, 640.0, 730.0),
-        rect(600.0, 770.0, 640.0, 1100.0)
-    );
-    let s = scenario(
-        &obs,
-        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
-        r#"{"x": 1300, "y": 750}"#,
-    );
-    let world = World::build(&s);
-    let mem = fly_with_memory(
-        &s,
-        &world,
-        &mut FlcPlanner::paper(),
-        &FlightConfig::default(),
-    )
-    .unwrap();
-    assert!(
-        !(731..770).all(|j| (600..640).any(|i| mem.is_obstacle(i, j))),
-        "a 40 m gap was closed"
-    );
-    let r = flc(&s);
+    let (r, y, closed) = gap_flight(730.0, 770.0);
+    assert!(!closed, "a 40 m gap was closed");
     assert_eq!(r.outcome, Outcome::Reached);
-    let t = &r.trajectory;
-    let crossing = (0..t.len()).find(|&k| t.x[k] >= 620.0).unwrap();
-    assert!(
-        t.y[crossing] > 730.0 && t.y[crossing] < 770.0,
-        "y = {}",
-        t.y[crossing]
-    );
+    assert!(y > 730.0 && y < 770.0, "y = {y}");
 }
 
 fn c_pocket() -> Scenario {

@@ -482,7 +482,7 @@ fn redefined_cells<'py>(
         .detach(move || -> Result<Vec<[f64; 2]>, StudyError> {
             let world = World::build(&s);
             let mut planner = fuzzypilot_sim::FlcPlanner::new(cfg.engine()?)?;
-            let mem = fuzzypilot_sim::fly_with_memory(&s, &world, &mut planner, &cfg.flight)?;
+            let (_, mem) = fuzzypilot_sim::fly_with_memory(&s, &world, &mut planner, &cfg.flight)?;
             Ok(mem
                 .redefined_cells()
                 .iter()

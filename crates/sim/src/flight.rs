@@ -177,21 +177,12 @@ pub fn fly(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
 ) -> Result<FlightResult, SimError> {
-    fly_inner(scenario, world, planner, cfg).map(|(r, _)| r)
+    fly_with_memory(scenario, world, planner, cfg).map(|(r, _)| r)
 }
 
-/// Like [`fly`], and returns the vehicle's memory map at the end (what it sensed and
+/// Like [`fly`], and also returns the vehicle's memory map at the end (what it sensed and
 /// redefined), for inspection and plots.
 pub fn fly_with_memory(
-    scenario: &Scenario,
-    world: &World,
-    planner: &mut dyn Planner,
-    cfg: &FlightConfig,
-) -> Result<MemoryMap, SimError> {
-    fly_inner(scenario, world, planner, cfg).map(|(_, m)| m)
-}
-
-fn fly_inner(
     scenario: &Scenario,
     world: &World,
     planner: &mut dyn Planner,
