@@ -8,15 +8,16 @@ use std::path::Path;
 use crate::error::StudyError;
 use crate::study::RunRow;
 
+/// `text` up to and including its last newline: what a killed writer left complete.
+fn complete_lines(text: &str) -> &str {
+    text.rfind('\n').map_or("", |k| &text[..=k])
+}
+
 /// Reads the rows of a runs file (a truncated last line from a killed run is dropped).
 pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, StudyError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
-    // A run killed mid-write can leave a partial last line; keep only complete lines.
-    let complete = match text.rfind('\n') {
-        Some(k) => &text[..=k],
-        None => "",
-    };
+    let complete = complete_lines(&text);
     let mut rdr = csv::Reader::from_reader(complete.as_bytes());
     let mut rows = Vec::new();
     for (i, r) in rdr.deserialize::<RunRow>().enumerate() {
@@ -36,32 +37,25 @@ pub struct RowAppender {
 impl RowAppender {
     /// Opens (creating) `path` for appending.
     pub fn open(path: &Path) -> Result<Self, StudyError> {
-        let exists = path.exists()
-            && std::fs::metadata(path)
-                .map(|m| m.len() > 0)
-                .unwrap_or(false);
-        if exists {
+        let io = |e: std::io::Error| StudyError::Io(format!("{}: {e}", path.display()));
+        let mut has_rows = false;
+        if path.exists() {
             // Drop a partial last line left by a killed run.
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
-            if !text.ends_with('\n') {
-                let keep = text.rfind('\n').map_or(0, |k| k + 1);
-                std::fs::write(path, &text[..keep])
-                    .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
+            let text = std::fs::read_to_string(path).map_err(io)?;
+            let complete = complete_lines(&text);
+            if complete.len() != text.len() {
+                std::fs::write(path, complete).map_err(io)?;
             }
+            has_rows = !complete.is_empty();
         }
-        let exists = exists
-            && std::fs::metadata(path)
-                .map(|m| m.len() > 0)
-                .unwrap_or(false);
         let file = OpenOptions::new()
             .create(true)
             .append(true)
             .open(path)
-            .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
+            .map_err(io)?;
         Ok(RowAppender {
             file,
-            header: !exists,
+            header: !has_rows,
         })
     }
 
