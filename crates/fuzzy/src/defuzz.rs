@@ -20,10 +20,13 @@ pub(crate) struct PlFunc {
 pub(crate) struct PlScratch {
     #[cfg(test)]
     pts: Vec<f64>,
+    #[cfg(test)]
     local: Vec<f64>,
+    #[cfg(test)]
     lines: Vec<(f64, f64)>,
+    #[cfg(test)]
     raw: Vec<(f64, f64, f64, bool)>,
-    active: Vec<usize>,
+    capped: Vec<(f64, f64, f64)>,
     fine: Vec<f64>,
     pub segs: Vec<Seg>,
 }
@@ -98,6 +101,7 @@ pub(crate) fn build_segments(
     }
 }
 
+#[cfg(test)]
 /// Upper envelope on `(a, b)` of the lines in `s.raw`, with bends at `s.local` (sorted in
 /// here); appends its straight pieces to `s.segs`.
 fn envelope(a: f64, s: &mut PlScratch) {
@@ -175,12 +179,13 @@ fn envelope(a: f64, s: &mut PlScratch) {
 }
 
 /// The straight pieces of every term of a piecewise-linear output, precomputed at build time:
-/// `xs` are all the terms' breakpoints in the output range, and `lines[k][t]` is term `t`'s
-/// line `(slope, value at xs[k])` on `(xs[k], xs[k+1])`.
+/// `xs` are all the terms' breakpoints in the output range; on `(xs[k], xs[k+1])` the terms
+/// that are not zero are `nz[nz_off[k]..nz_off[k+1]]`, each as (term, slope, value at xs[k]).
 #[derive(Debug, Clone)]
 pub(crate) struct PlTable {
     xs: Vec<f64>,
-    lines: Vec<Vec<(f64, f64)>>,
+    nz: Vec<(usize, f64, f64)>,
+    nz_off: Vec<usize>,
     /// Per term, the intervals where it is not zero: `span[t] = (first, last)` inclusive.
     span: Vec<(usize, usize)>,
 }
@@ -198,86 +203,226 @@ impl PlTable {
         }
         xs.retain(|x| x.is_finite());
         sort_dedup(&mut xs);
-        let lines: Vec<Vec<(f64, f64)>> = xs
-            .windows(2)
-            .map(|w| terms.iter().map(|t| term_line(t, w[0], w[1])).collect())
-            .collect();
-        let span = (0..terms.len())
-            .map(|t| {
-                let nz: Vec<usize> = (0..lines.len())
-                    .filter(|&k| lines[k][t] != (0.0, 0.0))
-                    .collect();
-                match (nz.first(), nz.last()) {
-                    (Some(&a), Some(&b)) => (a, b),
-                    _ => (1, 0),
+        let mut nz = Vec::new();
+        let mut nz_off = vec![0];
+        let mut span = vec![(usize::MAX, 0); terms.len()];
+        for (k, w) in xs.windows(2).enumerate() {
+            for (t, term) in terms.iter().enumerate() {
+                let (m, c) = term_line(term, w[0], w[1]);
+                if (m, c) != (0.0, 0.0) {
+                    nz.push((t, m, c));
+                    span[t] = (span[t].0.min(k), k);
                 }
-            })
-            .collect();
-        PlTable { xs, lines, span }
+            }
+            nz_off.push(nz.len());
+        }
+        for s in &mut span {
+            if s.0 == usize::MAX {
+                *s = (1, 0);
+            }
+        }
+        PlTable {
+            xs,
+            nz,
+            nz_off,
+            span,
+        }
     }
 }
 
-/// [`build_segments`] over a precomputed table; `levels[t]` = (min-implication level,
-/// product-implication level) of term `t`, zero when not activated.
-pub(crate) fn build_segments_table(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) {
-    s.segs.clear();
-    // Only the activated terms, and only over the intervals where they are not zero.
-    s.active.clear();
+/// Folds `f` over the straight pieces `[x0, y0, x1, y1]`, left to right, of
+/// `max_t max(min(levels[t][0], term_t(x)), levels[t][1] * term_t(x))` over a precomputed
+/// table (zero where no activated term is). `levels[t]` holds term `t`'s min-implication and
+/// product-implication levels, zero when not activated. A fold, not a callback that writes
+/// through a reference: the accumulator stays in registers.
+#[inline]
+pub(crate) fn fold_pieces<A>(
+    table: &PlTable,
+    levels: &[[f64; 2]],
+    s: &mut PlScratch,
+    init: A,
+    mut f: impl FnMut(A, Seg) -> A,
+) -> A {
+    let mut acc = init;
+    // Only the intervals where some activated term is not zero.
     let (mut lo, mut hi) = (usize::MAX, 0);
-    for (t, l) in levels.iter().enumerate() {
-        if (l[0] > 0.0 || l[1] > 0.0) && table.span[t].0 <= table.span[t].1 {
-            s.active.push(t);
-            lo = lo.min(table.span[t].0);
-            hi = hi.max(table.span[t].1);
+    for (l, span) in levels.iter().zip(&table.span) {
+        if (l[0] > 0.0 || l[1] > 0.0) && span.0 <= span.1 {
+            lo = lo.min(span.0);
+            hi = hi.max(span.1);
         }
     }
-    if s.active.is_empty() {
-        return;
+    if lo > hi {
+        return acc;
     }
     for k in lo..=hi {
         let (a, b) = (table.xs[k], table.xs[k + 1]);
-        s.local.clear();
-        s.local.push(a);
-        s.local.push(b);
-        s.raw.clear();
-        for &t in &s.active {
-            if k < table.span[t].0 || k > table.span[t].1 {
-                continue;
-            }
-            let (m, c) = table.lines[k][t];
-            if m == 0.0 && c == 0.0 {
-                continue;
-            }
-            let l = levels[t];
-            for (level, product) in [(l[0], false), (l[1], true)] {
-                if level <= 0.0 {
+        // The activated terms on (a, b) as lines `c + m (x - a)` capped at a level (the min
+        // implication) or scaled (the product, uncapped).
+        let nz = &table.nz[table.nz_off[k]..table.nz_off[k + 1]];
+        if let [(t, m, c)] = *nz {
+            // One term not zero here (most intervals of a partition): no envelope to find.
+            let at = |x: f64| c + m * (x - a);
+            match levels[t] {
+                [cap, 0.0] if cap > 0.0 => {
+                    let clip = |x: f64| {
+                        let y = at(x);
+                        let y = if y < cap { y } else { cap };
+                        if y > 0.0 { y } else { 0.0 }
+                    };
+                    let bend = a + (cap - c) / m;
+                    if bend > a && bend < b {
+                        acc = f(acc, [a, clip(a), bend, cap]);
+                        acc = f(acc, [bend, cap, b, clip(b)]);
+                    } else {
+                        acc = f(acc, [a, clip(a), b, clip(b)]);
+                    }
                     continue;
                 }
-                s.raw.push((m, c, level, product));
-                if !product && m != 0.0 {
-                    let x = a + (level - c) / m;
-                    if x > a && x < b {
-                        s.local.push(x);
-                    }
+                [0.0, scale] if scale > 0.0 => {
+                    let y = |x: f64| (scale * at(x)).max(0.0);
+                    acc = f(acc, [a, y(a), b, y(b)]);
+                    continue;
                 }
+                [0.0, 0.0] => continue,
+                _ => {}
             }
         }
-        if s.raw.is_empty() {
-            continue;
+        s.capped.clear();
+        for &(t, m, c) in nz {
+            let [cap, scale] = levels[t];
+            if cap > 0.0 {
+                s.capped.push((m, c, cap));
+            }
+            if scale > 0.0 {
+                s.capped.push((scale * m, scale * c, f64::INFINITY));
+            }
         }
-        envelope(a, s);
+        let lines = &s.capped[..];
+        let env = |x: f64| {
+            lines.iter().fold(0.0, |acc, &(m, c, cap)| {
+                // Plain comparisons (maxsd/minsd): no operand here is NaN.
+                let y = c + m * (x - a);
+                let y = if y < cap { y } else { cap };
+                if y > acc { y } else { acc }
+            })
+        };
+        match *lines {
+            [] => continue,
+            [(m, c, cap)] => {
+                // One capped line: straight, or bent once where it meets its cap.
+                let bend = a + (cap - c) / m;
+                if bend > a && bend < b {
+                    acc = f(acc, [a, env(a), bend, cap]);
+                    acc = f(acc, [bend, cap, b, env(b)]);
+                } else {
+                    acc = f(acc, [a, env(a), b, env(b)]);
+                }
+                continue;
+            }
+            _ => {}
+        }
+        // The envelope is straight between consecutive candidates: every place where a line
+        // meets its cap, and every crossing of one activated term's line or cap with another's.
+        // Up to 4 lines (at most 24 candidates) they live on the stack.
+        let mut buf = [0.0f64; 24];
+        let cand: &mut [f64] = if lines.len() <= 4 {
+            let mut n = 0;
+            candidates(a, b, lines, |x| {
+                buf[n] = x;
+                n += 1;
+            });
+            &mut buf[..n]
+        } else {
+            s.fine.clear();
+            candidates(a, b, lines, |x| s.fine.push(x));
+            &mut s.fine
+        };
+        // Insertion sort, inline: a few candidates, and a call here would spill the fold's
+        // accumulator around it.
+        for i in 1..cand.len() {
+            let mut j = i;
+            while j > 0 && cand[j - 1] > cand[j] {
+                cand.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        let (mut x0, mut y0) = (a, env(a));
+        for &x1 in &cand[1..] {
+            if x1 > x0 {
+                let y1 = env(x1);
+                acc = f(acc, [x0, y0, x1, y1]);
+                (x0, y0) = (x1, y1);
+            }
+        }
+    }
+    acc
+}
+
+/// Pushes `a`, `b` and every point of `(a, b)` where the envelope of the capped `lines` may
+/// bend (see [`fold_pieces`]).
+#[inline(always)]
+fn candidates(a: f64, b: f64, lines: &[(f64, f64, f64)], mut push: impl FnMut(f64)) {
+    push(a);
+    push(b);
+    let mut add = |x: f64| {
+        if x > a && x < b {
+            push(x);
+        }
+    };
+    for (i, &(mi, ci, capi)) in lines.iter().enumerate() {
+        add(a + (capi - ci) / mi);
+        for &(mj, cj, capj) in &lines[i + 1..] {
+            add(a + (cj - ci) / (mi - mj));
+            add(a + (capj - ci) / mi);
+            add(a + (capi - cj) / mj);
+        }
+    }
+}
+
+/// Exact centroid of the aggregate of [`fold_pieces`]; NaN when its area is zero. Kept out of
+/// line: inlined into the engine's loop, the running sums were spilled to the stack, and the
+/// store-to-load round trip per piece was a third of the defuzzification time.
+#[inline(never)]
+pub(crate) fn centroid_table(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) -> f64 {
+    fold_pieces(table, levels, s, Moments::default(), Moments::add).centroid()
+}
+
+/// Area and first moment of a piecewise-linear function, accumulated piece by piece (as twice
+/// the area and six times the moment: the constant factors cancel in the centroid).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Moments {
+    area2: f64,
+    moment6: f64,
+}
+
+impl Moments {
+    /// Adds the straight piece `(x0, y0) -> (x1, y1)`.
+    #[inline]
+    pub(crate) fn add(self, [x0, y0, x1, y1]: Seg) -> Moments {
+        let h = x1 - x0;
+        Moments {
+            area2: self.area2 + (y0 + y1) * h,
+            moment6: self.moment6 + h * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1)),
+        }
+    }
+
+    /// The centroid; NaN when the area is zero.
+    pub(crate) fn centroid(&self) -> f64 {
+        if self.area2 > 0.0 {
+            self.moment6 / (3.0 * self.area2)
+        } else {
+            f64::NAN
+        }
     }
 }
 
 /// Exact centroid of a piecewise-linear function; NaN when its area is zero.
+#[cfg(test)]
 pub(crate) fn centroid_exact(segs: &[Seg]) -> f64 {
-    let (mut area, mut moment) = (0.0, 0.0);
-    for &[x0, y0, x1, y1] in segs {
-        let h = x1 - x0;
-        area += 0.5 * (y0 + y1) * h;
-        moment += h * (x0 * (2.0 * y0 + y1) + x1 * (y0 + 2.0 * y1)) / 6.0;
-    }
-    if area > 0.0 { moment / area } else { f64::NAN }
+    segs.iter()
+        .fold(Moments::default(), |m, &g| m.add(g))
+        .centroid()
 }
 
 /// Exact bisector (the x splitting the area in halves); NaN when the area is zero.
@@ -294,13 +439,11 @@ pub(crate) fn bisector_exact(segs: &[Seg]) -> f64 {
         let h = x1 - x0;
         let a = 0.5 * (y0 + y1) * h;
         if a >= left && a > 0.0 {
-            // Solve y0 t + s t^2 / 2 = left for t in [0, h], s the slope.
+            // Solve y0 t + s t^2 / 2 = left for t in [0, h], s the slope, in the form without
+            // cancellation: (-y0 + sqrt(y0^2 + 2 s left)) / s loses every digit when the
+            // piece is nearly flat (s ~ 1e-16), and this one needs no special case for s = 0.
             let s = (y1 - y0) / h;
-            let t = if s.abs() < 1e-300 {
-                left / y0
-            } else {
-                (-y0 + (y0 * y0 + 2.0 * s * left).max(0.0).sqrt()) / s
-            };
+            let t = 2.0 * left / (y0 + (y0 * y0 + 2.0 * s * left).max(0.0).sqrt());
             return x0 + t.clamp(0.0, h);
         }
         left -= a;
@@ -465,9 +608,111 @@ mod tests {
                 .collect();
             let (mut a, mut b) = (PlScratch::default(), PlScratch::default());
             build_segments(&terms, &funcs, 0.0, 6.0, &mut a);
-            build_segments_table(&table, &levels, &mut b);
+            b.segs.clear();
+            let mut segs = Vec::new();
+            fold_pieces(&table, &levels, &mut b, (), |(), g| segs.push(g));
+            b.segs = segs;
             assert!((centroid_exact(&a.segs) - centroid_exact(&b.segs)).abs() < 1e-13);
             assert!((bisector_exact(&a.segs) - bisector_exact(&b.segs)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn bisector_of_nearly_flat_pieces_is_not_lost_to_cancellation() {
+        // A plateau of height 0.8577 split into pieces whose ends differ by one ulp: the
+        // half-area point is the middle, 2.5 (the old quadratic formula gave a piece's end).
+        let y = 0.8577119992185366f64;
+        let up = f64::from_bits(y.to_bits() + 1);
+        let segs = [[0.0, y, 2.0, up], [2.0, up, 3.0, y], [3.0, y, 5.0, y]];
+        assert!(
+            (bisector_exact(&segs) - 2.5).abs() < 1e-12,
+            "{}",
+            bisector_exact(&segs)
+        );
+    }
+
+    #[test]
+    fn streamed_pieces_agree_with_the_reference_envelope_on_random_systems() {
+        // A fixed LCG: the same 400 systems every run.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..400 {
+            let n = 2 + case % 4;
+            let mut terms = Vec::new();
+            let mut levels = Vec::new();
+            let mut funcs = Vec::new();
+            for t in 0..n {
+                let mut v: Vec<f64> = (0..4).map(|_| 10.0 * next()).collect();
+                v.sort_by(f64::total_cmp);
+                let shape = if next() < 0.5 {
+                    Shape::Triangle {
+                        a: v[0],
+                        b: v[1],
+                        c: v[3],
+                    }
+                } else {
+                    Shape::Trapezoid {
+                        a: v[0],
+                        b: v[1],
+                        c: v[2],
+                        d: v[3],
+                    }
+                };
+                terms.push(Term::new("t", shape));
+                let (cap, scale) = match (next() * 4.0) as u32 {
+                    0 => (0.0, 0.0),
+                    1 => (next(), 0.0),
+                    2 => (0.0, next()),
+                    _ => (next(), next()),
+                };
+                levels.push([cap, scale]);
+                for (level, product) in [(cap, false), (scale, true)] {
+                    if level > 0.0 {
+                        funcs.push(PlFunc {
+                            term: t,
+                            level,
+                            product,
+                        });
+                    }
+                }
+            }
+            let table = PlTable::new(&terms, 0.0, 10.0);
+            let (mut a, mut b) = (PlScratch::default(), PlScratch::default());
+            build_segments(&terms, &funcs, 0.0, 10.0, &mut a);
+            let mut segs = Vec::new();
+            fold_pieces(&table, &levels, &mut b, (), |(), g| segs.push(g));
+            let (ca, cb) = (centroid_exact(&a.segs), centroid_exact(&segs));
+            let cc = centroid_table(&table, &levels, &mut b);
+            assert_eq!(ca.is_nan(), cb.is_nan(), "case {case}");
+            if !ca.is_nan() {
+                let truth = |x: f64| {
+                    terms.iter().zip(&levels).fold(0.0f64, |acc, (t, l)| {
+                        let m = t.membership(x, &[]);
+                        acc.max(l[0].min(m)).max(l[1] * m)
+                    })
+                };
+                let num = centroid_numeric(truth, 0.0, 10.0, 200_000);
+                assert!((ca - cb).abs() < 1e-12, "case {case}: {ca} vs {cb}");
+                assert!(
+                    (ca - num).abs() < 1e-6,
+                    "case {case}: {ca} vs numeric {num}"
+                );
+                assert!((ca - cc).abs() < 1e-12, "case {case}: {ca} vs {cc}");
+                let (ba, bb) = (bisector_exact(&a.segs), bisector_exact(&segs));
+                let bn = bisector_numeric(truth, 0.0, 10.0, 200_000);
+                assert!((ba - bb).abs() < 1e-9, "case {case}: {ba} vs {bb}");
+                assert!((ba - bn).abs() < 1e-6, "case {case}: {ba} vs numeric {bn}");
+                let (ma, mb) = (maxima_exact(&a.segs), maxima_exact(&segs));
+                assert!(
+                    (ma.0 - mb.0).abs() < 1e-9 && (ma.1 - mb.1).abs() < 1e-9,
+                    "case {case}"
+                );
+            }
         }
     }
 

@@ -2,10 +2,11 @@
 
 use crate::defuzz::{self, PlScratch, PlTable};
 use crate::error::FisError;
+use crate::fast::FastRules;
 use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis};
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{CompiledRule, Names, Node, parse_rule};
-use crate::term::{Shape, Term};
+use crate::term::{self, Shape, Term};
 
 /// A fuzzy inference system compiled for evaluation: names resolved to indices, operators
 /// checked. Immutable and `Send + Sync`: share one engine between threads and give each
@@ -15,6 +16,8 @@ pub struct Engine {
     fis: Fis,
     pub(crate) input_offsets: Vec<usize>,
     n_input_terms: usize,
+    /// Every input term in the compact form of the hot path, flat (see `input_offsets`).
+    input_terms: Vec<InputTerm>,
     pub(crate) rules: Vec<CompiledRule>,
     rule_block: Vec<usize>,
     blocks: Vec<BlockOps>,
@@ -25,19 +28,23 @@ pub struct Engine {
     /// Start of each output's terms in the flat level table (and the total at the end).
     level_off: Vec<usize>,
     /// The compact form of every rule, when all are plain conjunctions into exact outputs.
-    fast_rules: Option<Vec<FastRule>>,
+    fast_rules: Option<FastRules>,
 }
 
-/// A rule in the compact form of the fast path.
-#[derive(Debug, Clone)]
-struct FastRule {
-    props: [u32; 4],
-    n_props: u8,
-    conjunction: TNorm,
-    weight: f64,
-    /// (flat level slot, product implication?, output)
-    slots: [(u32, u8, u32); 4],
-    n_slots: u8,
+/// An input term in the compact form of the hot path: no name, no heap, the common shapes
+/// evaluated inline with the same formula as [`Term::membership`]. A triangle `a b c` is the
+/// trapezoid `a b b c`: fuzzylite's two formulas give the same bits for it at every `x`.
+#[derive(Debug, Clone, Copy)]
+enum InputTerm {
+    Trapezoid {
+        a: f64,
+        b: f64,
+        c: f64,
+        d: f64,
+        height: f64,
+    },
+    /// Any other shape: the variable's term at this index.
+    Other(usize),
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -68,7 +75,6 @@ pub struct Workspace {
     /// Activation levels (min, product implication) of the terms of exactly integrable
     /// outputs, flat (see `Engine::level_off`).
     levels: Vec<[f64; 2]>,
-    any_fired: Vec<bool>,
     previous: Vec<f64>,
     pl: PlScratch,
 }
@@ -310,6 +316,28 @@ impl Engine {
                 }
             }
         }
+        let input_terms = fis
+            .inputs
+            .iter()
+            .flat_map(|v| v.terms.iter().enumerate())
+            .map(|(k, t)| match t.shape {
+                Shape::Triangle { a, b, c } => InputTerm::Trapezoid {
+                    a,
+                    b,
+                    c: b,
+                    d: c,
+                    height: t.height,
+                },
+                Shape::Trapezoid { a, b, c, d } => InputTerm::Trapezoid {
+                    a,
+                    b,
+                    c,
+                    d,
+                    height: t.height,
+                },
+                _ => InputTerm::Other(k),
+            })
+            .collect();
         let resolver = Resolver(&fis, &input_offsets);
         let mut rules = Vec::new();
         let mut rule_block = Vec::new();
@@ -376,43 +404,21 @@ impl Engine {
         for v in &fis.outputs {
             level_off.push(level_off.last().copied().unwrap_or(0) + v.terms.len());
         }
-        let fast_rules = rules
-            .iter()
-            .zip(&rule_block)
-            .map(|(r, &b)| {
-                let props = r.conjunction_of.as_ref()?;
-                if props.is_empty() || props.len() > 4 || r.consequents.len() > 4 {
-                    return None;
-                }
-                let mut fr = FastRule {
-                    props: [0; 4],
-                    n_props: props.len() as u8,
-                    conjunction: blocks[b].conjunction.unwrap_or(TNorm::Minimum),
-                    weight: r.weight,
-                    slots: [(0, 0, 0); 4],
-                    n_slots: r.consequents.len() as u8,
-                };
-                for (k, &t) in props.iter().enumerate() {
-                    fr.props[k] = t as u32;
-                }
-                let product = u8::from(blocks[b].implication == Some(TNorm::AlgebraicProduct));
-                for (k, c) in r.consequents.iter().enumerate() {
-                    if !exact[c.output] {
-                        return None;
-                    }
-                    fr.slots[k] = (
-                        (level_off[c.output] + c.term) as u32,
-                        product,
-                        c.output as u32,
-                    );
-                }
-                Some(fr)
-            })
-            .collect::<Option<Vec<_>>>();
+        let fast_rules = FastRules::compile(
+            &rules,
+            |r| blocks[rule_block[r]].conjunction.unwrap_or(TNorm::Minimum),
+            |r| blocks[rule_block[r]].implication == Some(TNorm::AlgebraicProduct),
+            |o, t| exact[o].then(|| level_off[o] + t),
+            n,
+            fis.inputs
+                .iter()
+                .all(|v| v.terms.iter().all(Term::is_nonnegative)),
+        );
         Ok(Engine {
             fis,
             input_offsets,
             n_input_terms: n,
+            input_terms,
             rules,
             rule_block,
             blocks,
@@ -462,13 +468,21 @@ impl Engine {
     pub fn workspace(&self) -> Workspace {
         Workspace {
             inputs: vec![0.0; self.n_inputs()],
-            memb: vec![0.0; self.n_input_terms],
+            // One pad after the memberships for the compact rules' unused propositions.
+            memb: (0..=self.n_input_terms)
+                .map(|k| {
+                    if k < self.n_input_terms {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect(),
             stack: Vec::with_capacity(16),
             activations: vec![0.0; self.rules.len()],
             fired: vec![Vec::with_capacity(16); self.n_outputs()],
             levels: vec![[0.0; 2]; self.level_off.last().copied().unwrap_or(0)],
             previous: vec![f64::NAN; self.n_outputs()],
-            any_fired: vec![false; self.n_outputs()],
             pl: PlScratch::default(),
         }
     }
@@ -522,6 +536,7 @@ impl Engine {
     /// Evaluates one row without checking lengths (they must match the engine's; panics
     /// otherwise). The hot path.
     pub fn process(&self, inputs: &[f64], ws: &mut Workspace, outputs: &mut [f64]) {
+        let mut any_nan = false;
         for (i, v) in self.fis.inputs.iter().enumerate() {
             let x = if v.lock_range {
                 inputs[i].clamp(v.min, v.max)
@@ -530,34 +545,32 @@ impl Engine {
             };
             ws.inputs[i] = x;
             let off = self.input_offsets[i];
-            for (k, t) in v.terms.iter().enumerate() {
-                ws.memb[off + k] = t.membership(x, &[]);
+            let memb = &mut ws.memb[off..off + v.terms.len()];
+            if x.is_nan() {
+                any_nan = true;
+                memb.fill(f64::NAN);
+                continue;
             }
-        }
-        for f in &mut ws.fired {
-            f.clear();
-        }
-        ws.levels.iter_mut().for_each(|l| *l = [0.0; 2]);
-        ws.any_fired.iter_mut().for_each(|f| *f = false);
-        if let Some(fast) = &self.fast_rules {
-            // Every rule is a plain conjunction into exactly integrable outputs.
-            for (r, fr) in fast.iter().enumerate() {
-                let mut v = ws.memb[fr.props[0] as usize];
-                for &t in &fr.props[1..fr.n_props as usize] {
-                    v = fr.conjunction.apply(v, ws.memb[t as usize]);
-                }
-                let degree = fr.weight * v;
-                ws.activations[r] = degree;
-                if degree > 0.0 {
-                    for &(slot, product, o) in &fr.slots[..fr.n_slots as usize] {
-                        let l = &mut ws.levels[slot as usize][product as usize];
-                        *l = l.max(degree);
-                        ws.any_fired[o as usize] = true;
+            for (m, t) in memb.iter_mut().zip(&self.input_terms[off..]) {
+                *m = match *t {
+                    InputTerm::Trapezoid { a, b, c, d, height } => {
+                        height * term::trapezoid(x, a, b, c, d)
                     }
-                }
+                    InputTerm::Other(k) => v.terms[k].membership(x, &[]),
+                };
             }
-        } else {
-            self.activate_rules(ws);
+        }
+        match &self.fast_rules {
+            Some(fast) if !any_nan => {
+                fast.run(&ws.memb, &mut ws.activations, ws.levels.as_flattened_mut());
+            }
+            _ => {
+                for f in &mut ws.fired {
+                    f.clear();
+                }
+                ws.levels.iter_mut().for_each(|l| *l = [0.0; 2]);
+                self.activate_rules(ws);
+            }
         }
         for (o, v) in self.fis.outputs.iter().enumerate() {
             let mut y = self.defuzzify(o, ws);
@@ -601,7 +614,6 @@ impl Engine {
                         // the strongest: max(min(a, f), min(b, f)) = min(max(a, b), f).
                         let l = &mut ws.levels[self.level_off[c.output] + c.term][product];
                         *l = l.max(degree);
-                        ws.any_fired[c.output] = true;
                     } else {
                         ws.fired[c.output].push(Fired {
                             term: c.term,
@@ -678,11 +690,8 @@ impl Engine {
 
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
         let v = &self.fis.outputs[o];
-        if if self.exact[o] {
-            !ws.any_fired[o]
-        } else {
-            ws.fired[o].is_empty()
-        } {
+        // An exact output with no activated term has no pieces, hence no area: NaN below.
+        if !self.exact[o] && ws.fired[o].is_empty() {
             return f64::NAN;
         }
         match v.defuzzifier {
@@ -703,20 +712,26 @@ impl Engine {
             }
             d if self.exact[o] => {
                 let levels = &ws.levels[self.level_off[o]..self.level_off[o + 1]];
-                if let Some(table) = &self.tables[o] {
-                    defuzz::build_segments_table(table, levels, &mut ws.pl);
+                let Some(table) = &self.tables[o] else {
+                    return f64::NAN;
+                };
+                if let Defuzzifier::Centroid { .. } = d {
+                    return defuzz::centroid_table(table, levels, &mut ws.pl);
                 }
-                let segs = &ws.pl.segs;
-                match d {
-                    Defuzzifier::Centroid { .. } => defuzz::centroid_exact(segs),
-                    Defuzzifier::Bisector { .. } => defuzz::bisector_exact(segs),
-                    Defuzzifier::SmallestOfMaximum { .. } => defuzz::maxima_exact(segs).0,
-                    Defuzzifier::LargestOfMaximum { .. } => defuzz::maxima_exact(segs).1,
+                let mut segs = std::mem::take(&mut ws.pl.segs);
+                segs.clear();
+                defuzz::fold_pieces(table, levels, &mut ws.pl, (), |(), g| segs.push(g));
+                let y = match d {
+                    Defuzzifier::Bisector { .. } => defuzz::bisector_exact(&segs),
+                    Defuzzifier::SmallestOfMaximum { .. } => defuzz::maxima_exact(&segs).0,
+                    Defuzzifier::LargestOfMaximum { .. } => defuzz::maxima_exact(&segs).1,
                     _ => {
-                        let (lo, hi) = defuzz::maxima_exact(segs);
+                        let (lo, hi) = defuzz::maxima_exact(&segs);
                         0.5 * (lo + hi)
                     }
-                }
+                };
+                ws.pl.segs = segs;
+                y
             }
             d => {
                 let n = d.resolution().unwrap_or(DEFAULT_RESOLUTION);
@@ -743,5 +758,117 @@ impl Engine {
     /// `ws` (for plotting what the defuzzifier saw).
     pub fn aggregated_membership(&self, o: usize, ws: &Workspace, x: f64) -> f64 {
         self.aggregated(o, ws, x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fll;
+
+    /// Evaluates `rows` with the compact rule table and with the general rule loop; both must
+    /// give bit-identical outputs and rule degrees.
+    fn fast_equals_general(text: &str, rows: &[Vec<f64>]) {
+        let fast = Engine::new(fll::parse_str(text, "<test>").unwrap()).unwrap();
+        assert!(fast.fast_rules.is_some(), "expected the compact rule table");
+        let mut general = fast.clone();
+        general.fast_rules = None;
+        let (mut wf, mut wg) = (fast.workspace(), general.workspace());
+        let n = fast.n_outputs();
+        let (mut of, mut og) = (vec![0.0; n], vec![0.0; n]);
+        for x in rows {
+            fast.process(x, &mut wf, &mut of);
+            general.process(x, &mut wg, &mut og);
+            for (a, b) in of.iter().zip(&og) {
+                assert!(a.to_bits() == b.to_bits(), "{x:?}: {of:?} vs {og:?}");
+            }
+            assert_eq!(wf.rule_activations(), wg.rule_activations(), "{x:?}");
+        }
+    }
+
+    fn grid(ranges: &[(f64, f64)], n: usize) -> Vec<Vec<f64>> {
+        let mut rows = vec![vec![]];
+        for &(lo, hi) in ranges {
+            rows = rows
+                .into_iter()
+                .flat_map(|r| {
+                    (0..=n).map(move |k| {
+                        let mut r = r.clone();
+                        r.push(lo + (hi - lo) * k as f64 / n as f64);
+                        r
+                    })
+                })
+                .collect();
+        }
+        rows
+    }
+
+    #[test]
+    fn compact_rules_equal_the_general_loop_on_the_paper_controller() {
+        let text = std::fs::read_to_string("../sim/data/paper_flc.fll").unwrap();
+        let rows = grid(
+            &[(0.0, 110.0), (-95.0, 95.0), (0.0, 200.0), (-180.0, 180.0)],
+            12,
+        );
+        fast_equals_general(&text, &rows);
+    }
+
+    const TWO_INPUTS: &str = "Engine: t
+InputVariable: a
+  range: 0 10
+  term: lo Triangle 0 0 6 HEIGHT
+  term: hi Trapezoid 4 7 10 10
+InputVariable: b
+  range: 0 10
+  term: lo Ramp 8 0
+  term: hi Triangle 2 10 10
+OutputVariable: y
+  range: 0 1
+  aggregation: Maximum
+  defuzzifier: DEFUZZ
+  term: small Triangle 0 0 0.6
+  term: big Trapezoid 0.3 0.8 1 1
+RuleBlock: r
+  conjunction: CONJ
+  implication: IMPL
+  rule: if a is lo and b is lo then y is small
+  rule: if a is lo and b is hi then y is big with 0.5
+  rule: if a is hi then y is big
+  rule: if b is hi and a is hi then y is small with 0.25
+";
+
+    #[test]
+    fn compact_rules_equal_the_general_loop_for_other_operators() {
+        let rows = grid(&[(-1.0, 11.0), (-1.0, 11.0)], 40);
+        for height in ["1", "0.5", "-0.5"] {
+            for conj in ["Minimum", "AlgebraicProduct", "EinsteinProduct"] {
+                for imp in ["Minimum", "AlgebraicProduct"] {
+                    for d in ["Centroid 100", "Bisector 100", "MeanOfMaximum 100"] {
+                        let text = TWO_INPUTS
+                            .replace("HEIGHT", height)
+                            .replace("CONJ", conj)
+                            .replace("IMPL", imp)
+                            .replace("DEFUZZ", d);
+                        fast_equals_general(&text, &rows);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_nan_input_takes_the_general_path_and_is_ignored_by_the_minimum() {
+        // fuzzylite's minimum ignores NaN: `b is lo` alone decides rule 1.
+        let text = TWO_INPUTS
+            .replace("HEIGHT", "1")
+            .replace("CONJ", "Minimum")
+            .replace("IMPL", "Minimum")
+            .replace("DEFUZZ", "Centroid 100");
+        let e = Engine::new(fll::parse_str(&text, "<test>").unwrap()).unwrap();
+        let mut ws = e.workspace();
+        let mut out = [0.0];
+        e.process(&[f64::NAN, 2.0], &mut ws, &mut out);
+        assert_eq!(ws.rule_activations()[0], 0.75);
+        assert!(out[0].is_finite());
     }
 }

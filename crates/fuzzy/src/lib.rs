@@ -49,6 +49,7 @@
 mod defuzz;
 mod engine;
 mod error;
+mod fast;
 pub mod fll;
 pub mod matlab;
 mod model;

@@ -114,6 +114,29 @@ impl Term {
         self.height * self.shape.eval(x, inputs)
     }
 
+    /// True when the membership is never negative (a conservative check: shapes whose value
+    /// can dip below zero for some parameters answer false).
+    pub fn is_nonnegative(&self) -> bool {
+        self.height >= 0.0
+            && match &self.shape {
+                Shape::Triangle { .. }
+                | Shape::Trapezoid { .. }
+                | Shape::Rectangle { .. }
+                | Shape::Ramp { .. }
+                | Shape::Gaussian { .. }
+                | Shape::GaussianProduct { .. }
+                | Shape::Bell { .. }
+                | Shape::Sigmoid { .. }
+                | Shape::SShape { .. }
+                | Shape::ZShape { .. }
+                | Shape::PiShape { .. }
+                | Shape::Cosine { .. }
+                | Shape::Spike { .. } => true,
+                Shape::Discrete { xy } => xy.iter().all(|p| p.1 >= 0.0),
+                _ => false,
+            }
+    }
+
     /// True when the membership is piecewise linear in `x` (exact integration applies).
     pub fn is_piecewise_linear(&self) -> bool {
         matches!(
@@ -434,46 +457,8 @@ impl Shape {
 
     fn eval(&self, x: f64, inputs: &[f64]) -> f64 {
         match *self {
-            Shape::Triangle { a, b, c } => {
-                if x < a || x > c {
-                    0.0
-                } else if x == b {
-                    1.0
-                } else if x < b {
-                    if a == f64::NEG_INFINITY {
-                        1.0
-                    } else {
-                        (x - a) / (b - a)
-                    }
-                } else if c == f64::INFINITY {
-                    1.0
-                } else {
-                    (c - x) / (c - b)
-                }
-            }
-            Shape::Trapezoid { a, b, c, d } => {
-                if x < a || x > d {
-                    0.0
-                } else if x < b {
-                    if a == f64::NEG_INFINITY {
-                        1.0
-                    } else {
-                        (x - a) / (b - a)
-                    }
-                } else if x <= c {
-                    1.0
-                } else if x < d {
-                    if d == f64::INFINITY {
-                        1.0
-                    } else {
-                        (d - x) / (d - c)
-                    }
-                } else if d == f64::INFINITY {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
+            Shape::Triangle { a, b, c } => triangle(x, a, b, c),
+            Shape::Trapezoid { a, b, c, d } => trapezoid(x, a, b, c, d),
             Shape::Rectangle { start, end } => {
                 if start <= x && x <= end {
                     1.0
@@ -619,12 +604,80 @@ pub enum ShapeError {
     Invalid(String),
 }
 
+/// Triangle membership (fuzzylite's formula), unscaled; `x` is not NaN.
+#[inline(always)]
+fn triangle(x: f64, a: f64, b: f64, c: f64) -> f64 {
+    if x < a || x > c {
+        0.0
+    } else if x == b {
+        1.0
+    } else if x < b {
+        if a == f64::NEG_INFINITY {
+            1.0
+        } else {
+            (x - a) / (b - a)
+        }
+    } else if c == f64::INFINITY {
+        1.0
+    } else {
+        (c - x) / (c - b)
+    }
+}
+
+/// Trapezoid membership (fuzzylite's formula), unscaled; `x` is not NaN.
+#[inline(always)]
+pub(crate) fn trapezoid(x: f64, a: f64, b: f64, c: f64, d: f64) -> f64 {
+    if x < a || x > d {
+        0.0
+    } else if x < b {
+        if a == f64::NEG_INFINITY {
+            1.0
+        } else {
+            (x - a) / (b - a)
+        }
+    } else if x <= c {
+        1.0
+    } else if x < d {
+        if d == f64::INFINITY {
+            1.0
+        } else {
+            (d - x) / (d - c)
+        }
+    } else if d == f64::INFINITY {
+        1.0
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn m(shape: Shape, x: f64) -> f64 {
         Term::new("t", shape).membership(x, &[])
+    }
+
+    #[test]
+    fn a_triangle_is_bitwise_the_trapezoid_with_a_double_middle_vertex() {
+        let inf = f64::INFINITY;
+        let shapes = [
+            (0.0, 1.0, 3.0),
+            (0.0, 0.0, 3.0),
+            (0.0, 3.0, 3.0),
+            (2.0, 2.0, 2.0),
+            (-inf, 1.0, 3.0),
+            (0.0, 1.0, inf),
+            (-0.3, 0.7, 0.71),
+        ];
+        for (a, b, c) in shapes {
+            let mut xs = vec![a, b, c, -5.0, 5.0, -inf, inf];
+            xs.extend((0..200).map(|k| -1.0 + k as f64 * 0.0237));
+            for x in xs {
+                let (t, z) = (triangle(x, a, b, c), trapezoid(x, a, b, b, c));
+                assert_eq!(t.to_bits(), z.to_bits(), "({a}, {b}, {c}) at {x}: {t} vs {z}");
+            }
+        }
     }
 
     #[test]
