@@ -1,14 +1,15 @@
 //! The compact rule table of the hot path: every rule a plain conjunction (`a and b and ...`)
 //! into outputs aggregated by the maximum (the paper's controller and most Mamdani systems).
 //!
-//! Rule degrees are computed first, then each term's level is the maximum over the rules that
-//! name it, gathered in a register. Updating the levels rule by rule instead makes a chain of
-//! read-modify-writes through memory, which was most of the rule time.
-//!
 //! With the minimum as conjunction and memberships that cannot be negative, a rule whose
 //! first proposition is zero has degree zero. Rules are therefore grouped by their first
 //! proposition and a group whose membership is zero is skipped: in a partition of an input
 //! most terms are zero, so most rules are (28 of the paper's 40 with an obstacle in view).
+//! The few that fire scatter their degrees into the term levels.
+//!
+//! Otherwise every degree is computed first, then each term's level is the maximum over the
+//! rules that name it, gathered in registers: with every rule firing, scattering makes a
+//! chain of read-modify-writes through memory, which was most of the rule time.
 
 use crate::norm::TNorm;
 use crate::rule::CompiledRule;
