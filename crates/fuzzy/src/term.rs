@@ -675,7 +675,11 @@ mod tests {
             xs.extend((0..200).map(|k| -1.0 + k as f64 * 0.0237));
             for x in xs {
                 let (t, z) = (triangle(x, a, b, c), trapezoid(x, a, b, b, c));
-                assert_eq!(t.to_bits(), z.to_bits(), "({a}, {b}, {c}) at {x}: {t} vs {z}");
+                assert_eq!(
+                    t.to_bits(),
+                    z.to_bits(),
+                    "({a}, {b}, {c}) at {x}: {t} vs {z}"
+                );
             }
         }
     }

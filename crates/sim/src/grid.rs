@@ -187,6 +187,9 @@ pub struct World {
     pub bh: usize,
     block_start: Vec<u32>,
     block_cells: Vec<u32>,
+    /// The centre of every cell of `block_cells` (the sensor reads them every step; computing
+    /// them from the index costs an integer division each).
+    block_centers: Vec<Point>,
     /// Obstacle cells / all cells, measured before the border ring is added.
     pub obstacle_area_frac: f64,
 }
@@ -235,6 +238,13 @@ impl World {
             block_cells[fill[b] as usize] = c;
             fill[b] += 1;
         }
+        let center = |c: u32| {
+            Point::new(
+                ((c as usize % w) as f64 + 0.5) * spec.cell_m,
+                ((c as usize / w) as f64 + 0.5) * spec.cell_m,
+            )
+        };
+        let block_centers = block_cells.iter().map(|&c| center(c)).collect();
         World {
             spec,
             occ,
@@ -242,6 +252,7 @@ impl World {
             bh,
             block_start: counts,
             block_cells,
+            block_centers,
             obstacle_area_frac,
         }
     }
@@ -286,6 +297,12 @@ impl World {
     #[inline]
     pub fn block_boundary(&self, b: usize) -> &[u32] {
         &self.block_cells[self.block_start[b] as usize..self.block_start[b + 1] as usize]
+    }
+
+    /// The centres of [`World::block_boundary`]`(b)`, in the same order.
+    #[inline]
+    pub fn block_boundary_centers(&self, b: usize) -> &[Point] {
+        &self.block_centers[self.block_start[b] as usize..self.block_start[b + 1] as usize]
     }
 
     /// Index range of the blocks overlapping the disc of `radius` around `p`, as

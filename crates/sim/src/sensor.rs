@@ -29,10 +29,12 @@ pub struct MemoryMap {
     known: BitGrid,
     mem: BitGrid,
     bw: usize,
+    cell_m: f64,
     known_blocks: Vec<Vec<u32>>,
     /// Sensed cells per block (to skip blocks whose boundary is all known).
     known_in_block: Vec<u32>,
-    mem_blocks: Vec<Vec<u32>>,
+    /// Memory obstacle cells per block, with their centres (see `World::block_centers`).
+    mem_blocks: Vec<Vec<(u32, Point)>>,
     redefined: Vec<u32>,
 }
 
@@ -44,6 +46,7 @@ impl MemoryMap {
             known: BitGrid::new(world.w(), world.h()),
             mem: BitGrid::new(world.w(), world.h()),
             bw: world.bw,
+            cell_m: world.spec.cell_m,
             known_blocks: vec![Vec::new(); n],
             known_in_block: vec![0; n],
             mem_blocks: vec![Vec::new(); n],
@@ -73,7 +76,11 @@ impl MemoryMap {
     fn add_mem(&mut self, w: usize, c: u32, redefined: bool) {
         let (i, j) = (c as usize % w, c as usize / w);
         if self.mem.set(i, j) {
-            self.mem_blocks[(j / BLOCK) * self.bw + i / BLOCK].push(c);
+            let p = Point::new(
+                (i as f64 + 0.5) * self.cell_m,
+                (j as f64 + 0.5) * self.cell_m,
+            );
+            self.mem_blocks[(j / BLOCK) * self.bw + i / BLOCK].push((c, p));
             if redefined {
                 self.redefined.push(c);
             }
@@ -175,21 +182,22 @@ impl MemoryMap {
         list.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let dir = Vec2::new(heading.cos(), heading.sin());
         let cos_fov = fov_half.cos();
-        let mut best: Option<(f64, u32)> = None;
-        let scan = |b: usize, best: &mut Option<(f64, u32)>| {
-            for &c in &self.mem_blocks[b] {
-                let v = world.center(c) - pos;
+        // The best so far as (squared distance, cell, distance): the square root is taken
+        // only for a cell that could beat it (it was the scan's critical path).
+        let mut best: Option<(f64, u32, f64)> = None;
+        let r2 = r_s * r_s;
+        let scan = |b: usize, best: &mut Option<(f64, u32, f64)>| {
+            for &(c, p) in &self.mem_blocks[b] {
+                let v = p - pos;
                 let d2 = v.norm_squared();
-                if d2 > r_s * r_s {
+                if d2 > r2 || best.is_some_and(|(b2, bc, _)| d2 > b2 || (d2 == b2 && c > bc)) {
                     continue;
                 }
                 let d = d2.sqrt();
                 if d > 0.0 && v.dot(&dir) < cos_fov * d {
                     continue;
                 }
-                if best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
-                    *best = Some((d, c));
-                }
+                *best = Some((d2, c, d));
             }
         };
         if overflow {
@@ -200,13 +208,13 @@ impl MemoryMap {
             }
         } else {
             for &(d, b) in list.iter() {
-                if best.is_some_and(|(bd, _)| d > bd) {
+                if best.is_some_and(|(_, _, bd)| d > bd) {
                     break;
                 }
                 scan(b, &mut best);
             }
         }
-        best.map(|(d, c)| {
+        best.map(|(_, c, d)| {
             let p = world.center(c);
             let v = p - pos;
             let bearing = crate::math::wrap_angle(v.y.atan2(v.x) - heading);
@@ -256,7 +264,10 @@ pub fn sense(
     let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
     let dir = Vec2::new(heading.cos(), heading.sin());
     let cos_fov = opts.fov_half.cos();
-    let mut clearance = f64::INFINITY;
+    // The clearance and its square: a cell lowers it only when its squared distance does
+    // (no NaN-aware `min` chained through every cell).
+    let (mut clearance, mut clear2) = (f64::INFINITY, f64::INFINITY);
+    let r2 = opts.r_s * opts.r_s;
     let mut lower = reach;
     scratch.clear();
     if let Some(v) = visible.as_deref_mut() {
@@ -284,19 +295,25 @@ pub fn sense(
             if !(learn || want_visible || bd < clearance) {
                 continue;
             }
-            for &c in cells {
-                let v = world.center(c) - pos;
+            for (&c, &p) in cells.iter().zip(world.block_boundary_centers(b)) {
+                let v = p - pos;
                 let d2 = v.norm_squared();
-                if d2 > opts.r_s * opts.r_s {
+                if d2 > r2 {
+                    continue;
+                }
+                if d2 < clear2 {
+                    clear2 = d2;
+                    clearance = d2.sqrt();
+                }
+                if !(learn || want_visible) {
                     continue;
                 }
                 let d = d2.sqrt();
-                clearance = clearance.min(d);
-                if !(learn || want_visible) || (d > 0.0 && v.dot(&dir) < cos_fov * d) {
+                if d > 0.0 && v.dot(&dir) < cos_fov * d {
                     continue;
                 }
                 if let Some(vis) = visible.as_deref_mut() {
-                    vis.push(world.center(c));
+                    vis.push(p);
                 }
                 if learn {
                     scratch.push(c);
