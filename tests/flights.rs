@@ -177,8 +177,43 @@ fn c_pocket() -> Scenario {
     )
 }
 
+/// A C pocket opening towards the start, `mouth` m wide and `depth` m deep, target behind it.
+fn c_pocket_of(mouth: f64, depth: f64) -> Scenario {
+    let (x0, yl, yh) = (900.0, 750.0 - mouth / 2.0, 750.0 + mouth / 2.0);
+    let (x1, wall) = (x0 + depth, 50.0);
+    let c = format!(
+        r#"{{"vertices": [[{x0},{}],[{},{}],[{},{}],[{x0},{}],[{x0},{yh}],[{x1},{yh}],[{x1},{yl}],[{x0},{yl}]]}}"#,
+        yl - wall,
+        x1 + wall,
+        yl - wall,
+        x1 + wall,
+        yh + wall,
+        yh + wall
+    );
+    scenario(
+        &c,
+        r#"{"x": 200, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1350, "y": 750}"#,
+    )
+}
+
 #[test]
-#[ignore = "known gap (issue 4): the FLC enters the pocket and oscillates along its back wall until the stuck rule ends the flight; redefinition only fills the pocket's corners"]
+fn flc_escapes_a_c_pocket_wider_than_twice_r_f_entered_head_on() {
+    // 60 m wide: redefinition (r_f = 25 m) cannot close the mouth from outside, so the vehicle
+    // ventures in (the paper's "large enough to venture into"), turns at the back wall and
+    // flies out and around. `examples/pocket.rs` maps which sizes are escaped.
+    let s = c_pocket_of(60.0, 100.0);
+    let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.outcome);
+    assert!(
+        r.trajectory.x.iter().any(|x| *x > 960.0),
+        "never went deep into the pocket"
+    );
+    assert_limits(&r, &s);
+}
+
+#[test]
+#[ignore = "known gap (issue 4): pockets 70 m wide and wider trap the FLC: it oscillates along the back wall until the stuck rule ends the flight; redefinition only fills the corners (docs/simulation.md)"]
 fn flc_escapes_a_large_c_pocket_entered_head_on() {
     let s = c_pocket();
     let r = flc(&s);
