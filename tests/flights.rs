@@ -257,3 +257,15 @@ fn apf_reaches_an_open_target() {
     assert_eq!(r.outcome, Outcome::Reached);
     assert_limits(&r, &s);
 }
+
+#[test]
+fn an_empty_memory_remembers_nothing_in_any_world() {
+    let s = c_pocket();
+    let w = World::build(&s);
+    let m = fuzzypilot_sim::MemoryMap::empty();
+    let pos = fuzzypilot_sim::math::Point::new(950.0, 750.0);
+    assert!(m.nearest_in_view(&w, pos, 0.0, 50.0, 1.5).is_none());
+    assert!(!m.is_obstacle(950, 750));
+    assert_eq!(m.n_known(), 0);
+    assert!(m.redefined_cells().is_empty());
+}

@@ -196,7 +196,7 @@ pub fn fly_with_memory(
     let mut memory = if needs.memory {
         MemoryMap::new(world)
     } else {
-        MemoryMap::new(&tiny_world())
+        MemoryMap::empty()
     };
     let mut state = State {
         pos: Point::new(scenario.start.x, scenario.start.y),
@@ -347,15 +347,4 @@ pub fn fly_with_memory(
         trajectory: traj,
     };
     Ok((result, memory))
-}
-
-fn tiny_world() -> World {
-    World::from_polygons(
-        crate::scenario::WorldSpec {
-            width_m: 1.0,
-            height_m: 1.0,
-            cell_m: 1.0,
-        },
-        std::iter::empty(),
-    )
 }

@@ -54,6 +54,20 @@ impl MemoryMap {
         }
     }
 
+    /// A memory that holds nothing, for planners that read none (no allocation).
+    pub fn empty() -> Self {
+        MemoryMap {
+            known: BitGrid::new(0, 0),
+            mem: BitGrid::new(0, 0),
+            bw: 0,
+            cell_m: 1.0,
+            known_blocks: Vec::new(),
+            known_in_block: Vec::new(),
+            mem_blocks: Vec::new(),
+            redefined: Vec::new(),
+        }
+    }
+
     /// Is cell `(i, j)` an obstacle in memory (sensed or redefined)?
     pub fn is_obstacle(&self, i: i64, j: i64) -> bool {
         i >= 0
@@ -144,6 +158,10 @@ impl MemoryMap {
         r_s: f64,
         fov_half: f64,
     ) -> Option<Nearest> {
+        if self.mem_blocks.len() != world.bw * world.bh {
+            // Not this world's memory (an empty one): nothing remembered.
+            return None;
+        }
         let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, r_s);
         let mut blocks: [(f64, usize); 64] = [(0.0, 0); 64];
         let mut nb = 0;
