@@ -262,30 +262,15 @@ pub(crate) fn fold_pieces<A>(
         let nz = &table.nz[table.nz_off[k]..table.nz_off[k + 1]];
         if let [(t, m, c)] = *nz {
             // One term not zero here (most intervals of a partition): no envelope to find.
-            let at = |x: f64| c + m * (x - a);
-            match levels[t] {
-                [cap, 0.0] if cap > 0.0 => {
-                    let clip = |x: f64| {
-                        let y = at(x);
-                        let y = if y < cap { y } else { cap };
-                        if y > 0.0 { y } else { 0.0 }
-                    };
-                    let bend = a + (cap - c) / m;
-                    if bend > a && bend < b {
-                        acc = f(acc, [a, clip(a), bend, cap]);
-                        acc = f(acc, [bend, cap, b, clip(b)]);
-                    } else {
-                        acc = f(acc, [a, clip(a), b, clip(b)]);
-                    }
-                    continue;
-                }
-                [0.0, scale] if scale > 0.0 => {
-                    let y = |x: f64| (scale * at(x)).max(0.0);
-                    acc = f(acc, [a, y(a), b, y(b)]);
-                    continue;
-                }
+            let line = match levels[t] {
+                [cap, 0.0] if cap > 0.0 => Some((m, c, cap)),
+                [0.0, scale] if scale > 0.0 => Some((scale * m, scale * c, f64::INFINITY)),
                 [0.0, 0.0] => continue,
-                _ => {}
+                _ => None,
+            };
+            if let Some(line) = line {
+                acc = one_line(acc, &mut f, a, b, line);
+                continue;
             }
         }
         s.capped.clear();
@@ -309,15 +294,8 @@ pub(crate) fn fold_pieces<A>(
         };
         match *lines {
             [] => continue,
-            [(m, c, cap)] => {
-                // One capped line: straight, or bent once where it meets its cap.
-                let bend = a + (cap - c) / m;
-                if bend > a && bend < b {
-                    acc = f(acc, [a, env(a), bend, cap]);
-                    acc = f(acc, [bend, cap, b, env(b)]);
-                } else {
-                    acc = f(acc, [a, env(a), b, env(b)]);
-                }
+            [line] => {
+                acc = one_line(acc, &mut f, a, b, line);
                 continue;
             }
             _ => {}
@@ -357,6 +335,31 @@ pub(crate) fn fold_pieces<A>(
         }
     }
     acc
+}
+
+/// Folds the pieces on `(a, b)` of one line `c + m (x - a)` capped at `cap` (infinite for the
+/// product implication): straight, or bent once where it meets its cap.
+#[inline(always)]
+fn one_line<A>(
+    acc: A,
+    f: &mut impl FnMut(A, Seg) -> A,
+    a: f64,
+    b: f64,
+    (m, c, cap): (f64, f64, f64),
+) -> A {
+    let y = |x: f64| {
+        // Plain comparisons (maxsd/minsd): no operand here is NaN.
+        let y = c + m * (x - a);
+        let y = if y < cap { y } else { cap };
+        if y > 0.0 { y } else { 0.0 }
+    };
+    let bend = a + (cap - c) / m;
+    if bend > a && bend < b {
+        let acc = f(acc, [a, y(a), bend, cap]);
+        f(acc, [bend, cap, b, y(b)])
+    } else {
+        f(acc, [a, y(a), b, y(b)])
+    }
 }
 
 /// Pushes `a`, `b` and every point of `(a, b)` where the envelope of the capped `lines` may

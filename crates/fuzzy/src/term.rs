@@ -457,7 +457,8 @@ impl Shape {
 
     fn eval(&self, x: f64, inputs: &[f64]) -> f64 {
         match *self {
-            Shape::Triangle { a, b, c } => triangle(x, a, b, c),
+            // A triangle is the trapezoid with a double middle vertex, bit for bit (tested).
+            Shape::Triangle { a, b, c } => trapezoid(x, a, b, b, c),
             Shape::Trapezoid { a, b, c, d } => trapezoid(x, a, b, c, d),
             Shape::Rectangle { start, end } => {
                 if start <= x && x <= end {
@@ -604,26 +605,6 @@ pub enum ShapeError {
     Invalid(String),
 }
 
-/// Triangle membership (fuzzylite's formula), unscaled; `x` is not NaN.
-#[inline(always)]
-fn triangle(x: f64, a: f64, b: f64, c: f64) -> f64 {
-    if x < a || x > c {
-        0.0
-    } else if x == b {
-        1.0
-    } else if x < b {
-        if a == f64::NEG_INFINITY {
-            1.0
-        } else {
-            (x - a) / (b - a)
-        }
-    } else if c == f64::INFINITY {
-        1.0
-    } else {
-        (c - x) / (c - b)
-    }
-}
-
 /// Trapezoid membership (fuzzylite's formula), unscaled; `x` is not NaN.
 #[inline(always)]
 pub(crate) fn trapezoid(x: f64, a: f64, b: f64, c: f64, d: f64) -> f64 {
@@ -656,6 +637,25 @@ mod tests {
 
     fn m(shape: Shape, x: f64) -> f64 {
         Term::new("t", shape).membership(x, &[])
+    }
+
+    /// fuzzylite's triangle formula, the reference for `Shape::Triangle`.
+    fn triangle(x: f64, a: f64, b: f64, c: f64) -> f64 {
+        if x < a || x > c {
+            0.0
+        } else if x == b {
+            1.0
+        } else if x < b {
+            if a == f64::NEG_INFINITY {
+                1.0
+            } else {
+                (x - a) / (b - a)
+            }
+        } else if c == f64::INFINITY {
+            1.0
+        } else {
+            (c - x) / (c - b)
+        }
     }
 
     #[test]
