@@ -13,6 +13,10 @@
 //!   Triangle / Trapezoid / Rectangle / Ramp / Discrete terms, no consequent hedges. Otherwise
 //!   they integrate numerically like fuzzylite, at the file's resolution or
 //!   [`DEFAULT_RESOLUTION`].
+//! * Rule bases of plain conjunctions into max-aggregated outputs (most Mamdani systems, the
+//!   paper's controller among them) run on a compact rule table that skips rules whose first
+//!   proposition is zero; it gives the general rule loop's results bit for bit (tested). The
+//!   paper's controller evaluates in about 0.2 µs (`cargo bench --bench rule_eval`).
 //!
 //! ```
 //! use fuzzypilot_fuzzy::{load_str, Format};
