@@ -857,6 +857,96 @@ RuleBlock: r
     }
 
     #[test]
+    fn compact_rules_equal_the_general_loop_on_random_systems() {
+        // A fixed LCG: the same 300 random Mamdani systems every run.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pick = |n: usize, r: f64| ((r * n as f64) as usize).min(n - 1);
+        for case in 0..300 {
+            let mut text = format!("Engine: random{case}\n");
+            let n_in = 2 + case % 2;
+            let mut terms_of = Vec::new();
+            let term = |name: String, next: &mut dyn FnMut() -> f64| {
+                let mut v: Vec<f64> = (0..4).map(|_| (10.0 * next()).round() / 2.0).collect();
+                v.sort_by(f64::total_cmp);
+                let height = if next() < 0.8 { "" } else { " 0.7" };
+                if next() < 0.5 {
+                    format!(
+                        "  term: {name} Triangle {} {} {}{height}\n",
+                        v[0], v[1], v[3]
+                    )
+                } else {
+                    format!(
+                        "  term: {name} Trapezoid {} {} {} {}{height}\n",
+                        v[0], v[1], v[2], v[3]
+                    )
+                }
+            };
+            for i in 0..n_in {
+                text += &format!("InputVariable: in{i}\n  range: -1 6\n");
+                let n = 2 + pick(3, next());
+                for k in 0..n {
+                    text += &term(format!("t{k}"), &mut next);
+                }
+                terms_of.push(n);
+            }
+            let n_out = 1 + case % 2;
+            let defuzz = ["Centroid 100", "Bisector 100", "SmallestOfMaximum 100"][case % 3];
+            let mut out_terms = Vec::new();
+            for o in 0..n_out {
+                text += &format!(
+                    "OutputVariable: out{o}\n  range: 0 5\n  aggregation: Maximum\n  defuzzifier: {defuzz}\n"
+                );
+                let n = 2 + pick(3, next());
+                for k in 0..n {
+                    text += &term(format!("u{k}"), &mut next);
+                }
+                out_terms.push(n);
+            }
+            let conj = ["Minimum", "AlgebraicProduct"][pick(2, next())];
+            let imp = ["Minimum", "AlgebraicProduct"][pick(2, next())];
+            text += &format!("RuleBlock: r\n  conjunction: {conj}\n  implication: {imp}\n");
+            for _ in 0..5 + pick(8, next()) {
+                let mut props = Vec::new();
+                for (i, &n) in terms_of.iter().enumerate() {
+                    if next() < 0.7 {
+                        props.push(format!("in{i} is t{}", pick(n, next())));
+                    }
+                }
+                if props.is_empty() {
+                    continue;
+                }
+                let o = pick(n_out, next());
+                let w = if next() < 0.7 {
+                    String::new()
+                } else {
+                    format!(" with {:.2}", next())
+                };
+                text += &format!(
+                    "  rule: if {} then out{o} is u{}{w}\n",
+                    props.join(" and "),
+                    pick(out_terms[o], next())
+                );
+            }
+            let rows: Vec<Vec<f64>> = (0..40)
+                .map(|_| {
+                    (0..n_in)
+                        .map(|_| (-1.0 + 7.0 * next()) * 4.0)
+                        .map(f64::round)
+                        .map(|x| x / 4.0)
+                        .collect()
+                })
+                .collect();
+            fast_equals_general(&text, &rows);
+        }
+    }
+
+    #[test]
     fn a_nan_input_takes_the_general_path_and_is_ignored_by_the_minimum() {
         // fuzzylite's minimum ignores NaN: `b is lo` alone decides rule 1.
         let text = TWO_INPUTS
