@@ -39,7 +39,33 @@ def main(results: str, out: str) -> None:
     fig.savefig(out_dir / "trajectories.png", dpi=70)
     # Figures 12-16: constraint verification time series of an FLC flight.
     fplot.timeseries(first_flc).savefig(out_dir / "fig12-16_timeseries.png", dpi=80)
+    # C pockets entered head-on (docs/simulation.md): collision, escape, patrol.
+    fig, axes = plt.subplots(1, 3, figsize=(15, 6))
+    for ax, mouth in zip(axes, [40, 60, 100]):
+        s = c_pocket(mouth, 100)
+        r = fp.simulate(s, "flc")
+        fplot.trajectory(s, r, redefined=fp.redefined_cells(s), ax=ax,
+                         title=f"C pocket {mouth} m wide, 100 m deep: {r.outcome}")
+        ax.set_xlim(700, 1150)
+        ax.set_ylim(750 - mouth / 2 - 120, 750 + mouth / 2 + 120)
+    fig.tight_layout()
+    fig.savefig(out_dir / "c_pockets.png", dpi=70)
     print(f"figures written to {out_dir}")
+
+
+def c_pocket(mouth: float, depth: float) -> "fp.Scenario":
+    """A C opening towards the start (x = 200 m), the target behind it (as examples/pocket.rs)."""
+    import json
+    x0, x1, wall = 900.0, 900.0 + depth, 50.0
+    yl, yh = 750.0 - mouth / 2, 750.0 + mouth / 2
+    c = [[x0, yl - wall], [x1 + wall, yl - wall], [x1 + wall, yh + wall], [x0, yh + wall],
+         [x0, yh], [x1, yh], [x1, yl], [x0, yl]]
+    return fp.Scenario.from_json(json.dumps({
+        "world": {"width_m": 1500, "height_m": 1500},
+        "obstacles": [{"vertices": c}],
+        "start": {"x": 200, "y": 750, "heading_deg": 0},
+        "targets": [{"x": 1400, "y": 750}],
+    }))
 
 
 if __name__ == "__main__":
