@@ -390,64 +390,40 @@ mod tests {
         .unwrap()
     }
 
+    /// The validation error of the base scenario after `edit`.
+    fn error_after(edit: impl FnOnce(&mut Scenario)) -> String {
+        let mut s = base();
+        edit(&mut s);
+        s.validate().unwrap_err().to_string()
+    }
+
     #[test]
     fn bad_scenarios_name_the_field() {
-        let mut s = base();
-        s.obstacles[0].vertices = vec![[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 5.0]];
         assert_eq!(
-            s.validate().unwrap_err().to_string(),
+            error_after(|s| {
+                s.obstacles[0].vertices = vec![[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 5.0]]
+            }),
             "obstacles[0]: self-intersecting polygon (edge 0 meets edge 2)"
         );
-        let mut s = base();
-        s.obstacles[0].vertices.truncate(2);
-        assert!(
-            s.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("at least 3 vertices")
-        );
-        let mut s = base();
-        s.obstacles[0].vertices = vec![[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]];
-        assert!(s.validate().unwrap_err().to_string().contains("degenerate"));
-        let mut s = base();
-        s.targets[0].x = 150.0;
-        s.targets[0].y = 150.0;
+        let e = error_after(|s| s.obstacles[0].vertices.truncate(2));
+        assert!(e.contains("at least 3 vertices"), "{e}");
+        let e = error_after(|s| s.obstacles[0].vertices = vec![[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]);
+        assert!(e.contains("degenerate"), "{e}");
         assert_eq!(
-            s.validate().unwrap_err().to_string(),
+            error_after(|s| {
+                s.targets[0].x = 150.0;
+                s.targets[0].y = 150.0;
+            }),
             "targets[0] (150, 150) is inside obstacles[0]"
         );
-        let mut s = base();
-        s.start.x = 900.0;
-        assert!(
-            s.validate()
-                .unwrap_err()
-                .to_string()
-                .starts_with("start (900, 10) is off the map")
-        );
-        let mut s = base();
-        s.targets.clear();
-        assert!(
-            s.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("at least one target")
-        );
-        let mut s = base();
-        s.uav.v_min = 20.0;
-        assert!(
-            s.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("v_min (20) must not exceed v_max (10)")
-        );
-        let mut s = base();
-        s.uav.tau_v = 0.0;
-        assert!(
-            s.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("tau_v must be a positive number")
-        );
+        let e = error_after(|s| s.start.x = 900.0);
+        assert!(e.starts_with("start (900, 10) is off the map"), "{e}");
+        let e = error_after(|s| s.targets.clear());
+        assert!(e.contains("at least one target"), "{e}");
+        let e = error_after(|s| s.uav.v_min = 20.0);
+        assert!(e.contains("v_min (20) must not exceed v_max (10)"), "{e}");
+        let e = error_after(|s| s.uav.tau_v = 0.0);
+        assert!(e.contains("tau_v must be a positive number"), "{e}");
         // NaN cannot be written in JSON; a huge number overflows to an error from serde.
         let err =
             Scenario::from_json(r#"{"start": {"x": NaN, "y": 1}, "targets": []}"#).unwrap_err();
