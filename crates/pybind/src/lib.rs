@@ -548,62 +548,41 @@ fn montecarlo<'py>(
     let tables = render_tables(&summary);
     let json =
         serde_json::to_string(&summary).map_err(|e| FuzzyPilotError::new_err(e.to_string()))?;
+    // One column per runs.csv field, in its order (the DataFrame keeps it).
+    fn column<T>(rows: &[fuzzypilot::RunRow], f: impl Fn(&fuzzypilot::RunRow) -> T) -> Vec<T> {
+        rows.iter().map(f).collect()
+    }
     let d = PyDict::new(py);
+    d.set_item("density", column(&rows, |r| r.density.as_str()))?;
+    d.set_item("env_index", column(&rows, |r| r.env_index).into_pyarray(py))?;
+    d.set_item("env_seed", column(&rows, |r| r.env_seed).into_pyarray(py))?;
+    d.set_item("planner", column(&rows, |r| r.planner.as_str()))?;
+    d.set_item("outcome", column(&rows, |r| r.outcome.as_str()))?;
     d.set_item(
-        "density",
-        rows.iter().map(|r| r.density.as_str()).collect::<Vec<_>>(),
+        "distance_m",
+        column(&rows, |r| r.distance_m).into_pyarray(py),
     )?;
-    d.set_item(
-        "env_index",
-        rows.iter()
-            .map(|r| r.env_index)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "env_seed",
-        rows.iter()
-            .map(|r| r.env_seed)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item(
-        "planner",
-        rows.iter().map(|r| r.planner.as_str()).collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "outcome",
-        rows.iter().map(|r| r.outcome.as_str()).collect::<Vec<_>>(),
-    )?;
-    let col = |f: &dyn Fn(&fuzzypilot::RunRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
-    d.set_item("distance_m", col(&|r| r.distance_m).into_pyarray(py))?;
     d.set_item(
         "control_effort",
-        col(&|r| r.control_effort).into_pyarray(py),
+        column(&rows, |r| r.control_effort).into_pyarray(py),
     )?;
     d.set_item(
         "optimal_length_m",
-        col(&|r| r.optimal_length_m.unwrap_or(f64::NAN)).into_pyarray(py),
+        column(&rows, |r| r.optimal_length_m.unwrap_or(f64::NAN)).into_pyarray(py),
     )?;
     d.set_item(
         "optimality",
-        col(&|r| r.optimality.unwrap_or(f64::NAN)).into_pyarray(py),
+        column(&rows, |r| r.optimality.unwrap_or(f64::NAN)).into_pyarray(py),
     )?;
     d.set_item(
         "obstacle_area_frac",
-        col(&|r| r.obstacle_area_frac).into_pyarray(py),
+        column(&rows, |r| r.obstacle_area_frac).into_pyarray(py),
     )?;
-    d.set_item(
-        "steps",
-        rows.iter()
-            .map(|r| r.steps)
-            .collect::<Vec<_>>()
-            .into_pyarray(py),
-    )?;
-    d.set_item("time_s", col(&|r| r.time_s).into_pyarray(py))?;
+    d.set_item("steps", column(&rows, |r| r.steps).into_pyarray(py))?;
+    d.set_item("time_s", column(&rows, |r| r.time_s).into_pyarray(py))?;
     d.set_item(
         "min_clearance_m",
-        col(&|r| r.min_clearance_m).into_pyarray(py),
+        column(&rows, |r| r.min_clearance_m).into_pyarray(py),
     )?;
     Ok((d, json, tables))
 }
