@@ -8,7 +8,7 @@
 //! as the FLC, and no memory: only what is in view now.
 
 use fuzzypilot_sim::math::Vec2;
-use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError};
+use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
 /// APF gains. The defaults come from the sweep of `examples/tune_apf.rs` over 90 tuning
@@ -39,18 +39,14 @@ impl Default for ApfConfig {
 impl ApfConfig {
     /// Checks the gains.
     pub fn validate(&self) -> Result<(), SimError> {
-        for (n, v) in [
-            ("k_att", self.k_att),
-            ("k_rep", self.k_rep),
-            ("rho0_m", self.rho0_m),
-        ] {
-            if !v.is_finite() || v <= 0.0 {
-                return Err(SimError::Params(format!(
-                    "apf: {n} must be a positive number, got {v}"
-                )));
-            }
-        }
-        Ok(())
+        require_positive(
+            "apf",
+            &[
+                ("k_att", self.k_att),
+                ("k_rep", self.k_rep),
+                ("rho0_m", self.rho0_m),
+            ],
+        )
     }
 }
 

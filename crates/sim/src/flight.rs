@@ -7,6 +7,7 @@ use crate::dynamics::{Command, State, limit_command, step};
 use crate::error::SimError;
 use crate::grid::World;
 use crate::math::Point;
+use crate::params::require_positive;
 use crate::planner::{Observation, Planner};
 use crate::scenario::{Scenario, Target};
 use crate::sensor::{MemoryMap, SensePass, sense};
@@ -70,25 +71,18 @@ impl Default for FlightConfig {
 impl FlightConfig {
     /// Checks the values.
     pub fn validate(&self) -> Result<(), SimError> {
-        for (n, v) in [
-            ("target_radius_m", self.target_radius_m),
-            ("stuck_window_s", self.stuck_window_s),
-            ("progress_m", self.progress_m),
-        ] {
-            if !v.is_finite() || v <= 0.0 {
-                return Err(SimError::Params(format!(
-                    "flight: {n} must be a positive number, got {v}"
-                )));
-            }
+        require_positive(
+            "flight",
+            &[
+                ("target_radius_m", self.target_radius_m),
+                ("stuck_window_s", self.stuck_window_s),
+                ("progress_m", self.progress_m),
+            ],
+        )?;
+        match self.time_limit_s {
+            Some(t) => require_positive("flight", &[("time_limit_s", t)]),
+            None => Ok(()),
         }
-        if let Some(t) = self.time_limit_s
-            && (!t.is_finite() || t <= 0.0)
-        {
-            return Err(SimError::Params(format!(
-                "flight: time_limit_s must be a positive number, got {t}"
-            )));
-        }
-        Ok(())
     }
 
     /// The time limit for a scenario.

@@ -39,7 +39,7 @@ pub use generator::{
     Density, Generated, GeneratorConfig, Reachability, env_seed, generate, obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
-pub use params::UavParams;
+pub use params::{UavParams, require_positive};
 pub use planner::{Observation, Planner, SensorNeeds};
 pub use scenario::{
     Obstacle, Retask, Scenario, Start, Target, WorldSpec, point_in_polygon, signed_area,

@@ -74,13 +74,7 @@ impl UavParams {
             ("dt", self.dt),
             ("fov_half_deg", self.fov_half_deg),
         ];
-        for (name, v) in named {
-            if !v.is_finite() || v <= 0.0 {
-                return Err(SimError::Params(format!(
-                    "uav: {name} must be a positive number, got {v}"
-                )));
-            }
-        }
+        require_positive("uav", &named)?;
         if !self.v_min.is_finite() || self.v_min < 0.0 {
             return Err(SimError::Params(format!(
                 "uav: v_min must be a non-negative number, got {}",
@@ -106,5 +100,22 @@ impl UavParams {
             )));
         }
         Ok(())
+    }
+}
+
+/// Checks that every named value is a finite positive number; the error names the first that
+/// is not, as `section: name must be a positive number, got v`.
+///
+/// ```
+/// use fuzzypilot_sim::require_positive;
+/// assert_eq!(require_positive("apf", &[("k_att", 1.0), ("k_rep", 0.0)]).unwrap_err().to_string(),
+///            "apf: k_rep must be a positive number, got 0");
+/// ```
+pub fn require_positive(section: &str, named: &[(&str, f64)]) -> Result<(), SimError> {
+    match named.iter().find(|(_, v)| !v.is_finite() || *v <= 0.0) {
+        Some((name, v)) => Err(SimError::Params(format!(
+            "{section}: {name} must be a positive number, got {v}"
+        ))),
+        None => Ok(()),
     }
 }
