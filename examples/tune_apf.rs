@@ -5,14 +5,9 @@
 mod tuning;
 
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner};
-use fuzzypilot_sim::FlightConfig;
 
 fn main() {
     let envs = tuning::tuning_set();
-    let fc = FlightConfig {
-        record: false,
-        ..Default::default()
-    };
     let mut results = Vec::new();
     for &k_rep in &[1.0, 5.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0, 5000.0] {
         for &rho0 in &[20.0, 30.0, 40.0, 50.0] {
@@ -21,7 +16,7 @@ fn main() {
                 k_rep,
                 rho0_m: rho0,
             };
-            let (fails, mean) = tuning::score(&envs, &fc, || ApfPlanner::new(cfg).unwrap());
+            let (fails, mean) = tuning::score(&envs, || ApfPlanner::new(cfg).unwrap());
             println!(
                 "k_rep {k_rep:>6} rho0 {rho0:>4}: failures {fails:>3}/{}  mean D/straight {mean:.3}",
                 envs.len()

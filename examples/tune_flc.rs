@@ -52,15 +52,11 @@ fn scaled(sd: f64, sa: f64) -> Engine {
 
 fn main() {
     let envs = tuning::tuning_set();
-    let fc = FlightConfig {
-        record: false,
-        ..Default::default()
-    };
     let mut results = Vec::new();
     for &sd in &[0.6, 0.8, 1.0, 1.2, 1.4] {
         for &sa in &[0.7, 1.0, 1.3] {
             let e = Arc::new(scaled(sd, sa));
-            let (fails, mean) = tuning::score(&envs, &fc, || FlcPlanner::new(e.clone()).unwrap());
+            let (fails, mean) = tuning::score(&envs, || FlcPlanner::new(e.clone()).unwrap());
             println!(
                 "sd {sd:>4} sa {sa:>4}: failures {fails:>3}/{}  mean D/straight {mean:.3}",
                 envs.len()

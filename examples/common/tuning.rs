@@ -15,17 +15,17 @@ pub fn tuning_set() -> Vec<Generated> {
         .collect()
 }
 
-/// Flies a fresh planner from `make` on every environment: (failures, mean D / straight line
-/// over the reached flights).
-pub fn score<P: Planner>(
-    envs: &[Generated],
-    fc: &FlightConfig,
-    make: impl Fn() -> P + Sync,
-) -> (usize, f64) {
+/// Flies a fresh planner from `make` on every environment (default flight rules, no
+/// trajectory recorded): (failures, mean D / straight line over the reached flights).
+pub fn score<P: Planner>(envs: &[Generated], make: impl Fn() -> P + Sync) -> (usize, f64) {
+    let fc = FlightConfig {
+        record: false,
+        ..Default::default()
+    };
     let out: Vec<(bool, f64)> = envs
         .par_iter()
         .map(|g| {
-            let r = fly(&g.scenario, &g.world, &mut make(), fc).unwrap();
+            let r = fly(&g.scenario, &g.world, &mut make(), &fc).unwrap();
             (
                 r.outcome == Outcome::Reached,
                 r.distance_m / g.scenario.straight_route_length(),
