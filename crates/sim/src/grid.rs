@@ -174,6 +174,12 @@ pub fn for_each_cell_on_segment(a: (f64, f64), b: (f64, f64), mut f: impl FnMut(
     }
 }
 
+/// Centre of cell `(i, j)` of a grid of `cell_m` cells.
+#[inline]
+pub fn cell_center(i: usize, j: usize, cell_m: f64) -> Point {
+    Point::new((i as f64 + 0.5) * cell_m, (j as f64 + 0.5) * cell_m)
+}
+
 /// The true world: occupancy, boundary cells by block, obstacle area fraction.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -238,13 +244,10 @@ impl World {
             block_cells[fill[b] as usize] = c;
             fill[b] += 1;
         }
-        let center = |c: u32| {
-            Point::new(
-                ((c as usize % w) as f64 + 0.5) * spec.cell_m,
-                ((c as usize / w) as f64 + 0.5) * spec.cell_m,
-            )
-        };
-        let block_centers = block_cells.iter().map(|&c| center(c)).collect();
+        let block_centers = block_cells
+            .iter()
+            .map(|&c| cell_center(c as usize % w, c as usize / w, spec.cell_m))
+            .collect();
         World {
             spec,
             occ,
@@ -279,11 +282,8 @@ impl World {
     /// Centre of a cell.
     #[inline]
     pub fn center(&self, c: u32) -> Point {
-        let w = self.occ.w as u32;
-        Point::new(
-            ((c % w) as f64 + 0.5) * self.spec.cell_m,
-            ((c / w) as f64 + 0.5) * self.spec.cell_m,
-        )
+        let w = self.occ.w;
+        cell_center(c as usize % w, c as usize / w, self.spec.cell_m)
     }
 
     /// Is the point in an occupied cell or off the map?

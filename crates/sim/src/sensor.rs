@@ -9,7 +9,7 @@
 //! already an obstacle in memory is skipped: its segment runs along a known wall or through a
 //! filled region and would add nothing that changes what the planner reads (the nearest cell).
 
-use crate::grid::{BLOCK, BitGrid, World, for_each_cell_on_segment};
+use crate::grid::{BLOCK, BitGrid, World, cell_center, for_each_cell_on_segment};
 use crate::math::{Point, Vec2};
 
 /// What the sensor returns for the planner: the nearest obstacle in the field of view.
@@ -90,10 +90,7 @@ impl MemoryMap {
     fn add_mem(&mut self, w: usize, c: u32, redefined: bool) {
         let (i, j) = (c as usize % w, c as usize / w);
         if self.mem.set(i, j) {
-            let p = Point::new(
-                (i as f64 + 0.5) * self.cell_m,
-                (j as f64 + 0.5) * self.cell_m,
-            );
+            let p = cell_center(i, j, self.cell_m);
             self.mem_blocks[(j / BLOCK) * self.bw + i / BLOCK].push((c, p));
             if redefined {
                 self.redefined.push(c);
