@@ -469,14 +469,8 @@ impl Engine {
         Workspace {
             inputs: vec![0.0; self.n_inputs()],
             // One pad after the memberships for the compact rules' unused propositions.
-            memb: (0..=self.n_input_terms)
-                .map(|k| {
-                    if k < self.n_input_terms {
-                        0.0
-                    } else {
-                        f64::INFINITY
-                    }
-                })
+            memb: std::iter::repeat_n(0.0, self.n_input_terms)
+                .chain([f64::INFINITY])
                 .collect(),
             stack: Vec::with_capacity(16),
             activations: vec![0.0; self.rules.len()],

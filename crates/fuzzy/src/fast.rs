@@ -63,7 +63,7 @@ impl FastRules {
         let mut feeds: Vec<(usize, u32)> = Vec::new();
         for (r, rule) in rules.iter().enumerate() {
             let props = rule.conjunction_of.as_ref()?;
-            if props.is_empty() || props.len() > 4 {
+            if props.is_empty() || props.len() > 4 || rule.consequents.len() > 4 {
                 return None;
             }
             let mut fr = FastRule {
@@ -73,11 +73,8 @@ impl FastRules {
                 weight: rule.weight,
                 index: r as u32,
                 slots: [0; 4],
-                n_slots: rule.consequents.len().min(4) as u8,
+                n_slots: rule.consequents.len() as u8,
             };
-            if rule.consequents.len() > 4 {
-                return None;
-            }
             for (k, &t) in props.iter().enumerate() {
                 fr.props[k] = t as u32;
             }
