@@ -1,7 +1,8 @@
 //! Which C pockets does the FLC escape? A C opening towards the start, the target behind it,
 //! entered head-on; one line per pocket depth, one cell per mouth width (m).
 //!
-//! `cargo run --release --example pocket` (the table in docs/simulation.md).
+//! `cargo run --release --example pocket` (the table in docs/simulation.md); with `-- --route`,
+//! the FLC with the route extension (`[flc_route] enabled = true`).
 use fuzzypilot_sim::*;
 
 fn pocket(mouth: f64, depth: f64) -> Scenario {
@@ -39,6 +40,10 @@ fn pocket(mouth: f64, depth: f64) -> Scenario {
 }
 
 fn main() {
+    let route = RouteConfig {
+        enabled: std::env::args().any(|a| a == "--route"),
+        ..RouteConfig::default()
+    };
     let mouths = [
         30.0, 40.0, 50.0, 55.0, 60.0, 65.0, 70.0, 80.0, 100.0, 150.0, 300.0, 600.0,
     ];
@@ -54,7 +59,7 @@ fn main() {
             let r = fly(
                 &s,
                 &World::build(&s),
-                &mut FlcPlanner::paper(),
+                &mut FlcPlanner::paper().with_route(route).unwrap(),
                 &FlightConfig::default(),
             )
             .unwrap();

@@ -7,8 +7,8 @@ use std::sync::Arc;
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner, OptimalPath, PathFollower, optimal_path};
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome, Scenario, UavParams,
-    World, env_seed, fly, generate,
+    Density, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome, RouteConfig,
+    Scenario, UavParams, World, env_seed, fly, generate,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -69,6 +69,8 @@ pub struct StudyConfig {
     pub follower: FollowerConfig,
     /// A FIS file (.fll, .fis, .json) to fly instead of the paper's controller.
     pub controller: Option<PathBuf>,
+    /// The FLC's route extension (off by default: the paper's FLC).
+    pub flc_route: RouteConfig,
 }
 
 /// Path follower settings.
@@ -101,6 +103,7 @@ impl StudyConfig {
         self.uav.validate()?;
         self.flight.validate()?;
         self.apf.validate()?;
+        self.flc_route.validate()?;
         if !(self.follower.lookahead_m.is_finite() && self.follower.lookahead_m > 0.0) {
             return Err(StudyError::Config(format!(
                 "follower.lookahead_m must be positive, got {}",
@@ -117,6 +120,11 @@ impl StudyConfig {
             None => fuzzypilot_sim::paper_fis(),
         };
         Ok(Arc::new(Engine::new(fis)?))
+    }
+
+    /// The FLC around `engine`, with the route extension when `[flc_route]` enables it.
+    pub fn flc(&self, engine: Arc<Engine>) -> Result<FlcPlanner, StudyError> {
+        Ok(FlcPlanner::new(engine)?.with_route(self.flc_route)?)
     }
 }
 
@@ -203,7 +211,7 @@ impl Planners {
     pub fn new(cfg: &StudyConfig) -> Result<Planners, StudyError> {
         cfg.validate()?;
         let engine = cfg.engine()?;
-        FlcPlanner::new(engine.clone())?;
+        cfg.flc(engine.clone())?;
         Ok(Planners {
             engine,
             cfg: cfg.clone(),
@@ -243,7 +251,7 @@ impl Planners {
             ..self.cfg.flight
         };
         let mut r = match kind {
-            PlannerKind::Flc => fly(s, world, &mut FlcPlanner::new(self.engine.clone())?, &fc)?,
+            PlannerKind::Flc => fly(s, world, &mut self.cfg.flc(self.engine.clone())?, &fc)?,
             PlannerKind::Apf => fly(s, world, &mut ApfPlanner::new(self.cfg.apf)?, &fc)?,
             PlannerKind::Optimal => {
                 let path = &opt

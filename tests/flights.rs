@@ -2,7 +2,8 @@
 
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner};
 use fuzzypilot_sim::{
-    FlcPlanner, FlightConfig, Outcome, Planner, Scenario, Target, World, fly, fly_with_memory,
+    FlcPlanner, FlightConfig, Outcome, Planner, RouteConfig, Scenario, Target, World, fly,
+    fly_with_memory,
 };
 
 fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
@@ -24,6 +25,20 @@ fn flc(s: &Scenario) -> fuzzypilot_sim::FlightResult {
         &FlightConfig::default(),
     )
     .unwrap()
+}
+
+/// The FLC with the route extension on (`[flc_route] enabled = true`).
+fn routed() -> FlcPlanner {
+    FlcPlanner::paper()
+        .with_route(RouteConfig {
+            enabled: true,
+            ..RouteConfig::default()
+        })
+        .unwrap()
+}
+
+fn flc_routed(s: &Scenario) -> fuzzypilot_sim::FlightResult {
+    fly(s, &World::build(s), &mut routed(), &FlightConfig::default()).unwrap()
 }
 
 fn assert_limits(r: &fuzzypilot_sim::FlightResult, s: &Scenario) {
@@ -213,15 +228,88 @@ fn flc_escapes_a_c_pocket_wider_than_twice_r_f_entered_head_on() {
 }
 
 #[test]
-#[ignore = "known gap (issue 4): pockets 70 m wide and wider trap the FLC: it oscillates along the back wall until the stuck rule ends the flight; redefinition only fills the corners (docs/simulation.md)"]
-fn flc_escapes_a_large_c_pocket_entered_head_on() {
+fn the_paper_flc_patrols_a_large_c_pocket_until_the_stuck_rule_ends_it() {
+    // The known gap of the paper's controller (docs/simulation.md): the 600 m mouth is far
+    // wider than redefinition can close, and the target behind the back wall pulls it back in.
     let s = c_pocket();
     let r = flc(&s);
+    assert_eq!(r.outcome, Outcome::Stuck, "{:?}", r.outcome);
+    assert!(r.trajectory.x.iter().any(|x| *x > 880.0));
+    assert!(
+        r.trajectory.x.iter().all(|x| *x < 1000.0),
+        "it left the pocket"
+    );
+}
+
+#[test]
+fn flc_with_the_route_escapes_a_large_c_pocket_entered_head_on() {
+    let s = c_pocket();
+    let r = flc_routed(&s);
     assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.outcome);
     assert!(
         r.trajectory.x.iter().any(|x| *x > 880.0),
         "never entered the pocket"
     );
+    assert_limits(&r, &s);
+}
+
+#[test]
+fn flc_with_the_route_escapes_pockets_of_every_width_from_55_to_600_m() {
+    // The band the paper's FLC escapes alone is 50-65 m (examples/pocket.rs).
+    for (mouth, depth) in [(55.0, 200.0), (80.0, 100.0), (150.0, 60.0), (300.0, 200.0)] {
+        let s = c_pocket_of(mouth, depth);
+        let r = flc_routed(&s);
+        assert_eq!(r.outcome, Outcome::Reached, "{mouth} x {depth} m");
+        assert!(r.trajectory.x.iter().any(|x| *x > 900.0 + depth / 2.0));
+        assert_limits(&r, &s);
+    }
+}
+
+#[test]
+fn the_route_changes_nothing_while_the_target_is_in_sight() {
+    // Open sky, and a block beside the line that is sensed but never hides the target: the
+    // inputs are the paper's, bit for bit.
+    for obstacles in ["".to_string(), rect(600.0, 740.0, 700.0, 900.0)] {
+        let s = scenario(
+            &obstacles,
+            r#"{"x": 100, "y": 700, "heading_deg": 0, "speed_mps": 10}"#,
+            r#"{"x": 1300, "y": 700}"#,
+        );
+        let world = World::build(&s);
+        let fc = FlightConfig::default();
+        let (a, mem) = fly_with_memory(&s, &world, &mut FlcPlanner::paper(), &fc).unwrap();
+        let mut p = routed();
+        let b = fly(&s, &world, &mut p, &fc).unwrap();
+        assert_eq!(a.trajectory, b.trajectory);
+        assert_eq!(mem.n_known() > 0, !obstacles.is_empty());
+        assert_eq!(p.route().unwrap().waypoints().len(), 1);
+    }
+}
+
+#[test]
+fn the_route_keeps_targets_in_order_a_moving_target_and_retasking() {
+    let s = scenario(
+        &rect(700.0, 300.0, 760.0, 1100.0),
+        r#"{"x": 100, "y": 700, "heading_deg": 0}"#,
+        r#"{"x": 1200, "y": 700}, {"x": 300, "y": 1300}"#,
+    );
+    let r = flc_routed(&s);
+    assert_eq!((r.outcome, r.targets_reached), (Outcome::Reached, 2));
+    assert_limits(&r, &s);
+    let mut s = scenario(
+        &rect(700.0, 300.0, 760.0, 1100.0),
+        r#"{"x": 100, "y": 700, "heading_deg": 0}"#,
+        r#"{"x": 1200, "y": 700}"#,
+    );
+    s.targets[0].vy_mps = 1.5;
+    s.retask = vec![fuzzypilot_sim::Retask {
+        t_s: 60.0,
+        targets: vec![Target::at(200.0, 1400.0)],
+    }];
+    let r = flc_routed(&s);
+    assert_eq!(r.outcome, Outcome::Reached);
+    let k = r.trajectory.len() - 1;
+    assert!((r.trajectory.x[k] - 200.0).abs() < 11.0 && (r.trajectory.y[k] - 1400.0).abs() < 11.0);
 }
 
 #[test]

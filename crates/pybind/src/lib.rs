@@ -481,7 +481,7 @@ fn redefined_cells<'py>(
     let pts = py
         .detach(move || -> Result<Vec<[f64; 2]>, StudyError> {
             let world = World::build(&s);
-            let mut planner = fuzzypilot_sim::FlcPlanner::new(cfg.engine()?)?;
+            let mut planner = cfg.flc(cfg.engine()?)?;
             let (_, mem) = fuzzypilot_sim::fly_with_memory(&s, &world, &mut planner, &cfg.flight)?;
             Ok(mem
                 .redefined_cells()

@@ -9,8 +9,10 @@ use fuzzypilot_fuzzy::{Engine, Fis, Workspace};
 
 use crate::dynamics::Command;
 use crate::error::SimError;
+use crate::math::Point;
 use crate::math::wrap_angle;
 use crate::planner::{Observation, Planner, SensorNeeds};
+use crate::route::{MemoryRoute, RouteConfig};
 
 /// The paper's controller as FLL text (`crates/sim/data/paper_flc.fll`).
 pub const PAPER_FLL: &str = include_str!("../data/paper_flc.fll");
@@ -40,6 +42,7 @@ pub struct FlcPlanner {
     ws: Workspace,
     very_far: f64,
     out: [f64; 2],
+    route: Option<MemoryRoute>,
 }
 
 impl FlcPlanner {
@@ -60,7 +63,24 @@ impl FlcPlanner {
             ws,
             very_far,
             out: [0.0; 2],
+            route: None,
         })
+    }
+
+    /// With the route extension (`crates/sim/src/route.rs`) when `cfg.enabled`; the paper's
+    /// controller otherwise.
+    pub fn with_route(mut self, cfg: RouteConfig) -> Result<Self, SimError> {
+        self.route = if cfg.enabled {
+            Some(MemoryRoute::new(cfg)?)
+        } else {
+            None
+        };
+        Ok(self)
+    }
+
+    /// The route state, when the extension is on.
+    pub fn route(&self) -> Option<&MemoryRoute> {
+        self.route.as_ref()
     }
 
     /// The paper's controller.
@@ -68,16 +88,22 @@ impl FlcPlanner {
         FlcPlanner::new(Arc::new(paper_engine())).expect("paper controller has the right shape")
     }
 
-    /// The FIS inputs for an observation.
+    /// The FIS inputs for an observation (the paper's: steering for the target itself).
     pub fn inputs(&self, obs: &Observation<'_>) -> [f64; 4] {
+        let d = (obs.target - obs.state.pos).norm();
+        self.inputs_toward(obs, obs.target, d)
+    }
+
+    /// The FIS inputs when steering for `goal` with `distance` left to go.
+    fn inputs_toward(&self, obs: &Observation<'_>, goal: Point, distance: f64) -> [f64; 4] {
         let s = obs.state;
         let (od, oa) = match obs.nearest {
             Some(n) => (n.distance, n.bearing.to_degrees()),
             None => (self.very_far, 0.0),
         };
-        let v = obs.target - s.pos;
+        let v = goal - s.pos;
         let ta = wrap_angle(v.y.atan2(v.x) - s.heading).to_degrees();
-        [od, oa, v.norm(), ta]
+        [od, oa, distance, ta]
     }
 }
 
@@ -94,7 +120,13 @@ impl Planner for FlcPlanner {
     }
 
     fn command(&mut self, obs: &Observation<'_>) -> Command {
-        let x = self.inputs(obs);
+        let x = match self.route.as_mut() {
+            Some(r) => {
+                let (goal, distance) = r.subgoal(obs);
+                self.inputs_toward(obs, goal, distance)
+            }
+            None => self.inputs(obs),
+        };
         self.engine.process(&x, &mut self.ws, &mut self.out);
         let p = obs.params;
         let speed = (self.out[0] * p.v_max).clamp(p.v_min, p.v_max);

@@ -28,6 +28,7 @@ mod grid;
 pub mod math;
 mod params;
 mod planner;
+mod route;
 mod scenario;
 mod sensor;
 
@@ -41,6 +42,7 @@ pub use generator::{
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
 pub use params::{UavParams, require_positive};
 pub use planner::{Observation, Planner, SensorNeeds};
+pub use route::{MemoryRoute, RouteConfig};
 pub use scenario::{
     Obstacle, Retask, Scenario, Start, Target, WorldSpec, point_in_polygon, signed_area,
     validate_polygon,

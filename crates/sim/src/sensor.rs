@@ -36,6 +36,8 @@ pub struct MemoryMap {
     /// Memory obstacle cells per block, with their centres (see `World::block_centers`).
     mem_blocks: Vec<Vec<(u32, Point)>>,
     redefined: Vec<u32>,
+    /// Every memory obstacle cell, in the order it was added (sensed or redefined).
+    added: Vec<u32>,
 }
 
 impl MemoryMap {
@@ -51,6 +53,7 @@ impl MemoryMap {
             known_in_block: vec![0; n],
             mem_blocks: vec![Vec::new(); n],
             redefined: Vec::new(),
+            added: Vec::new(),
         }
     }
 
@@ -65,6 +68,7 @@ impl MemoryMap {
             known_in_block: Vec::new(),
             mem_blocks: Vec::new(),
             redefined: Vec::new(),
+            added: Vec::new(),
         }
     }
 
@@ -82,6 +86,12 @@ impl MemoryMap {
         &self.redefined
     }
 
+    /// Every memory obstacle cell (sensed or redefined), in the order it was added: a reader
+    /// that keeps the length it has seen reads only what is new.
+    pub fn obstacle_cells(&self) -> &[u32] {
+        &self.added
+    }
+
     /// Number of sensed cells.
     pub fn n_known(&self) -> usize {
         self.known_blocks.iter().map(Vec::len).sum()
@@ -92,6 +102,7 @@ impl MemoryMap {
         if self.mem.set(i, j) {
             let p = cell_center(i, j, self.cell_m);
             self.mem_blocks[(j / BLOCK) * self.bw + i / BLOCK].push((c, p));
+            self.added.push(c);
             if redefined {
                 self.redefined.push(c);
             }
