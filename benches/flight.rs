@@ -1,8 +1,8 @@
 //! One sensor pass, one whole FLC flight, one environment generation.
 use criterion::{Criterion, criterion_group, criterion_main};
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, GeneratorConfig, SensePass, UavParams, env_seed, fly,
-    generate, sense,
+    Density, FlcPlanner, FlightConfig, GeneratorConfig, RouteConfig, SensePass, UavParams,
+    env_seed, fly, generate, sense,
 };
 use std::hint::black_box;
 
@@ -26,6 +26,23 @@ fn bench(c: &mut Criterion) {
     );
     c.bench_function("flight/flc_moderate_0", |b| {
         b.iter(|| fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &fc).unwrap())
+    });
+    // The same flight with the route extension ([flc_route] enabled = true).
+    let routed = || {
+        FlcPlanner::paper()
+            .with_route(RouteConfig {
+                enabled: true,
+                ..RouteConfig::default()
+            })
+            .unwrap()
+    };
+    let r = fly(&g.scenario, &g.world, &mut routed(), &fc).unwrap();
+    eprintln!(
+        "benchmark routed flight: {} steps, outcome {:?}",
+        r.steps, r.outcome
+    );
+    c.bench_function("flight/flc_route_moderate_0", |b| {
+        b.iter(|| fly(&g.scenario, &g.world, &mut routed(), &fc).unwrap())
     });
     let pass = SensePass {
         r_s: 50.0,

@@ -94,7 +94,8 @@ impl StudyConfig {
             .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
         let cfg: StudyConfig = toml::from_str(&text)
             .map_err(|e| StudyError::Config(format!("{}: {e}", path.display())))?;
-        cfg.validate()?;
+        cfg.validate()
+            .map_err(|e| StudyError::Config(format!("{}: {e}", path.display())))?;
         Ok(cfg)
     }
 

@@ -175,3 +175,47 @@ fn montecarlo_resume_after_a_kill_gives_the_uninterrupted_file() {
         want
     );
 }
+
+#[test]
+fn the_route_extension_is_switched_on_by_its_config_section() {
+    // A 600 m C pocket entered head-on, the target behind it: the paper's FLC is stuck, the
+    // FLC with `examples/flc_route.toml` gets out and reaches the target.
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("pocket.json");
+    std::fs::write(
+        &s,
+        r#"{"world": {"width_m": 1500, "height_m": 1500},
+            "obstacles": [{"vertices": [[900,300],[1100,300],[1100,1200],[900,1200],[900,1050],[1000,1050],[1000,450],[900,450]]}],
+            "start": {"x": 200, "y": 750, "heading_deg": 0}, "targets": [{"x": 1350, "y": 750}]}"#,
+    )
+    .unwrap();
+    let route = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/flc_route.toml");
+    let outcome = |extra: &[&str]| {
+        let mut args = vec!["run", "--scenario", s.to_str().unwrap(), "--planner", "flc"];
+        args.extend_from_slice(extra);
+        let o = run(&args, None);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        r["outcome"].as_str().unwrap().to_string()
+    };
+    assert_eq!(outcome(&[]), "stuck");
+    assert_eq!(outcome(&["--config", route]), "reached");
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[flc_route]\nenabled = true\ncell_m = 0\n").unwrap();
+    let o = run(
+        &[
+            "run",
+            "--scenario",
+            s.to_str().unwrap(),
+            "--config",
+            bad.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("bad.toml: flc_route: cell_m must be a positive number, got 0"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -135,7 +135,13 @@ fn bad_options_and_configs_are_named() {
     assert!(e.contains("unknown field `vmin`"), "{e}");
     std::fs::write(&p, "[uav]\nv_min = 12\n").unwrap();
     let e = StudyConfig::load(&p).unwrap_err().to_string();
-    assert_eq!(e, "uav: v_min (12) must not exceed v_max (10)");
+    assert_eq!(
+        e,
+        format!(
+            "{}: uav: v_min (12) must not exceed v_max (10)",
+            p.display()
+        )
+    );
     assert_eq!(
         PlannerKind::parse("rrt").unwrap_err().to_string(),
         "unknown planner `rrt` (expected flc, apf or optimal)"

@@ -1,9 +1,12 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import fuzzypilot as fp
+
+ROUTE = Path(__file__).resolve().parents[3] / "examples" / "flc_route.toml"
 
 OPEN = {"world": {"width_m": 1000, "height_m": 1000}, "obstacles": [],
         "start": {"x": 100, "y": 500, "heading_deg": 0, "speed_mps": 10}, "targets": [{"x": 900, "y": 500}]}
@@ -80,3 +83,24 @@ def test_optimal_path_checked_with_shapely():
         # ...and it does run along them (a straight line would have gone through).
         assert LineString([path[0], path[-1]]).intersection(blocked).length > 0.0 or len(path) == 2
         assert tuple(path[0]) == s.start[:2] and tuple(path[-1]) == tuple(s.targets[-1])
+
+
+POCKET = {"world": {"width_m": 1500, "height_m": 1500},
+          "obstacles": [{"vertices": [[900, 300], [1100, 300], [1100, 1200], [900, 1200],
+                                      [900, 1050], [1000, 1050], [1000, 450], [900, 450]]}],
+          "start": {"x": 200, "y": 750, "heading_deg": 0}, "targets": [{"x": 1350, "y": 750}]}
+
+
+def test_the_route_extension_escapes_a_large_c_pocket(tmp_path):
+    s = fp.Scenario.from_json(json.dumps(POCKET))
+    paper = fp.simulate(s, "flc")
+    assert paper.outcome == "stuck"
+    route = fp.simulate(s, "flc", config=str(ROUTE))
+    assert route.outcome == "reached"
+    tr = route.trajectory
+    # In through the mouth, out again and round the outside of the C.
+    assert tr["x"].max() > 950 and (tr["y"].max() > 1200 or tr["y"].min() < 300)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[flc_route]\nreplan_s = -1\n")
+    with pytest.raises(fp.ParameterError, match="flc_route: replan_s must be a positive number"):
+        fp.simulate(s, "flc", config=str(bad))

@@ -60,7 +60,10 @@ impl RouteConfig {
     /// ```
     /// use fuzzypilot_sim::RouteConfig;
     /// let bad = RouteConfig { cell_m: 0.0, ..RouteConfig::default() };
-    /// assert!(bad.validate().unwrap_err().to_string().contains("flc_route.cell_m"));
+    /// assert_eq!(
+    ///     bad.validate().unwrap_err().to_string(),
+    ///     "flc_route: cell_m must be a positive number, got 0"
+    /// );
     /// ```
     pub fn validate(&self) -> Result<(), SimError> {
         require_positive(
@@ -73,7 +76,7 @@ impl RouteConfig {
         )?;
         if self.clearance_m / self.cell_m > 50.0 {
             return Err(SimError::Params(format!(
-                "flc_route.clearance_m ({}) may be at most 50 cells of cell_m ({})",
+                "flc_route: clearance_m ({}) may be at most 50 times cell_m ({})",
                 self.clearance_m, self.cell_m
             )));
         }
@@ -563,7 +566,7 @@ mod tests {
                     clearance_m: 600.0,
                     ..RouteConfig::default()
                 },
-                "at most 50 cells",
+                "at most 50 times",
             ),
         ] {
             let e = MemoryRoute::new(cfg).unwrap_err().to_string();
