@@ -50,6 +50,21 @@ def main(results: str, out: str) -> None:
         ax.set_ylim(750 - mouth / 2 - 120, 750 + mouth / 2 + 120)
     fig.tight_layout()
     fig.savefig(out_dir / "c_pockets.png", dpi=70)
+    # The same head-on entry into wider pockets, with the route extension (examples/flc_route.toml).
+    route = Path(__file__).resolve().parent / "flc_route.toml"
+    fig, axes = plt.subplots(1, 3, figsize=(18, 7))
+    for ax, (mouth, depth) in zip(axes, [(100, 100), (300, 200), (600, 100)]):
+        s = c_pocket(mouth, depth)
+        paper, routed = fp.simulate(s, "flc"), fp.simulate(s, "flc", config=str(route))
+        fplot.trajectory(s, paper, ax=ax, title=f"C pocket {mouth} m wide, {depth} m deep\n"
+                                                f"paper FLC {paper.outcome}, with route {routed.outcome}")
+        ax.plot(routed.trajectory["x"], routed.trajectory["y"], color="tab:purple", lw=1.2,
+                label=f"flc + route ({routed.outcome})", zorder=4)
+        ax.legend(loc="lower left", fontsize=8)
+        ax.set_xlim(150, 1500)
+        ax.set_ylim(750 - mouth / 2 - 350, 750 + mouth / 2 + 350)
+    fig.tight_layout()
+    fig.savefig(out_dir / "c_pockets_route.png", dpi=70)
     print(f"figures written to {out_dir}")
 
 
