@@ -35,7 +35,8 @@ use crate::planner::Observation;
 pub struct RouteConfig {
     /// Take the FLC's target inputs from a route on the memory map (off: the paper's FLC).
     pub enabled: bool,
-    /// Cell of the planning grid (m).
+    /// Cell of the planning grid (m; at least the map's cell). The grid takes about 21 bytes
+    /// per cell: 2.6 MB for the study's 3.5 km map at 10 m.
     pub cell_m: f64,
     /// Cells closer than this to a remembered obstacle cost more (m).
     pub clearance_m: f64,
@@ -114,16 +115,18 @@ struct Coarse {
 }
 
 impl Coarse {
-    /// Over a fine grid of `fine_w` x `fine_h` cells of `fine_cell` m.
+    /// Over a fine grid of `fine_w` x `fine_h` cells of `fine_cell` m. A planning cell finer
+    /// than the map's would hold nothing the map does not, so it is widened to the map's.
     fn new(cfg: &RouteConfig, fine_w: usize, fine_h: usize, fine_cell: f64) -> Coarse {
-        let w = ((fine_w as f64 * fine_cell) / cfg.cell_m).ceil().max(1.0) as usize;
-        let h = ((fine_h as f64 * fine_cell) / cfg.cell_m).ceil().max(1.0) as usize;
-        let k = (cfg.clearance_m / cfg.cell_m).ceil() as u8;
+        let cell = cfg.cell_m.max(fine_cell);
+        let w = ((fine_w as f64 * fine_cell) / cell).ceil().max(1.0) as usize;
+        let h = ((fine_h as f64 * fine_cell) / cell).ceil().max(1.0) as usize;
+        let k = (cfg.clearance_m / cell).ceil() as u8;
         let n = w * h;
         Coarse {
             w,
             h,
-            cell: cfg.cell_m,
+            cell,
             fine_w,
             fine_cell,
             near: vec![k + 1; n],
@@ -435,7 +438,7 @@ impl MemoryRoute {
         // Move on when the waypoint is reached or the next one is already in sight.
         while self.next < last {
             let d = (self.waypoints[self.next] - pos).norm();
-            if d <= cfg.cell_m
+            if d <= grid.cell
                 || (d <= obs.params.r_s
                     && grid.sees(pos, self.waypoints[self.next + 1], SIGHT_CLEARANCE))
             {
