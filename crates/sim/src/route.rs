@@ -89,6 +89,9 @@ impl RouteConfig {
 const STRAIGHT: u32 = 10;
 const DIAGONAL: u32 = 14;
 
+/// Lines of sight keep this far from remembered obstacles where their ends allow (cells).
+const SIGHT_CLEARANCE: u8 = 2;
+
 /// The planning grid over one world and the A* scratch, built on the first step.
 #[derive(Debug, Clone)]
 struct Coarse {
@@ -286,6 +289,51 @@ impl Coarse {
         clear
     }
 
+    /// The waypoints of a route of `cells` from `from` to `target` (its last cell): from each
+    /// anchor, a far route point it still sees, found by doubling the look-ahead and then
+    /// halving back. Sight along a route is not monotone, so this may stop short of the
+    /// farthest; it stays a point in sight. The last waypoint is `target`.
+    fn pull_tight(&self, from: Point, target: Point, cells: &[usize]) -> Vec<Point> {
+        let n = cells.len();
+        let point = |i: usize| {
+            if i + 1 == n {
+                target
+            } else {
+                self.center(cells[i])
+            }
+        };
+        let mut waypoints = Vec::new();
+        let (mut anchor, mut i) = (from, 0);
+        while i + 1 < n {
+            let (mut seen, mut step, mut blind) = (i + 1, 1, n);
+            while seen + 1 < n {
+                let probe = (seen + step).min(n - 1);
+                if self.sees(anchor, point(probe), SIGHT_CLEARANCE) {
+                    seen = probe;
+                    step *= 2;
+                } else {
+                    blind = probe;
+                    break;
+                }
+            }
+            while blind < n && blind - seen > 1 {
+                let mid = seen + (blind - seen) / 2;
+                if self.sees(anchor, point(mid), SIGHT_CLEARANCE) {
+                    seen = mid;
+                } else {
+                    blind = mid;
+                }
+            }
+            anchor = point(seen);
+            waypoints.push(anchor);
+            i = seen;
+        }
+        if waypoints.is_empty() {
+            waypoints.push(target);
+        }
+        waypoints
+    }
+
     /// Marks the cells of a route's segments, so that an obstacle found on them replans.
     fn stamp(&mut self, from: Point, waypoints: &[Point], cells: &[usize]) {
         self.route_id += 1;
@@ -310,9 +358,6 @@ impl Coarse {
         }
     }
 }
-
-/// Waypoints pull the route this far from obstacles where they can (cells).
-const SIGHT_CLEARANCE: u8 = 2;
 
 /// The route state of one flight: see the module docs.
 #[derive(Debug, Clone)]
@@ -375,59 +420,18 @@ impl MemoryRoute {
             self.replans += 1;
             self.waypoints.clear();
             self.next = 0;
-            let (s, t) = (grid.cell_of(pos), grid.cell_of(obs.target));
             if grid.sees(pos, obs.target, SIGHT_CLEARANCE) {
                 // The target is in sight in memory: no search (most steps of most flights).
                 self.waypoints.push(obs.target);
-                self.rest = vec![0.0];
                 grid.stamp(pos, &self.waypoints, &[]);
-            } else if let Some(cells) = grid.search(s, t) {
-                // Pull tight: from each anchor, a far route point it still sees, found by
-                // doubling the look-ahead and then halving back (sight along a route is not
-                // monotone, so this may stop short of the farthest; it stays a seen point).
-                let n = cells.len();
-                let point = |i: usize, grid: &Coarse| {
-                    if i + 1 == n {
-                        obs.target
-                    } else {
-                        grid.center(cells[i])
-                    }
-                };
-                let (mut anchor, mut i) = (pos, 0);
-                while i + 1 < n {
-                    let (mut seen, mut step) = (i + 1, 1);
-                    let mut blind = n;
-                    while seen + 1 < n {
-                        let probe = (seen + step).min(n - 1);
-                        if grid.sees(anchor, point(probe, grid), SIGHT_CLEARANCE) {
-                            seen = probe;
-                            step *= 2;
-                        } else {
-                            blind = probe;
-                            break;
-                        }
-                    }
-                    while blind - seen > 1 && blind < n {
-                        let mid = seen + (blind - seen) / 2;
-                        if grid.sees(anchor, point(mid, grid), SIGHT_CLEARANCE) {
-                            seen = mid;
-                        } else {
-                            blind = mid;
-                        }
-                    }
-                    anchor = point(seen, grid);
-                    self.waypoints.push(anchor);
-                    i = seen;
-                }
-                if self.waypoints.is_empty() {
-                    self.waypoints.push(obs.target);
-                }
+            } else if let Some(cells) = grid.search(grid.cell_of(pos), grid.cell_of(obs.target)) {
+                self.waypoints = grid.pull_tight(pos, obs.target, &cells);
                 grid.stamp(pos, &self.waypoints, &cells);
-                self.rest = vec![0.0; self.waypoints.len()];
-                for i in (0..self.waypoints.len() - 1).rev() {
-                    self.rest[i] =
-                        self.rest[i + 1] + (self.waypoints[i + 1] - self.waypoints[i]).norm();
-                }
+            }
+            self.rest = vec![0.0; self.waypoints.len()];
+            for i in (0..self.waypoints.len().saturating_sub(1)).rev() {
+                self.rest[i] =
+                    self.rest[i + 1] + (self.waypoints[i + 1] - self.waypoints[i]).norm();
             }
         }
         if self.waypoints.is_empty() {
@@ -487,6 +491,25 @@ mod tests {
             let (a, b) = (pair[0], pair[1]);
             assert!((a % g.w).abs_diff(b % g.w) <= 1 && (a / g.w).abs_diff(b / g.w) <= 1);
         }
+        // Pulled tight: a few waypoints, each in sight of the one before, ending at the target,
+        // and no longer than the cell route.
+        let (from, target) = (Point::new(50.0, 100.0), Point::new(150.0, 100.0));
+        let wps = g.pull_tight(from, target, &cells);
+        assert!(wps.len() >= 2 && wps.len() <= 4, "{wps:?}");
+        assert_eq!(*wps.last().unwrap(), target);
+        let mut a = from;
+        let mut length = 0.0;
+        for &b in &wps {
+            assert!(g.sees(a, b, SIGHT_CLEARANCE), "{a} -> {b}");
+            length += (b - a).norm();
+            a = b;
+        }
+        let cell_route: f64 = cells
+            .windows(2)
+            .map(|p| (g.center(p[1]) - g.center(p[0])).norm())
+            .sum();
+        assert!(length <= cell_route + 10.0, "{length} vs {cell_route}");
+        assert!(!g.sees(from, target, SIGHT_CLEARANCE));
     }
 
     #[test]
