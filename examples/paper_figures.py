@@ -42,7 +42,7 @@ def main(results: str, out: str) -> None:
     # C pockets entered head-on (docs/simulation.md): collision, escape, patrol.
     fig, axes = plt.subplots(1, 3, figsize=(15, 6))
     for ax, mouth in zip(axes, [40, 60, 100]):
-        s = c_pocket(mouth, 100)
+        s = fp.c_pocket(mouth, 100)
         r = fp.simulate(s, "flc")
         fplot.trajectory(s, r, redefined=fp.redefined_cells(s), ax=ax,
                          title=f"C pocket {mouth} m wide, 100 m deep: {r.outcome}")
@@ -54,7 +54,7 @@ def main(results: str, out: str) -> None:
     route = Path(__file__).resolve().parent / "flc_route.toml"
     fig, axes = plt.subplots(1, 3, figsize=(18, 7))
     for ax, (mouth, depth) in zip(axes, [(100, 100), (300, 200), (600, 100)]):
-        s = c_pocket(mouth, depth)
+        s = fp.c_pocket(mouth, depth)
         paper, routed = fp.simulate(s, "flc"), fp.simulate(s, "flc", config=str(route))
         fplot.trajectory(s, paper, ax=ax, title=f"C pocket {mouth} m wide, {depth} m deep\n"
                                                 f"paper FLC {paper.outcome}, with route {routed.outcome}")
@@ -66,21 +66,6 @@ def main(results: str, out: str) -> None:
     fig.tight_layout()
     fig.savefig(out_dir / "c_pockets_route.png", dpi=70)
     print(f"figures written to {out_dir}")
-
-
-def c_pocket(mouth: float, depth: float) -> "fp.Scenario":
-    """A C opening towards the start (x = 200 m), the target behind it (as examples/pocket.rs)."""
-    import json
-    x0, x1, wall = 900.0, 900.0 + depth, 50.0
-    yl, yh = 750.0 - mouth / 2, 750.0 + mouth / 2
-    c = [[x0, yl - wall], [x1 + wall, yl - wall], [x1 + wall, yh + wall], [x0, yh + wall],
-         [x0, yh], [x1, yh], [x1, yl], [x0, yl]]
-    return fp.Scenario.from_json(json.dumps({
-        "world": {"width_m": 1500, "height_m": 1500},
-        "obstacles": [{"vertices": c}],
-        "start": {"x": 200, "y": 750, "heading_deg": 0},
-        "targets": [{"x": 1400, "y": 750}],
-    }))
 
 
 if __name__ == "__main__":

@@ -5,40 +5,6 @@
 //! the FLC with the route extension (`[flc_route] enabled = true`).
 use fuzzypilot_sim::*;
 
-fn pocket(mouth: f64, depth: f64) -> Scenario {
-    let (x0, yc, wall) = (900.0, 750.0, 50.0);
-    let h = mouth / 2.0;
-    let v = vec![
-        [x0, yc - h - wall],
-        [x0 + depth + wall, yc - h - wall],
-        [x0 + depth + wall, yc + h + wall],
-        [x0, yc + h + wall],
-        [x0, yc + h],
-        [x0 + depth, yc + h],
-        [x0 + depth, yc - h],
-        [x0, yc - h],
-    ];
-    let s = Scenario {
-        world: WorldSpec {
-            width_m: 1500.0,
-            height_m: 1500.0,
-            cell_m: 1.0,
-        },
-        obstacles: vec![Obstacle { vertices: v }],
-        start: Start {
-            x: 200.0,
-            y: yc,
-            heading_deg: 0.0,
-            speed_mps: 6.5,
-        },
-        targets: vec![Target::at(1400.0, yc)],
-        retask: vec![],
-        uav: UavParams::default(),
-    };
-    s.validate().unwrap();
-    s
-}
-
 fn main() {
     let route = RouteConfig {
         enabled: std::env::args().any(|a| a == "--route"),
@@ -55,7 +21,7 @@ fn main() {
     for depth in [40.0, 60.0, 100.0, 200.0] {
         print!("{depth:>13}");
         for mouth in mouths {
-            let s = pocket(mouth, depth);
+            let s = c_pocket(mouth, depth);
             let r = fly(
                 &s,
                 &World::build(&s),

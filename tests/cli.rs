@@ -182,13 +182,7 @@ fn the_route_extension_is_switched_on_by_its_config_section() {
     // FLC with `examples/flc_route.toml` gets out and reaches the target.
     let dir = tempfile::tempdir().unwrap();
     let s = dir.path().join("pocket.json");
-    std::fs::write(
-        &s,
-        r#"{"world": {"width_m": 1500, "height_m": 1500},
-            "obstacles": [{"vertices": [[900,300],[1100,300],[1100,1200],[900,1200],[900,1050],[1000,1050],[1000,450],[900,450]]}],
-            "start": {"x": 200, "y": 750, "heading_deg": 0}, "targets": [{"x": 1350, "y": 750}]}"#,
-    )
-    .unwrap();
+    std::fs::write(&s, fuzzypilot_sim::c_pocket(600.0, 100.0).to_json()).unwrap();
     let route = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/flc_route.toml");
     let outcome = |extra: &[&str]| {
         let mut args = vec!["run", "--scenario", s.to_str().unwrap(), "--planner", "flc"];

@@ -2,8 +2,8 @@
 
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner};
 use fuzzypilot_sim::{
-    FlcPlanner, FlightConfig, Outcome, Planner, RouteConfig, Scenario, Target, World, fly,
-    fly_with_memory,
+    FlcPlanner, FlightConfig, Outcome, Planner, RouteConfig, Scenario, Target, World,
+    c_pocket as c_pocket_of, fly, fly_with_memory,
 };
 
 fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
@@ -182,34 +182,9 @@ fn a_40m_gap_stays_open_and_is_flown_through() {
     assert!(y > 730.0 && y < 770.0, "y = {y}");
 }
 
+/// The large pocket: 600 m wide, 100 m deep (docs/simulation.md's table, last column).
 fn c_pocket() -> Scenario {
-    // A large C opening towards the start; the target lies behind it.
-    let c = r#"{"vertices": [[900,300],[1100,300],[1100,1200],[900,1200],[900,1050],[1000,1050],[1000,450],[900,450]]}"#;
-    scenario(
-        c,
-        r#"{"x": 200, "y": 750, "heading_deg": 0}"#,
-        r#"{"x": 1350, "y": 750}"#,
-    )
-}
-
-/// A C pocket opening towards the start, `mouth` m wide and `depth` m deep, target behind it.
-fn c_pocket_of(mouth: f64, depth: f64) -> Scenario {
-    let (x0, yl, yh) = (900.0, 750.0 - mouth / 2.0, 750.0 + mouth / 2.0);
-    let (x1, wall) = (x0 + depth, 50.0);
-    let c = format!(
-        r#"{{"vertices": [[{x0},{}],[{},{}],[{},{}],[{x0},{}],[{x0},{yh}],[{x1},{yh}],[{x1},{yl}],[{x0},{yl}]]}}"#,
-        yl - wall,
-        x1 + wall,
-        yl - wall,
-        x1 + wall,
-        yh + wall,
-        yh + wall
-    );
-    scenario(
-        &c,
-        r#"{"x": 200, "y": 750, "heading_deg": 0}"#,
-        r#"{"x": 1350, "y": 750}"#,
-    )
+    c_pocket_of(600.0, 100.0)
 }
 
 #[test]

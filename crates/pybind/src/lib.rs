@@ -392,6 +392,14 @@ fn generate(
     Ok(Scenario { inner: g.scenario })
 }
 
+/// The C pocket of docs/simulation.md, `mouth` m wide and `depth` m deep, entered head-on.
+#[pyfunction]
+fn c_pocket(mouth: f64, depth: f64) -> PyResult<Scenario> {
+    let s = fuzzypilot_sim::c_pocket(mouth, depth);
+    s.validate().map_err(sim_err)?;
+    Ok(Scenario { inner: s })
+}
+
 fn load_config(config: Option<PathBuf>) -> PyResult<StudyConfig> {
     match config {
         Some(p) => StudyConfig::load(&p).map_err(study_err),
@@ -599,6 +607,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Fis>()?;
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(generate, m)?)?;
+    m.add_function(wrap_pyfunction!(c_pocket, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(optimal, m)?)?;
     m.add_function(wrap_pyfunction!(redefined_cells, m)?)?;

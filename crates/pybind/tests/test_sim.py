@@ -85,22 +85,18 @@ def test_optimal_path_checked_with_shapely():
         assert tuple(path[0]) == s.start[:2] and tuple(path[-1]) == tuple(s.targets[-1])
 
 
-POCKET = {"world": {"width_m": 1500, "height_m": 1500},
-          "obstacles": [{"vertices": [[900, 300], [1100, 300], [1100, 1200], [900, 1200],
-                                      [900, 1050], [1000, 1050], [1000, 450], [900, 450]]}],
-          "start": {"x": 200, "y": 750, "heading_deg": 0}, "targets": [{"x": 1350, "y": 750}]}
-
-
 def test_the_route_extension_escapes_a_large_c_pocket(tmp_path):
-    s = fp.Scenario.from_json(json.dumps(POCKET))
+    s = fp.c_pocket(600, 100)
     paper = fp.simulate(s, "flc")
     assert paper.outcome == "stuck"
     route = fp.simulate(s, "flc", config=str(ROUTE))
     assert route.outcome == "reached"
     tr = route.trajectory
     # In through the mouth, out again and round the outside of the C.
-    assert tr["x"].max() > 950 and (tr["y"].max() > 1200 or tr["y"].min() < 300)
+    assert tr["x"].max() > 950 and (tr["y"].max() > 1100 or tr["y"].min() < 400)
     bad = tmp_path / "bad.toml"
     bad.write_text("[flc_route]\nreplan_s = -1\n")
     with pytest.raises(fp.ParameterError, match="flc_route: replan_s must be a positive number"):
         fp.simulate(s, "flc", config=str(bad))
+    with pytest.raises(fp.ScenarioError, match="self-intersecting"):
+        fp.c_pocket(-100, 50)

@@ -30,6 +30,7 @@ mod params;
 mod planner;
 mod route;
 mod scenario;
+mod scenes;
 mod sensor;
 
 pub use dynamics::{Command, State, limit_command, step};
@@ -47,4 +48,5 @@ pub use scenario::{
     Obstacle, Retask, Scenario, Start, Target, WorldSpec, point_in_polygon, signed_area,
     validate_polygon,
 };
+pub use scenes::c_pocket;
 pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
