@@ -564,6 +564,18 @@ mod tests {
     }
 
     #[test]
+    fn a_planning_cell_finer_than_the_map_is_widened_to_the_map_cell() {
+        // A 1 km map of 20 m cells: 50 x 50 planning cells of 20 m, not 100 x 100 of 10 m.
+        let g = Coarse::new(&RouteConfig::default(), 50, 50, 20.0);
+        assert_eq!((g.w, g.h, g.cell, g.k), (50, 50, 20.0, 2));
+        // And the map's cells land in the planning cell that holds their centre.
+        let mut g = g;
+        g.absorb(&[(7 * 50 + 3) as u32]);
+        assert_eq!(g.near[7 * 50 + 3], 0);
+        assert_eq!(g.near[9 * 50 + 5], 2);
+    }
+
+    #[test]
     fn bad_settings_are_named() {
         for (cfg, field) in [
             (
