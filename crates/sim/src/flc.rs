@@ -69,6 +69,15 @@ impl FlcPlanner {
 
     /// With the route extension (`crates/sim/src/route.rs`) when `cfg.enabled`; the paper's
     /// controller otherwise.
+    ///
+    /// ```
+    /// use fuzzypilot_sim::{c_pocket, fly, FlcPlanner, FlightConfig, Outcome, RouteConfig, World};
+    /// let s = c_pocket(300.0, 200.0); // the paper's FLC patrols this pocket until it is stuck
+    /// let route = RouteConfig { enabled: true, ..RouteConfig::default() };
+    /// let mut flc = FlcPlanner::paper().with_route(route).unwrap();
+    /// let r = fly(&s, &World::build(&s), &mut flc, &FlightConfig::default()).unwrap();
+    /// assert_eq!(r.outcome, Outcome::Reached);
+    /// ```
     pub fn with_route(mut self, cfg: RouteConfig) -> Result<Self, SimError> {
         self.route = if cfg.enabled {
             Some(MemoryRoute::new(cfg)?)

@@ -4,7 +4,9 @@
 //! discretized UAV dynamics with the paper's limits, polygon obstacles rasterized into a 1 m
 //! occupancy grid, a ±90° range sensor, the vehicle's memory map with obstacle redefinition,
 //! the random environment generator of the Monte Carlo study, and one flight with its metrics.
-//! Planners plug in through [`Planner`]; the paper's fuzzy controller is [`FlcPlanner`].
+//! Planners plug in through [`Planner`]; the paper's fuzzy controller is [`FlcPlanner`]. Beyond
+//! the paper, [`FlcPlanner::with_route`] lets it steer for a route planned on its own memory map
+//! ([`RouteConfig`], off by default), which escapes C pockets of any width ([`c_pocket`]).
 //!
 //! ```
 //! use fuzzypilot_sim::{fly, FlcPlanner, FlightConfig, Outcome, Scenario, World};
