@@ -129,6 +129,19 @@ pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) {
 /// Visits every cell the segment `a -> b` (in cell units) passes through (Amanatides-Woo),
 /// so that no diagonal step leaks between two cells. Works for any direction, vertical too.
 pub fn for_each_cell_on_segment(a: (f64, f64), b: (f64, f64), mut f: impl FnMut(i64, i64)) {
+    all_cells_on_segment(a, b, |i, j| {
+        f(i, j);
+        true
+    });
+}
+
+/// Whether `pred` holds for every cell the segment `a -> b` passes through, visited in order as
+/// by [`for_each_cell_on_segment`]; stops at the first cell where it does not.
+pub fn all_cells_on_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    mut pred: impl FnMut(i64, i64) -> bool,
+) -> bool {
     let (mut i, mut j) = (a.0.floor() as i64, a.1.floor() as i64);
     let (ie, je) = (b.0.floor() as i64, b.1.floor() as i64);
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
@@ -160,7 +173,9 @@ pub fn for_each_cell_on_segment(a: (f64, f64), b: (f64, f64), mut f: impl FnMut(
     } else {
         f64::INFINITY
     };
-    f(i, j);
+    if !pred(i, j) {
+        return false;
+    }
     let n = (ie - i).abs() + (je - j).abs();
     for _ in 0..n {
         if t_max_x < t_max_y {
@@ -170,8 +185,11 @@ pub fn for_each_cell_on_segment(a: (f64, f64), b: (f64, f64), mut f: impl FnMut(
             j += sj;
             t_max_y += t_delta_y;
         }
-        f(i, j);
+        if !pred(i, j) {
+            return false;
+        }
     }
+    true
 }
 
 /// Centre of cell `(i, j)` of a grid of `cell_m` cells.
@@ -434,5 +452,14 @@ mod tests {
         for w in cells.windows(2) {
             assert_eq!((w[1].0 - w[0].0).abs() + (w[1].1 - w[0].1).abs(), 1);
         }
+        // The predicate form visits the same cells in order and stops at the first refusal.
+        let mut seen = vec![];
+        let all = all_cells_on_segment((0.5, 0.5), (3.5, 2.5), |i, j| {
+            seen.push((i, j));
+            (i, j) != cells[3]
+        });
+        assert!(!all);
+        assert_eq!(seen, cells[..4]);
+        assert!(all_cells_on_segment((0.5, 0.5), (3.5, 2.5), |_, _| true));
     }
 }

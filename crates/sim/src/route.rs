@@ -24,7 +24,7 @@ use std::collections::BinaryHeap;
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-use crate::grid::{cell_center, for_each_cell_on_segment};
+use crate::grid::{all_cells_on_segment, cell_center, for_each_cell_on_segment};
 use crate::math::Point;
 use crate::params::require_positive;
 use crate::planner::Observation;
@@ -275,18 +275,14 @@ impl Coarse {
         let m = min_near
             .min(self.near[self.cell_of(a)])
             .min(self.near[self.cell_of(b)]);
-        let mut clear = true;
         let (w, h) = (self.w as i64, self.h as i64);
-        for_each_cell_on_segment(
+        all_cells_on_segment(
             (a.x / self.cell, a.y / self.cell),
             (b.x / self.cell, b.y / self.cell),
             |i, j| {
-                if i >= 0 && j >= 0 && i < w && j < h {
-                    clear &= self.near[(j * w + i) as usize] >= m.max(1);
-                }
+                i < 0 || j < 0 || i >= w || j >= h || self.near[(j * w + i) as usize] >= m.max(1)
             },
-        );
-        clear
+        )
     }
 
     /// The waypoints of a route of `cells` from `from` to `target` (its last cell): from each
