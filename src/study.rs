@@ -8,7 +8,7 @@ use fuzzypilot_baselines::{ApfConfig, ApfPlanner, OptimalPath, PathFollower, opt
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
     Density, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome, RouteConfig,
-    Scenario, UavParams, World, env_seed, fly, generate,
+    Scenario, UavParams, World, env_seed, fly, generate, require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -105,12 +105,7 @@ impl StudyConfig {
         self.flight.validate()?;
         self.apf.validate()?;
         self.flc_route.validate()?;
-        if !(self.follower.lookahead_m.is_finite() && self.follower.lookahead_m > 0.0) {
-            return Err(StudyError::Config(format!(
-                "follower.lookahead_m must be positive, got {}",
-                self.follower.lookahead_m
-            )));
-        }
+        require_positive("follower", &[("lookahead_m", self.follower.lookahead_m)])?;
         Ok(())
     }
 

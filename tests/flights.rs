@@ -2,8 +2,8 @@
 
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner};
 use fuzzypilot_sim::{
-    FlcPlanner, FlightConfig, Outcome, Planner, RouteConfig, Scenario, Target, World,
-    c_pocket as c_pocket_of, fly, fly_with_memory,
+    FlcPlanner, FlightConfig, Outcome, Planner, RouteConfig, Scenario, Target, World, c_pocket,
+    fly, fly_with_memory,
 };
 
 fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
@@ -183,8 +183,8 @@ fn a_40m_gap_stays_open_and_is_flown_through() {
 }
 
 /// The large pocket: 600 m wide, 100 m deep (docs/simulation.md's table, last column).
-fn c_pocket() -> Scenario {
-    c_pocket_of(600.0, 100.0)
+fn large_c_pocket() -> Scenario {
+    c_pocket(600.0, 100.0)
 }
 
 #[test]
@@ -192,7 +192,7 @@ fn flc_escapes_a_c_pocket_wider_than_twice_r_f_entered_head_on() {
     // 60 m wide: redefinition (r_f = 25 m) cannot close the mouth from outside, so the vehicle
     // ventures in (the paper's "large enough to venture into"), turns at the back wall and
     // flies out and around. `examples/pocket.rs` maps which sizes are escaped.
-    let s = c_pocket_of(60.0, 100.0);
+    let s = c_pocket(60.0, 100.0);
     let r = flc(&s);
     assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.outcome);
     assert!(
@@ -206,7 +206,7 @@ fn flc_escapes_a_c_pocket_wider_than_twice_r_f_entered_head_on() {
 fn the_paper_flc_patrols_a_large_c_pocket_until_the_stuck_rule_ends_it() {
     // The known gap of the paper's controller (docs/simulation.md): the 600 m mouth is far
     // wider than redefinition can close, and the target behind the back wall pulls it back in.
-    let s = c_pocket();
+    let s = large_c_pocket();
     let r = flc(&s);
     assert_eq!(r.outcome, Outcome::Stuck, "{:?}", r.outcome);
     assert!(r.trajectory.x.iter().any(|x| *x > 880.0));
@@ -218,7 +218,7 @@ fn the_paper_flc_patrols_a_large_c_pocket_until_the_stuck_rule_ends_it() {
 
 #[test]
 fn flc_with_the_route_escapes_a_large_c_pocket_entered_head_on() {
-    let s = c_pocket();
+    let s = large_c_pocket();
     let r = flc_routed(&s);
     assert_eq!(r.outcome, Outcome::Reached, "{:?}", r.outcome);
     assert!(
@@ -232,7 +232,7 @@ fn flc_with_the_route_escapes_a_large_c_pocket_entered_head_on() {
 fn flc_with_the_route_escapes_pockets_of_every_width_from_55_to_600_m() {
     // The band the paper's FLC escapes alone is 50-65 m (examples/pocket.rs).
     for (mouth, depth) in [(55.0, 200.0), (80.0, 100.0), (150.0, 60.0), (300.0, 200.0)] {
-        let s = c_pocket_of(mouth, depth);
+        let s = c_pocket(mouth, depth);
         let r = flc_routed(&s);
         assert_eq!(r.outcome, Outcome::Reached, "{mouth} x {depth} m");
         assert!(r.trajectory.x.iter().any(|x| *x > 900.0 + depth / 2.0));
@@ -289,7 +289,7 @@ fn the_route_keeps_targets_in_order_a_moving_target_and_retasking() {
 
 #[test]
 fn apf_is_trapped_in_the_c_pocket_and_reports_a_failure() {
-    let s = c_pocket();
+    let s = large_c_pocket();
     let mut apf = ApfPlanner::new(ApfConfig::default()).unwrap();
     assert_eq!(apf.name(), "apf");
     let r = fly(&s, &World::build(&s), &mut apf, &FlightConfig::default()).unwrap();
@@ -323,7 +323,7 @@ fn apf_reaches_an_open_target() {
 
 #[test]
 fn an_empty_memory_remembers_nothing_in_any_world() {
-    let s = c_pocket();
+    let s = large_c_pocket();
     let w = World::build(&s);
     let m = fuzzypilot_sim::MemoryMap::empty();
     let pos = fuzzypilot_sim::math::Point::new(950.0, 750.0);

@@ -142,6 +142,15 @@ fn bad_options_and_configs_are_named() {
             p.display()
         )
     );
+    std::fs::write(&p, "[follower]\nlookahead_m = 0\n").unwrap();
+    let e = StudyConfig::load(&p).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: follower: lookahead_m must be a positive number, got 0",
+            p.display()
+        )
+    );
     assert_eq!(
         PlannerKind::parse("rrt").unwrap_err().to_string(),
         "unknown planner `rrt` (expected flc, apf or optimal)"

@@ -9,8 +9,7 @@ use fuzzypilot_fuzzy::{Engine, Fis, Workspace};
 
 use crate::dynamics::Command;
 use crate::error::SimError;
-use crate::math::Point;
-use crate::math::wrap_angle;
+use crate::math::{Point, wrap_angle};
 use crate::planner::{Observation, Planner, SensorNeeds};
 use crate::route::{MemoryRoute, RouteConfig};
 
