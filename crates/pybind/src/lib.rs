@@ -81,6 +81,13 @@ fn format_of(path: &str) -> PyResult<Format> {
     })
 }
 
+/// A format by name (`fll`, `fis`, `json`).
+fn format_named(format: &str) -> PyResult<Format> {
+    Format::from_name(format).ok_or_else(|| {
+        ParameterError::new_err(format!("format `{format}`: expected fll, fis or json"))
+    })
+}
+
 #[pymethods]
 impl Fis {
     /// The paper's controller.
@@ -94,22 +101,15 @@ impl Fis {
     /// Loads a .fll, .fis or .json file.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        let fis = fuzzypilot_fuzzy::load(&path).map_err(fis_err)?;
-        Ok(Fis {
-            engine: Arc::new(Engine::new(fis).map_err(fis_err)?),
-        })
+        Fis::compile(fuzzypilot_fuzzy::load(&path).map_err(fis_err)?)
     }
 
     /// Parses text in a format (`fll`, `fis`, `json`).
     #[staticmethod]
     fn from_string(text: &str, format: &str) -> PyResult<Self> {
-        let f = Format::from_name(format).ok_or_else(|| {
-            ParameterError::new_err(format!("format `{format}`: expected fll, fis or json"))
-        })?;
-        let fis = fuzzypilot_fuzzy::load_str(text, f, "<string>").map_err(fis_err)?;
-        Ok(Fis {
-            engine: Arc::new(Engine::new(fis).map_err(fis_err)?),
-        })
+        let fis =
+            fuzzypilot_fuzzy::load_str(text, format_named(format)?, "<string>").map_err(fis_err)?;
+        Fis::compile(fis)
     }
 
     /// Writes the system to a file, the format by extension.
@@ -120,10 +120,7 @@ impl Fis {
 
     /// The system as text in a format.
     fn to_string(&self, format: &str) -> PyResult<String> {
-        let f = Format::from_name(format).ok_or_else(|| {
-            ParameterError::new_err(format!("format `{format}`: expected fll, fis or json"))
-        })?;
-        fuzzypilot_fuzzy::to_string(self.engine.fis(), f).map_err(fis_err)
+        fuzzypilot_fuzzy::to_string(self.engine.fis(), format_named(format)?).map_err(fis_err)
     }
 
     /// Input names.
@@ -157,7 +154,7 @@ impl Fis {
         py: Python<'py>,
         inputs: &Bound<'py, PyDict>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (x, _) = self.row(inputs)?;
+        let x = self.row(inputs)?;
         let mut ws = self.engine.workspace();
         let mut out = vec![0.0; self.engine.n_outputs()];
         self.engine.process(&x, &mut ws, &mut out);
@@ -170,7 +167,7 @@ impl Fis {
 
     /// Activation degree of every rule for one row.
     fn rule_activations(&self, inputs: &Bound<'_, PyDict>) -> PyResult<Vec<f64>> {
-        let (x, _) = self.row(inputs)?;
+        let x = self.row(inputs)?;
         let mut ws = self.engine.workspace();
         let mut out = vec![0.0; self.engine.n_outputs()];
         self.engine.process(&x, &mut ws, &mut out);
@@ -261,7 +258,15 @@ impl Fis {
 }
 
 impl Fis {
-    fn row(&self, inputs: &Bound<'_, PyDict>) -> PyResult<(Vec<f64>, ())> {
+    /// Compiles a description.
+    fn compile(fis: fuzzypilot_fuzzy::Fis) -> PyResult<Self> {
+        Ok(Fis {
+            engine: Arc::new(Engine::new(fis).map_err(fis_err)?),
+        })
+    }
+
+    /// The input vector of a `{name: value}` dict; unknown, missing and non-numeric inputs named.
+    fn row(&self, inputs: &Bound<'_, PyDict>) -> PyResult<Vec<f64>> {
         let names = self.engine.input_names();
         for k in inputs.keys() {
             let k: String = k.extract()?;
@@ -281,7 +286,7 @@ impl Fis {
                 None => Err(ParameterError::new_err(format!("missing input `{n}`"))),
             })
             .collect::<PyResult<Vec<f64>>>()?;
-        Ok((x, ()))
+        Ok(x)
     }
 }
 
