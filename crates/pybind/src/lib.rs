@@ -597,6 +597,10 @@ fn montecarlo<'py>(
         "min_clearance_m",
         column(&rows, |r| r.min_clearance_m).into_pyarray(py),
     )?;
+    d.set_item(
+        "targets_reached",
+        column(&rows, |r| r.targets_reached as u64).into_pyarray(py),
+    )?;
     Ok((d, json, tables))
 }
 

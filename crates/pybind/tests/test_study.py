@@ -16,7 +16,13 @@ def test_montecarlo_matches_cli_and_is_thread_independent(cli, tmp_path):
     assert list(df1["planner"]) == list(df2["planner"])
     np.testing.assert_array_equal(np.asarray(df1["distance_m"]), np.asarray(df2["distance_m"]))
     cli("montecarlo", "--runs", 3, "--seed", 5, "--densities", "simple,complex", "--out", tmp_path)
-    rows = list(csv.DictReader(open(tmp_path / "runs.csv")))
+    with open(tmp_path / "runs.csv") as f:
+        reader = csv.DictReader(f)
+        rows = list(reader)
+    # Every runs.csv column, in its order, and the same values.
+    assert list(df1.columns) == reader.fieldnames
+    for name in ("env_seed", "steps", "targets_reached"):
+        assert [int(r[name]) for r in rows] == [int(v) for v in df1[name]]
     assert [float(r["distance_m"]) for r in rows] == list(np.asarray(df1["distance_m"]))
     assert {r["outcome"] for r in rows} <= {"reached", "collision", "timeout", "stuck"}
     summary = json.loads((tmp_path / "summary.json").read_text())
