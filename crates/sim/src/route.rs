@@ -35,8 +35,8 @@ use crate::planner::Observation;
 pub struct RouteConfig {
     /// Take the FLC's target inputs from a route on the memory map (off: the paper's FLC).
     pub enabled: bool,
-    /// Cell of the planning grid (m; at least the map's cell). The grid takes about 21 bytes
-    /// per cell: 2.6 MB for the study's 3.5 km map at 10 m.
+    /// Cell of the planning grid (m; at least the map's cell). The grid takes about 17 bytes
+    /// per cell: 2.1 MB for the study's 3.5 km map at 10 m.
     pub cell_m: f64,
     /// Cells closer than this to a remembered obstacle cost more (m).
     pub clearance_m: f64,
@@ -109,7 +109,6 @@ struct Coarse {
     g: Vec<u32>,
     parent: Vec<u32>,
     visit: Vec<u32>,
-    closed: Vec<u32>,
     search: u32,
     /// Cells of the current route (stamped with `route_id`).
     on_route: Vec<u32>,
@@ -138,7 +137,6 @@ impl Coarse {
             g: vec![0; n],
             parent: vec![0; n],
             visit: vec![0; n],
-            closed: vec![0; n],
             search: 0,
             on_route: vec![0; n],
             // Above every stamp, so that no cell is on a route before the first one.
@@ -209,12 +207,14 @@ impl Coarse {
         let h0 = self.heuristic(s, t);
         self.heap.push(Reverse((h0, h0, s as u32)));
         let (w, h) = (self.w as i64, self.h as i64);
-        while let Some(Reverse((_, _, c))) = self.heap.pop() {
+        while let Some(Reverse((f, hc, c))) = self.heap.pop() {
             let c = c as usize;
-            if self.closed[c] == id {
+            // An entry left behind by a cheaper one. The heuristic is consistent (octile, every
+            // cost weight at least 1), so a cell's first current entry is final: nothing needs
+            // marking closed.
+            if f > self.g[c] + hc {
                 continue;
             }
-            self.closed[c] = id;
             if c == t {
                 let mut cells = vec![t];
                 let mut x = t;
@@ -252,9 +252,6 @@ impl Coarse {
                     continue;
                 }
                 let n = (nj * w + ni) as usize;
-                if self.closed[n] == id {
-                    continue;
-                }
                 let step = if diagonal { DIAGONAL } else { STRAIGHT };
                 let ng = self.g[c] + step * self.weight(n);
                 if self.visit[n] != id || ng < self.g[n] {
