@@ -7,8 +7,9 @@ use std::sync::Arc;
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner, OptimalPath, PathFollower, optimal_path};
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome, RouteConfig,
-    Scenario, UavParams, World, env_seed, fly, generate, require_positive,
+    Density, FailureMode, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome,
+    RouteConfig, Scenario, UavParams, World, classify_failure, env_seed, fly, generate,
+    require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -194,6 +195,9 @@ pub struct RunRow {
     pub min_clearance_m: f64,
     /// Targets reached.
     pub targets_reached: usize,
+    /// Why a failed flight failed (empty for reached flights and the optimal reference);
+    /// the rules are in `fuzzypilot_sim::classify_failure`.
+    pub failure_mode: Option<FailureMode>,
 }
 
 /// The planners of one environment, built from a config (cheap: the engine is shared).
@@ -301,7 +305,11 @@ pub fn run_environment(
     let d_o = opt.as_ref().map(|o| o.length);
     let mut rows = Vec::new();
     for &kind in &spec.planners {
-        let row = |r: &FlightResult, outcome: Outcome, distance: f64, j: Option<f64>| RunRow {
+        let row = |r: &FlightResult,
+                   outcome: Outcome,
+                   distance: f64,
+                   j: Option<f64>,
+                   failure_mode: Option<FailureMode>| RunRow {
             density,
             env_index: index,
             env_seed: seed,
@@ -316,6 +324,7 @@ pub fn run_environment(
             time_s: r.time_s,
             min_clearance_m: r.min_clearance_m,
             targets_reached: r.targets_reached,
+            failure_mode,
         };
         match (kind, &opt) {
             // The reference fails only where no path exists; its flight gives C_o.
@@ -333,16 +342,30 @@ pub fn run_environment(
                     min_clearance_m: 0.0,
                     trajectory: Default::default(),
                 };
-                rows.push(row(&empty, Outcome::Stuck, 0.0, None));
+                rows.push(row(&empty, Outcome::Stuck, 0.0, None, None));
             }
             (PlannerKind::Optimal, Some(o)) => {
                 let r = planners.fly_with_optimal(kind, &g.scenario, &g.world, Some(o), false)?;
-                rows.push(row(&r, Outcome::Reached, o.length, Some(1.0)));
+                rows.push(row(&r, Outcome::Reached, o.length, Some(1.0), None));
             }
             _ => {
                 let r =
                     planners.fly_with_optimal(kind, &g.scenario, &g.world, opt.as_ref(), false)?;
-                rows.push(row(&r, r.outcome, r.distance_m, r.optimality));
+                // Flights are deterministic: a failed one is flown again, recorded, to be
+                // classified (cheaper than recording every flight).
+                let mode = if r.outcome == Outcome::Reached {
+                    None
+                } else {
+                    let rec = planners.fly_with_optimal(
+                        kind,
+                        &g.scenario,
+                        &g.world,
+                        opt.as_ref(),
+                        true,
+                    )?;
+                    classify_failure(&g.scenario, &g.world, &rec, &cfg.flight)?
+                };
+                rows.push(row(&r, r.outcome, r.distance_m, r.optimality, mode));
             }
         }
     }

@@ -3,7 +3,9 @@
 
 use std::fmt::Write;
 
-use fuzzypilot_sim::{Density, Outcome};
+use std::collections::BTreeMap;
+
+use fuzzypilot_sim::{Density, FailureMode, Outcome};
 use serde::Serialize;
 
 use crate::study::{PlannerKind, RunRow};
@@ -40,6 +42,8 @@ pub struct CellStats {
     pub within_10pct: Option<f64>,
     /// Counts of reached runs per excess-distance bin ([`EXCESS_BINS`] plus an overflow bin).
     pub excess_histogram: Vec<usize>,
+    /// Failed runs per failure mode (`fuzzypilot_sim::classify_failure`), modes with none left out.
+    pub failure_modes: BTreeMap<&'static str, usize>,
 }
 
 /// Wilson score interval at 95 %.
@@ -96,6 +100,14 @@ fn stats(density: String, planner: PlannerKind, rows: &[&RunRow]) -> CellStats {
         within_10pct: (!js.is_empty())
             .then(|| js.iter().filter(|j| **j <= 1.1).count() as f64 / js.len() as f64),
         excess_histogram: hist,
+        failure_modes: FailureMode::ALL
+            .iter()
+            .map(|m| {
+                let k = rows.iter().filter(|r| r.failure_mode == Some(*m)).count();
+                (m.as_str(), k)
+            })
+            .filter(|(_, k)| *k > 0)
+            .collect(),
     }
 }
 
@@ -278,6 +290,26 @@ pub fn render_tables(s: &Summary) -> String {
             w,
             hist.join(" ")
         );
+    }
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "Failure modes (failed runs per mode; docs/reproduction.md has the rules)"
+    );
+    let _ = write!(o, "{:<8} {:<9}", "planner", "density");
+    for m in FailureMode::ALL {
+        let _ = write!(o, " {:>8}", m.as_str());
+    }
+    let _ = writeln!(o);
+    for c in s.cells.iter().chain(s.overall.iter()) {
+        if c.planner == PlannerKind::Optimal {
+            continue;
+        }
+        let _ = write!(o, "{:<8} {:<9}", c.planner.as_str(), c.density);
+        for m in FailureMode::ALL {
+            let _ = write!(o, " {:>8}", c.failure_modes.get(m.as_str()).unwrap_or(&0));
+        }
+        let _ = writeln!(o);
     }
     o
 }

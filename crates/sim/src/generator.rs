@@ -85,8 +85,24 @@ impl Density {
     }
 }
 
+/// One obstacle type of the generator: a polygon centred near the origin (metres) and the
+/// relative weight with which it is drawn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleType {
+    /// Vertices (at least 3), in order.
+    pub vertices: Vec<[f64; 2]>,
+    /// Relative probability of this type (positive).
+    #[serde(default = "unit_weight")]
+    pub weight: f64,
+}
+
+fn unit_weight() -> f64 {
+    1.0
+}
+
 /// Generator settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GeneratorConfig {
     /// The map.
@@ -99,6 +115,18 @@ pub struct GeneratorConfig {
     pub min_target_distance_m: f64,
     /// Draws tried before giving up.
     pub max_attempts: usize,
+    /// The obstacle family (`[[generator.obstacle_types]]`); default: the three shapes of
+    /// [`obstacle_types`], equally likely.
+    pub obstacle_types: Vec<ObstacleType>,
+    /// Least distance of every obstacle from the start (m); default `r_f`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_clearance_m: Option<f64>,
+    /// Least distance of every target from every obstacle (m); default `r_f`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_clearance_m: Option<f64>,
+    /// Clearance of the route that must join start and targets (m); default `r_f / 2`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub route_clearance_m: Option<f64>,
 }
 
 impl Default for GeneratorConfig {
@@ -114,7 +142,81 @@ impl Default for GeneratorConfig {
             n_targets: 1,
             min_target_distance_m: 500.0,
             max_attempts: 2000,
+            obstacle_types: obstacle_types()
+                .into_iter()
+                .map(|vertices| ObstacleType {
+                    vertices,
+                    weight: 1.0,
+                })
+                .collect(),
+            start_clearance_m: None,
+            target_clearance_m: None,
+            route_clearance_m: None,
         }
+    }
+}
+
+impl GeneratorConfig {
+    /// Checks the settings that the world's own validation does not cover.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let err = |m: String| Err(SimError::Params(format!("generator: {m}")));
+        if self.n_targets == 0 {
+            return err("n_targets must be at least 1".into());
+        }
+        if self.max_attempts == 0 {
+            return err("max_attempts must be at least 1".into());
+        }
+        if !self.min_target_distance_m.is_finite() || self.min_target_distance_m < 0.0 {
+            return err(format!(
+                "min_target_distance_m must be a non-negative number, got {}",
+                self.min_target_distance_m
+            ));
+        }
+        for (name, v) in [
+            ("start_clearance_m", self.start_clearance_m),
+            ("target_clearance_m", self.target_clearance_m),
+            ("route_clearance_m", self.route_clearance_m),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return err(format!("{name} must be a non-negative number, got {v}"));
+            }
+        }
+        if self.obstacle_types.is_empty() {
+            return err("obstacle_types must hold at least one type".into());
+        }
+        for (i, t) in self.obstacle_types.iter().enumerate() {
+            if !(t.weight.is_finite() && t.weight > 0.0) {
+                return err(format!(
+                    "obstacle_types[{i}]: weight must be a positive number, got {}",
+                    t.weight
+                ));
+            }
+            crate::scenario::validate_polygon(
+                &format!("generator: obstacle_types[{i}]"),
+                &t.vertices,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Index of the next obstacle type. With equal weights this is the uniform draw the
+    /// default study has always made (so its environments do not change).
+    fn draw_type(&self, rng: &mut ChaCha8Rng) -> usize {
+        let types = &self.obstacle_types;
+        if types.iter().all(|t| t.weight == types[0].weight) {
+            return rng.random_range(0..types.len());
+        }
+        let total: f64 = types.iter().map(|t| t.weight).sum();
+        let mut u = rng.random_range(0.0..total);
+        for (k, t) in types.iter().enumerate() {
+            if u < t.weight {
+                return k;
+            }
+            u -= t.weight;
+        }
+        types.len() - 1
     }
 }
 
@@ -217,13 +319,11 @@ pub fn generate(
     uav: &UavParams,
 ) -> Result<Generated, SimError> {
     uav.validate()?;
-    if cfg.n_targets == 0 {
-        return Err(SimError::Params(
-            "generator: n_targets must be at least 1".into(),
-        ));
-    }
+    cfg.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let types = obstacle_types();
+    let start_clearance = cfg.start_clearance_m.unwrap_or(uav.r_f);
+    let target_clearance = cfg.target_clearance_m.unwrap_or(uav.r_f);
+    let route_clearance = cfg.route_clearance_m.unwrap_or(0.5 * uav.r_f);
     let (w, h) = (cfg.world.width_m, cfg.world.height_m);
     let start = [cfg.start.x, cfg.start.y];
     let margin = 300.0f64.min(0.25 * w.min(h));
@@ -231,12 +331,12 @@ pub fn generate(
     for attempt in 0..cfg.max_attempts {
         let mut obstacles = Vec::with_capacity(density.n_obstacles());
         while obstacles.len() < density.n_obstacles() {
-            let k = rng.random_range(0..3usize);
+            let k = cfg.draw_type(&mut rng);
             let cx = rng.random_range(margin..w - margin);
             let cy = rng.random_range(margin..h - margin);
             let turns = rng.random_range(0..4u32);
-            let v = place(&types[k], cx, cy, turns);
-            if polygon_distance(start, &v) >= uav.r_f {
+            let v = place(&cfg.obstacle_types[k].vertices, cx, cy, turns);
+            if polygon_distance(start, &v) >= start_clearance {
                 obstacles.push(Obstacle { vertices: v });
             }
         }
@@ -246,7 +346,7 @@ pub fn generate(
         if oa < lo || oa >= hi {
             continue;
         }
-        let reach = Reachability::new(&world, Point::new(start[0], start[1]), 0.5 * uav.r_f);
+        let reach = Reachability::new(&world, Point::new(start[0], start[1]), route_clearance);
         let mut targets = Vec::new();
         let mut prev = start;
         for _ in 0..50 * cfg.n_targets {
@@ -262,7 +362,7 @@ pub fn generate(
             if !far
                 || obstacles
                     .iter()
-                    .any(|o| polygon_distance(t, &o.vertices) < uav.r_f)
+                    .any(|o| polygon_distance(t, &o.vertices) < target_clearance)
             {
                 continue;
             }

@@ -23,6 +23,7 @@
 
 mod dynamics;
 mod error;
+mod failure;
 mod flc;
 mod flight;
 mod generator;
@@ -37,10 +38,12 @@ mod sensor;
 
 pub use dynamics::{Command, State, limit_command, step};
 pub use error::SimError;
+pub use failure::{FailureMode, LOOK_BACK_S, classify_failure};
 pub use flc::{FlcPlanner, PAPER_FLL, paper_engine, paper_fis};
 pub use flight::{FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_with_memory};
 pub use generator::{
-    Density, Generated, GeneratorConfig, Reachability, env_seed, generate, obstacle_types,
+    Density, Generated, GeneratorConfig, ObstacleType, Reachability, env_seed, generate,
+    obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
 pub use params::{UavParams, require_positive};

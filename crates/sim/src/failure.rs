@@ -1,0 +1,191 @@
+//! Why a flight failed: one documented rule per failure mode (docs/reproduction.md).
+//!
+//! The rules read only the recorded trajectory and the true grid, so every planner's failures
+//! are classified alike. Collisions, judged on the pose [`LOOK_BACK_S`] before the impact (where
+//! the planner still had a choice):
+//! - `border`: the vehicle hit the map's border wall (it ends within two cells of the edge);
+//! - `head_on`: the nearest obstacle was within ±10° of the heading, the tie in which a
+//!   controller reading one nearest point has no side to turn to;
+//! - `wedge`: obstacles within r_f on both sides (left 20-90° and right 20-90°): flown into
+//!   the apex of a corner between two walls;
+//! - `side`: otherwise, an obstacle beside the vehicle that it turned into or cut.
+//!
+//! Flights that ran out of time or progress, judged on the last stuck window:
+//! - `timeout`: the time limit passed;
+//! - `pocket`: three quarters or more of 72 rays from the final position hit an obstacle (or
+//!   the border) within 10 r_s: the vehicle is inside a concave region;
+//! - `patrol`: half or more of the window's positions (one a second) lie within r_f of a
+//!   position at least 30 s older: it loops or runs back and forth;
+//! - `detour`: otherwise: still travelling (a long way round) when the window closed.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::flight::{FlightConfig, FlightResult, Outcome};
+use crate::grid::World;
+use crate::math::Point;
+use crate::scenario::Scenario;
+
+/// How long before a collision the pose is judged (s).
+pub const LOOK_BACK_S: f64 = 2.0;
+
+/// The mode of a failed flight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureMode {
+    /// Collision with the map's border wall.
+    Border,
+    /// Collision with the nearest obstacle dead ahead.
+    HeadOn,
+    /// Collision in the apex between two walls.
+    Wedge,
+    /// Collision with an obstacle beside the vehicle.
+    Side,
+    /// The time limit passed.
+    Timeout,
+    /// Stuck inside a concave region.
+    Pocket,
+    /// Stuck looping or running back and forth.
+    Patrol,
+    /// Stuck while still travelling away from the target.
+    Detour,
+}
+
+impl FailureMode {
+    /// Every mode, in table order.
+    pub const ALL: [FailureMode; 8] = [
+        FailureMode::Border,
+        FailureMode::HeadOn,
+        FailureMode::Wedge,
+        FailureMode::Side,
+        FailureMode::Timeout,
+        FailureMode::Pocket,
+        FailureMode::Patrol,
+        FailureMode::Detour,
+    ];
+
+    /// The CSV / JSON spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FailureMode::Border => "border",
+            FailureMode::HeadOn => "head_on",
+            FailureMode::Wedge => "wedge",
+            FailureMode::Side => "side",
+            FailureMode::Timeout => "timeout",
+            FailureMode::Pocket => "pocket",
+            FailureMode::Patrol => "patrol",
+            FailureMode::Detour => "detour",
+        }
+    }
+}
+
+/// Distance along a ray from `p` in direction `angle` to the first blocked cell (or `max`).
+fn ray(world: &World, p: Point, angle: f64, max: f64) -> f64 {
+    let step = 0.5 * world.spec.cell_m;
+    let (c, s) = (angle.cos(), angle.sin());
+    let mut d = 0.0;
+    while d < max {
+        if world.blocked(Point::new(p.x + d * c, p.y + d * s)) {
+            return d;
+        }
+        d += step;
+    }
+    max
+}
+
+/// Classifies a failed flight; `None` for one that reached its targets. The flight must have
+/// been recorded (`FlightConfig::record`).
+///
+/// ```
+/// use fuzzypilot_sim::{classify_failure, fly, FailureMode, FlcPlanner, FlightConfig, Scenario, World};
+/// // Flying square at a wall from 50 m: the nearest point stays dead ahead.
+/// let s = Scenario::from_json(r#"{"world": {"width_m": 400, "height_m": 400},
+///   "obstacles": [{"vertices": [[250, 0], [300, 0], [300, 400], [250, 400]]}],
+///   "start": {"x": 200, "y": 200, "heading_deg": 0}, "targets": [{"x": 350, "y": 200}]}"#).unwrap();
+/// let cfg = FlightConfig::default();
+/// let r = fly(&s, &World::build(&s), &mut FlcPlanner::paper(), &cfg).unwrap();
+/// let mode = classify_failure(&s, &World::build(&s), &r, &cfg).unwrap();
+/// assert_eq!(mode, Some(FailureMode::HeadOn));
+/// ```
+pub fn classify_failure(
+    s: &Scenario,
+    world: &World,
+    r: &FlightResult,
+    cfg: &FlightConfig,
+) -> Result<Option<FailureMode>, SimError> {
+    let tr = &r.trajectory;
+    match r.outcome {
+        Outcome::Reached => return Ok(None),
+        Outcome::Timeout => return Ok(Some(FailureMode::Timeout)),
+        _ if tr.is_empty() => {
+            return Err(SimError::Params(
+                "failure classification needs a recorded trajectory".into(),
+            ));
+        }
+        _ => {}
+    }
+    let n = tr.len();
+    let pos = |k: usize| Point::new(tr.x[k], tr.y[k]);
+    let dt = s.uav.dt;
+    if r.outcome == Outcome::Collision {
+        let end = pos(n - 1);
+        let edge = 2.0 * world.spec.cell_m;
+        if end.x < edge
+            || end.y < edge
+            || end.x > world.spec.width_m - edge
+            || end.y > world.spec.height_m - edge
+        {
+            return Ok(Some(FailureMode::Border));
+        }
+        let k = (n - 1).saturating_sub((LOOK_BACK_S / dt).round() as usize);
+        let (p, heading) = (pos(k), tr.heading_deg[k].to_radians());
+        let (r_s, r_f) = (s.uav.r_s, s.uav.r_f);
+        let (mut nearest, mut nearest_bearing) = (f64::INFINITY, 0.0f64);
+        let (mut left, mut right) = (false, false);
+        for b in (-45..=45).map(|i| f64::from(i * 2)) {
+            let d = ray(world, p, heading + b.to_radians(), r_s);
+            if d < nearest {
+                (nearest, nearest_bearing) = (d, b);
+            }
+            left |= b >= 20.0 && d < r_f;
+            right |= b <= -20.0 && d < r_f;
+        }
+        let mode = if nearest_bearing.abs() <= 10.0 {
+            FailureMode::HeadOn
+        } else if left && right {
+            FailureMode::Wedge
+        } else {
+            FailureMode::Side
+        };
+        return Ok(Some(mode));
+    }
+    // Stuck: the final position's enclosure, then the window's revisits.
+    let end = pos(n - 1);
+    let reach = 10.0 * s.uav.r_s;
+    let blocked = (0..72)
+        .filter(|&i| {
+            let a = f64::from(i) * std::f64::consts::TAU / 72.0;
+            ray(world, end, a, reach) < reach
+        })
+        .count();
+    if blocked * 4 >= 72 * 3 {
+        return Ok(Some(FailureMode::Pocket));
+    }
+    let every = (1.0 / dt).round().max(1.0) as usize;
+    let first = (n - 1).saturating_sub((cfg.stuck_window_s / dt).round() as usize);
+    let samples: Vec<Point> = (first..n).step_by(every).map(pos).collect();
+    let gap = 30;
+    let r_f2 = s.uav.r_f * s.uav.r_f;
+    let revisits = (gap..samples.len())
+        .filter(|&i| {
+            samples[..i - gap + 1]
+                .iter()
+                .any(|q| (samples[i] - q).norm_squared() <= r_f2)
+        })
+        .count();
+    Ok(Some(if revisits * 2 >= samples.len() {
+        FailureMode::Patrol
+    } else {
+        FailureMode::Detour
+    }))
+}
