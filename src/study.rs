@@ -93,8 +93,15 @@ impl StudyConfig {
     pub fn load(path: &std::path::Path) -> Result<StudyConfig, StudyError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
-        let cfg: StudyConfig = toml::from_str(&text)
+        let mut cfg: StudyConfig = toml::from_str(&text)
             .map_err(|e| StudyError::Config(format!("{}: {e}", path.display())))?;
+        // A relative controller path is read from the config file's folder, so that a preset
+        // and its controller travel together.
+        if let (Some(c), Some(dir)) = (&cfg.controller, path.parent())
+            && c.is_relative()
+        {
+            cfg.controller = Some(dir.join(c));
+        }
         cfg.validate()
             .map_err(|e| StudyError::Config(format!("{}: {e}", path.display())))?;
         Ok(cfg)

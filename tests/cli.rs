@@ -213,3 +213,47 @@ fn the_route_extension_is_switched_on_by_its_config_section() {
         stderr(&o)
     );
 }
+
+#[test]
+fn a_config_reads_its_controller_relative_to_itself_and_runs_csv_names_failure_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("preset");
+    std::fs::create_dir(&sub).unwrap();
+    std::fs::write(sub.join("c.fll"), fuzzypilot_sim::PAPER_FLL).unwrap();
+    std::fs::write(sub.join("p.toml"), "controller = \"c.fll\"\n").unwrap();
+    let out = dir.path().join("out");
+    let o = run(
+        &[
+            "montecarlo",
+            "--runs",
+            "4",
+            "--planners",
+            "flc,apf",
+            "--seed",
+            "5",
+            "--config",
+            sub.join("p.toml").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("Failure modes"));
+    let text = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    let h = rdr.headers().unwrap().clone();
+    assert_eq!(h.iter().last(), Some("failure_mode"));
+    let (oc, fm) = (h.iter().position(|x| x == "outcome").unwrap(), h.len() - 1);
+    let modes = [
+        "border", "head_on", "wedge", "side", "timeout", "pocket", "patrol", "detour",
+    ];
+    for r in rdr.records() {
+        let r = r.unwrap();
+        if &r[oc] == "reached" {
+            assert_eq!(&r[fm], "");
+        } else {
+            assert!(modes.contains(&&r[fm]), "{:?}", r);
+        }
+    }
+}

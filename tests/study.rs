@@ -165,3 +165,33 @@ fn the_example_config_is_the_default() {
     cfg.flight.record = true;
     assert_eq!(cfg, StudyConfig::default());
 }
+
+#[test]
+fn every_failed_flight_has_a_failure_mode_and_no_other_does() {
+    let rows = study(2, &spec(6), &BTreeSet::new());
+    let mut failed = 0;
+    for r in &rows {
+        let failed_flight = r.planner != PlannerKind::Optimal && r.outcome != Outcome::Reached;
+        assert_eq!(r.failure_mode.is_some(), failed_flight, "{r:?}");
+        failed += usize::from(failed_flight);
+        if r.outcome == Outcome::Timeout {
+            assert_eq!(r.failure_mode, Some(fuzzypilot_sim::FailureMode::Timeout));
+        }
+    }
+    assert!(
+        failed > 0,
+        "seed 42's first 6 environments per density have failures"
+    );
+    // The summary counts them per mode, and the counts add up to the failures.
+    let s = summarize(&rows, 42, 6);
+    for c in s.cells.iter().chain(s.overall.iter()) {
+        assert_eq!(
+            c.failure_modes.values().sum::<usize>(),
+            if c.planner == PlannerKind::Optimal {
+                0
+            } else {
+                c.failures
+            }
+        );
+    }
+}

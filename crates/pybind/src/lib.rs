@@ -601,6 +601,10 @@ fn montecarlo<'py>(
         "targets_reached",
         column(&rows, |r| r.targets_reached as u64).into_pyarray(py),
     )?;
+    d.set_item(
+        "failure_mode",
+        column(&rows, |r| r.failure_mode.map_or("", |m| m.as_str())),
+    )?;
     Ok((d, json, tables))
 }
 

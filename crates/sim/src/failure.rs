@@ -189,3 +189,170 @@ pub fn classify_failure(
         FailureMode::Detour
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::Trajectory;
+    use crate::scenario::{Start, Target, WorldSpec};
+    use crate::{FlcPlanner, c_pocket, fly};
+
+    fn open_map() -> Scenario {
+        Scenario {
+            world: WorldSpec {
+                width_m: 1000.0,
+                height_m: 1000.0,
+                cell_m: 1.0,
+            },
+            obstacles: vec![],
+            start: Start {
+                x: 500.0,
+                y: 500.0,
+                heading_deg: 0.0,
+                speed_mps: 5.0,
+            },
+            targets: vec![Target::at(900.0, 900.0)],
+            retask: vec![],
+            uav: Default::default(),
+        }
+    }
+
+    /// A flight result along `points` (one per step), heading along the motion.
+    fn result(outcome: Outcome, points: &[(f64, f64)]) -> FlightResult {
+        let mut tr = Trajectory::default();
+        for (k, &(x, y)) in points.iter().enumerate() {
+            let (nx, ny) = points.get(k + 1).copied().unwrap_or((x, y));
+            let h = if (nx, ny) == (x, y) && k > 0 {
+                let (px, py) = points[k - 1];
+                (y - py).atan2(x - px)
+            } else {
+                (ny - y).atan2(nx - x)
+            };
+            tr.t.push(k as f64 * 0.05);
+            tr.x.push(x);
+            tr.y.push(y);
+            tr.heading_deg.push(h.to_degrees());
+            tr.speed_mps.push(5.0);
+            tr.turn_rate_rad_s.push(0.0);
+            tr.heading_cmd_deg.push(h.to_degrees());
+            tr.speed_cmd_mps.push(5.0);
+        }
+        FlightResult {
+            planner: "test".into(),
+            outcome,
+            targets_reached: 0,
+            steps: points.len() as u64,
+            time_s: points.len() as f64 * 0.05,
+            distance_m: 0.0,
+            control_effort: 0.0,
+            optimal_length_m: None,
+            optimality: None,
+            min_clearance_m: 0.0,
+            trajectory: tr,
+        }
+    }
+
+    fn classify(s: &Scenario, r: &FlightResult) -> Option<FailureMode> {
+        classify_failure(s, &World::build(s), r, &FlightConfig::default()).unwrap()
+    }
+
+    #[test]
+    fn a_collision_at_the_map_edge_is_border() {
+        let s = open_map();
+        let pts: Vec<_> = (0..200).map(|k| (500.0, 800.0 + k as f64)).collect();
+        assert_eq!(
+            classify(&s, &result(Outcome::Collision, &pts)),
+            Some(FailureMode::Border)
+        );
+    }
+
+    #[test]
+    fn collisions_are_told_apart_by_where_the_walls_were() {
+        // A wall across the path: the nearest point is dead ahead.
+        let mut s = open_map();
+        s.obstacles = vec![crate::Obstacle {
+            vertices: vec![
+                [600.0, 300.0],
+                [650.0, 300.0],
+                [650.0, 700.0],
+                [600.0, 700.0],
+            ],
+        }];
+        let pts: Vec<_> = (0..400).map(|k| (400.0 + 0.5 * k as f64, 500.0)).collect();
+        assert_eq!(
+            classify(&s, &result(Outcome::Collision, &pts)),
+            Some(FailureMode::HeadOn)
+        );
+        // A V-shaped corner flown into along its bisector: walls close on both sides.
+        s.obstacles = vec![
+            crate::Obstacle {
+                vertices: vec![[450.0, 540.0], [620.0, 501.0], [620.0, 560.0]],
+            },
+            crate::Obstacle {
+                vertices: vec![[450.0, 460.0], [620.0, 499.0], [620.0, 440.0]],
+            },
+        ];
+        let pts: Vec<_> = (0..500).map(|k| (350.0 + 0.5 * k as f64, 500.0)).collect();
+        assert_eq!(
+            classify(&s, &result(Outcome::Collision, &pts)),
+            Some(FailureMode::Wedge)
+        );
+        // A wall beside the path, turned into at the last moment.
+        s.obstacles = vec![crate::Obstacle {
+            vertices: vec![
+                [300.0, 510.0],
+                [700.0, 510.0],
+                [700.0, 560.0],
+                [300.0, 560.0],
+            ],
+        }];
+        let mut pts: Vec<_> = (0..400).map(|k| (400.0 + 0.5 * k as f64, 500.0)).collect();
+        pts.extend((1..30).map(|k| (600.0 + 0.3 * k as f64, 500.0 + 0.4 * k as f64)));
+        assert_eq!(
+            classify(&s, &result(Outcome::Collision, &pts)),
+            Some(FailureMode::Side)
+        );
+    }
+
+    #[test]
+    fn stuck_flights_are_patrols_detours_or_pockets() {
+        let s = open_map();
+        // Back and forth over 100 m for the whole window.
+        let pts: Vec<_> = (0..8000)
+            .map(|k| {
+                let u = (k % 400) as f64 * 0.5;
+                (400.0 + if u < 100.0 { u } else { 200.0 - u }, 500.0)
+            })
+            .collect();
+        assert_eq!(
+            classify(&s, &result(Outcome::Stuck, &pts)),
+            Some(FailureMode::Patrol)
+        );
+        // A long straight run that never comes back.
+        let pts: Vec<_> = (0..6500)
+            .map(|k| (100.0 + 0.12 * k as f64, 100.0 + 0.12 * k as f64))
+            .collect();
+        assert_eq!(
+            classify(&s, &result(Outcome::Stuck, &pts)),
+            Some(FailureMode::Detour)
+        );
+        // The paper's FLC in a wide C pocket: stuck inside it.
+        let p = c_pocket(300.0, 200.0);
+        let cfg = FlightConfig::default();
+        let r = fly(&p, &World::build(&p), &mut FlcPlanner::paper(), &cfg).unwrap();
+        assert_eq!(r.outcome, Outcome::Stuck);
+        assert_eq!(classify(&p, &r), Some(FailureMode::Pocket));
+    }
+
+    #[test]
+    fn reached_and_timeout_need_no_trajectory() {
+        let s = open_map();
+        let mut r = result(Outcome::Reached, &[]);
+        assert_eq!(classify(&s, &r), None);
+        r.outcome = Outcome::Timeout;
+        assert_eq!(classify(&s, &r), Some(FailureMode::Timeout));
+        r.outcome = Outcome::Stuck;
+        let e = classify_failure(&s, &World::build(&s), &r, &FlightConfig::default());
+        assert!(e.unwrap_err().to_string().contains("recorded trajectory"));
+    }
+}

@@ -52,6 +52,16 @@ __all__ = [
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+def __getattr__(name: str):
+    # PEP 562: `fp.plot` (and `fp.tune`) load on first use, so matplotlib stays optional and
+    # both `import fuzzypilot.plot` and `fp.plot.trajectory(...)` work.
+    if name in ("plot", "tune"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'fuzzypilot' has no attribute {name!r}")
+
+
 @dataclass
 class Result:
     """One flight: metrics as attributes, ``trajectory`` as numpy float64 columns
@@ -91,6 +101,7 @@ class StudyResult:
     runs: Any
     summary: Dict[str, Any]
     tables: str
+    config: Optional[str] = None
 
     def __iter__(self):
         return iter((self.runs, self.summary))
@@ -115,4 +126,4 @@ def montecarlo(runs: int = 300, seed: int = 0, planners: Optional[Sequence[str]]
         table: Any = pd.DataFrame(cols)
     except ImportError:
         table = {k: (v if isinstance(v, np.ndarray) else np.asarray(v)) for k, v in cols.items()}
-    return StudyResult(table, json.loads(summary), tables)
+    return StudyResult(table, json.loads(summary), tables, None if config is None else str(config))

@@ -172,3 +172,45 @@ def control_surface(fis, x: str, y: str, *, output: Optional[str] = None, fixed:
     ax.set_ylabel(y)
     ax.set_zlabel(output)
     return fig
+
+
+def failures(study, *, per_mode: int = 3, planner: Optional[str] = None, config=None):
+    """A gallery of failed flights: for each failure mode (the ``failure_mode`` column), the
+    first ``per_mode`` failed runs (in runs-table order), each environment regenerated from its
+    seed and flown again, drawn whole with the failed track. ``planner`` keeps one planner's
+    failures; ``config`` defaults to the study's own."""
+    import fuzzypilot as fp
+
+    plt = _plt()
+    runs = study.runs if hasattr(study, "runs") else study
+    cols = {k: list(runs[k]) for k in ("density", "env_index", "env_seed", "planner", "failure_mode")}
+    config = config if config is not None else getattr(study, "config", None)
+    picked: dict = {}
+    for i, mode in enumerate(cols["failure_mode"]):
+        if not mode or (planner is not None and cols["planner"][i] != planner):
+            continue
+        picked.setdefault(mode, [])
+        if len(picked[mode]) < per_mode:
+            picked[mode].append(i)
+    if not picked:
+        raise ValueError("the study has no failed runs" + (f" for planner {planner}" if planner else ""))
+    modes = sorted(picked)
+    fig, axes = plt.subplots(len(modes), per_mode, figsize=(3.2 * per_mode, 3.2 * len(modes)),
+                             squeeze=False)
+    for r, mode in enumerate(modes):
+        for c in range(per_mode):
+            ax = axes[r][c]
+            if c >= len(picked[mode]):
+                ax.axis("off")
+                continue
+            i = picked[mode][c]
+            s = fp.generate(cols["density"][i], int(cols["env_seed"][i]), config)
+            res = fp.simulate(s, cols["planner"][i], config)
+            trajectory(s, res, ax=ax, title=f"{mode}: {cols['density'][i]} {cols['env_index'][i]} ({cols['planner'][i]})")
+            ax.title.set_fontsize(8)
+            ax.legend().remove()
+            ax.tick_params(labelsize=6)
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+    fig.tight_layout()
+    return fig
