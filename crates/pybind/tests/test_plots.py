@@ -30,3 +30,16 @@ def test_trajectory_membership_timeseries_surface_and_hist(tmp_path):
     fig = fplot.optimality_hist(study)
     assert fig.axes[0].get_title() == "simple environments"
     _png(fig, tmp_path / "hist.png")
+
+
+def test_fp_plot_loads_on_first_use_in_a_fresh_interpreter():
+    import subprocess
+    import sys
+
+    code = ("import sys, fuzzypilot as fp; assert 'fuzzypilot.plot' not in sys.modules; "
+            "f = fp.plot.trajectory; assert 'fuzzypilot.plot' in sys.modules; "
+            "import fuzzypilot.plot as p; assert p.trajectory is f; "
+            "exec('try:\\n fp.nothing\\nexcept AttributeError as e:\\n print(e)')")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "module 'fuzzypilot' has no attribute 'nothing'" in p.stdout

@@ -208,7 +208,17 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
     if "://" not in storage:
         storage = f"sqlite:///{Path(storage).resolve()}"
     study_name = study_name or f"fuzzypilot-{target}"
-    sampler = optuna.samplers.CmaEsSampler(x0=x0, sigma0=sigma, seed=seed, warn_independent_sampling=False)
+    def sampler_for(n: int):
+        # A fresh sampler per trial, seeded by the trial's number: CMA-ES keeps its state in
+        # the storage, so a resumed run draws exactly what an uninterrupted one would have.
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # x0 / sigma0 are deprecated in optuna >= 4.9
+            return optuna.samplers.CmaEsSampler(x0=x0, sigma0=sigma, seed=seed * 100_003 + n,
+                                                warn_independent_sampling=False)
+
+    sampler = sampler_for(0)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     try:
         study = optuna.create_study(storage=storage, study_name=study_name, sampler=sampler,
@@ -256,8 +266,21 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
     done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
     if done == 0:
         study.enqueue_trial(x0)  # the starting controller is trial 0: the baseline
-    if trials - done > 0:
-        study.optimize(objective, n_trials=trials - done, show_progress_bar=progress)
+    bar = None
+    if progress and trials > done:
+        from tqdm import tqdm
+
+        bar = tqdm(total=trials, initial=done, desc=f"tuning {target}", unit="trial")
+    while done < trials:
+        study.sampler = sampler_for(len(study.trials))
+        study.optimize(objective, n_trials=1)
+        done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
+        if bar is not None:
+            bar.n = done
+            bar.set_postfix(best=f"{study.best_value:.4f}")
+            bar.refresh()
+    if bar is not None:
+        bar.close()
     complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     best = min(complete, key=lambda t: (t.value, t.number))
     _write_outputs(outdir, target, study, complete, best, specs, names, fis_json, base, meta,
