@@ -39,6 +39,8 @@ def main(results: str, out: str) -> None:
     fig.savefig(out_dir / "trajectories.png", dpi=70)
     # Figures 12-16: constraint verification time series of an FLC flight.
     fplot.timeseries(first_flc).savefig(out_dir / "fig12-16_timeseries.png", dpi=80)
+    # The first two failed FLC flights of each failure mode (docs/reproduction.md).
+    fplot.failures(runs, per_mode=2, planner="flc").savefig(out_dir / "failures_flc.png", dpi=60)
     # C pockets entered head-on (docs/simulation.md): collision, escape, patrol.
     fig, axes = plt.subplots(1, 3, figsize=(15, 6))
     for ax, mouth in zip(axes, [40, 60, 100]):

@@ -332,3 +332,33 @@ fn an_empty_memory_remembers_nothing_in_any_world() {
     assert_eq!(m.n_known(), 0);
     assert!(m.redefined_cells().is_empty());
 }
+
+#[test]
+fn the_tie_break_rules_turn_away_from_a_wall_square_ahead() {
+    // Simple environment 191 of seed 0: the vehicle starts 50 m from a wall square to its
+    // heading; the paper's FLC flies into it (the opposite turns cancel), the tie-break file's
+    // added rules turn it to the target's side.
+    use fuzzypilot_sim::{Density, GeneratorConfig, UavParams, env_seed, generate};
+    let g = generate(
+        Density::Simple,
+        env_seed(0, Density::Simple, 191),
+        &GeneratorConfig::default(),
+        &UavParams::default(),
+    )
+    .unwrap();
+    let cfg = FlightConfig::default();
+    let paper = fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &cfg).unwrap();
+    assert_eq!(paper.outcome, Outcome::Collision);
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/flc_tiebreak.fll");
+    let fis = fuzzypilot_fuzzy::load(std::path::Path::new(path)).unwrap();
+    assert_eq!(fis.rule_blocks[0].rules.len(), 46);
+    let engine = std::sync::Arc::new(fuzzypilot_fuzzy::Engine::new(fis).unwrap());
+    let tie = fly(
+        &g.scenario,
+        &g.world,
+        &mut FlcPlanner::new(engine).unwrap(),
+        &cfg,
+    )
+    .unwrap();
+    assert_eq!(tie.outcome, Outcome::Reached);
+}

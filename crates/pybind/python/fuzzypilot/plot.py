@@ -187,7 +187,8 @@ def failures(study, *, per_mode: int = 3, planner: Optional[str] = None, config=
     config = config if config is not None else getattr(study, "config", None)
     picked: dict = {}
     for i, mode in enumerate(cols["failure_mode"]):
-        if not mode or (planner is not None and cols["planner"][i] != planner):
+        # An empty mode is a reached run (pandas reads the empty CSV field as NaN).
+        if not isinstance(mode, str) or not mode or (planner is not None and cols["planner"][i] != planner):
             continue
         picked.setdefault(mode, [])
         if len(picked[mode]) < per_mode:
