@@ -110,6 +110,7 @@ impl StudyConfig {
     /// Checks every section.
     pub fn validate(&self) -> Result<(), StudyError> {
         self.uav.validate()?;
+        self.generator.validate()?;
         self.flight.validate()?;
         self.apf.validate()?;
         self.flc_route.validate()?;

@@ -243,7 +243,7 @@ fn a_config_reads_its_controller_relative_to_itself_and_runs_csv_names_failure_m
     let text = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     let mut rdr = csv::Reader::from_reader(text.as_bytes());
     let h = rdr.headers().unwrap().clone();
-    assert_eq!(h.iter().last(), Some("failure_mode"));
+    assert_eq!(h.iter().next_back(), Some("failure_mode"));
     let (oc, fm) = (h.iter().position(|x| x == "outcome").unwrap(), h.len() - 1);
     let modes = [
         "border", "head_on", "wedge", "side", "timeout", "pocket", "patrol", "detour",

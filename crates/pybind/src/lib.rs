@@ -40,10 +40,34 @@ create_exception!(
 );
 create_exception!(
     _core,
+    InternalError,
+    FuzzyPilotError,
+    "A bug in fuzzypilot: Rust code panicked. The message says where; please report it."
+);
+create_exception!(
+    _core,
     ParameterError,
     FuzzyPilotError,
     "Impossible parameters or options."
 );
+
+/// Runs an entry point's body, turning a Rust panic into an [`InternalError`] (a
+/// `FuzzyPilotError`) instead of pyo3's `PanicException`, which `except Exception` misses.
+fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic without a message".into());
+            Err(InternalError::new_err(format!(
+                "internal error in fuzzypilot (a bug; please report it): {msg}"
+            )))
+        }
+    }
+}
 
 fn fis_err(e: FisError) -> PyErr {
     FisFileError::new_err(e.to_string())
@@ -101,26 +125,32 @@ impl Fis {
     /// Loads a .fll, .fis or .json file.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        Fis::compile(fuzzypilot_fuzzy::load(&path).map_err(fis_err)?)
+        guard(|| Fis::compile(fuzzypilot_fuzzy::load(&path).map_err(fis_err)?))
     }
 
     /// Parses text in a format (`fll`, `fis`, `json`).
     #[staticmethod]
     fn from_string(text: &str, format: &str) -> PyResult<Self> {
-        let fis =
-            fuzzypilot_fuzzy::load_str(text, format_named(format)?, "<string>").map_err(fis_err)?;
-        Fis::compile(fis)
+        guard(|| {
+            let fis = fuzzypilot_fuzzy::load_str(text, format_named(format)?, "<string>")
+                .map_err(fis_err)?;
+            Fis::compile(fis)
+        })
     }
 
     /// Writes the system to a file, the format by extension.
     fn save(&self, path: &str) -> PyResult<()> {
-        format_of(path)?;
-        fuzzypilot_fuzzy::save(self.engine.fis(), path).map_err(fis_err)
+        guard(|| {
+            format_of(path)?;
+            fuzzypilot_fuzzy::save(self.engine.fis(), path).map_err(fis_err)
+        })
     }
 
     /// The system as text in a format.
     fn to_string(&self, format: &str) -> PyResult<String> {
-        fuzzypilot_fuzzy::to_string(self.engine.fis(), format_named(format)?).map_err(fis_err)
+        guard(|| {
+            fuzzypilot_fuzzy::to_string(self.engine.fis(), format_named(format)?).map_err(fis_err)
+        })
     }
 
     /// Input names.
@@ -145,7 +175,7 @@ impl Fis {
 
     /// The description as JSON text (variables, terms, rules).
     fn to_json(&self) -> PyResult<String> {
-        self.to_string("json")
+        guard(|| self.to_string("json"))
     }
 
     /// Evaluates one row given as `{input name: value}`; returns `{output name: value}`.
@@ -154,24 +184,28 @@ impl Fis {
         py: Python<'py>,
         inputs: &Bound<'py, PyDict>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let x = self.row(inputs)?;
-        let mut ws = self.engine.workspace();
-        let mut out = vec![0.0; self.engine.n_outputs()];
-        self.engine.process(&x, &mut ws, &mut out);
-        let d = PyDict::new(py);
-        for (n, v) in self.engine.output_names().iter().zip(out) {
-            d.set_item(n, v)?;
-        }
-        Ok(d)
+        guard(|| {
+            let x = self.row(inputs)?;
+            let mut ws = self.engine.workspace();
+            let mut out = vec![0.0; self.engine.n_outputs()];
+            self.engine.process(&x, &mut ws, &mut out);
+            let d = PyDict::new(py);
+            for (n, v) in self.engine.output_names().iter().zip(out) {
+                d.set_item(n, v)?;
+            }
+            Ok(d)
+        })
     }
 
     /// Activation degree of every rule for one row.
     fn rule_activations(&self, inputs: &Bound<'_, PyDict>) -> PyResult<Vec<f64>> {
-        let x = self.row(inputs)?;
-        let mut ws = self.engine.workspace();
-        let mut out = vec![0.0; self.engine.n_outputs()];
-        self.engine.process(&x, &mut ws, &mut out);
-        Ok(ws.rule_activations().to_vec())
+        guard(|| {
+            let x = self.row(inputs)?;
+            let mut ws = self.engine.workspace();
+            let mut out = vec![0.0; self.engine.n_outputs()];
+            self.engine.process(&x, &mut ws, &mut out);
+            Ok(ws.rule_activations().to_vec())
+        })
     }
 
     /// Rule texts in order.
@@ -191,28 +225,30 @@ impl Fis {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let shape = x.shape();
-        let (n, ni) = (shape[0], shape[1]);
-        if ni != self.engine.n_inputs() {
-            return Err(ParameterError::new_err(format!(
-                "expected an array with {} columns (inputs {}), got {ni}",
-                self.engine.n_inputs(),
-                self.engine.input_names().join(", ")
-            )));
-        }
-        let data: Vec<f64> = x.as_array().iter().copied().collect();
-        let engine = self.engine.clone();
-        let no = engine.n_outputs();
-        let out = py
-            .detach(move || {
-                let mut out = vec![0.0; n * no];
-                let mut ws = engine.workspace();
-                engine.evaluate_batch(&data, &mut ws, &mut out).map(|_| out)
-            })
-            .map_err(fis_err)?;
-        Ok(numpy::ndarray::Array2::from_shape_vec((n, no), out)
-            .expect("shape matches")
-            .into_pyarray(py))
+        guard(|| {
+            let shape = x.shape();
+            let (n, ni) = (shape[0], shape[1]);
+            if ni != self.engine.n_inputs() {
+                return Err(ParameterError::new_err(format!(
+                    "expected an array with {} columns (inputs {}), got {ni}",
+                    self.engine.n_inputs(),
+                    self.engine.input_names().join(", ")
+                )));
+            }
+            let data: Vec<f64> = x.as_array().iter().copied().collect();
+            let engine = self.engine.clone();
+            let no = engine.n_outputs();
+            let out = py
+                .detach(move || {
+                    let mut out = vec![0.0; n * no];
+                    let mut ws = engine.workspace();
+                    engine.evaluate_batch(&data, &mut ws, &mut out).map(|_| out)
+                })
+                .map_err(fis_err)?;
+            Ok(numpy::ndarray::Array2::from_shape_vec((n, no), out)
+                .expect("shape matches")
+                .into_pyarray(py))
+        })
     }
 
     /// Membership of every `x` in term `term` of variable `variable`.
@@ -223,27 +259,29 @@ impl Fis {
         term: &str,
         x: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let fis = self.engine.fis();
-        let terms = fis
-            .inputs
-            .iter()
-            .find(|v| v.name == variable)
-            .map(|v| &v.terms)
-            .or_else(|| {
-                fis.outputs
-                    .iter()
-                    .find(|v| v.name == variable)
-                    .map(|v| &v.terms)
-            })
-            .ok_or_else(|| ParameterError::new_err(format!("no variable `{variable}`")))?;
-        let t = terms.iter().find(|t| t.name == term).ok_or_else(|| {
-            ParameterError::new_err(format!("variable `{variable}` has no term `{term}`"))
-        })?;
-        Ok(x.as_array()
-            .iter()
-            .map(|v| t.membership(*v, &[]))
-            .collect::<Vec<_>>()
-            .into_pyarray(py))
+        guard(|| {
+            let fis = self.engine.fis();
+            let terms = fis
+                .inputs
+                .iter()
+                .find(|v| v.name == variable)
+                .map(|v| &v.terms)
+                .or_else(|| {
+                    fis.outputs
+                        .iter()
+                        .find(|v| v.name == variable)
+                        .map(|v| &v.terms)
+                })
+                .ok_or_else(|| ParameterError::new_err(format!("no variable `{variable}`")))?;
+            let t = terms.iter().find(|t| t.name == term).ok_or_else(|| {
+                ParameterError::new_err(format!("variable `{variable}` has no term `{term}`"))
+            })?;
+            Ok(x.as_array()
+                .iter()
+                .map(|v| t.membership(*v, &[]))
+                .collect::<Vec<_>>()
+                .into_pyarray(py))
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -301,22 +339,26 @@ impl Scenario {
     /// Reads and validates a scenario JSON file.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        Ok(Scenario {
-            inner: ScenarioModel::load(&path).map_err(sim_err)?,
+        guard(|| {
+            Ok(Scenario {
+                inner: ScenarioModel::load(&path).map_err(sim_err)?,
+            })
         })
     }
 
     /// Parses and validates scenario JSON text.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        Ok(Scenario {
-            inner: ScenarioModel::from_json(text).map_err(sim_err)?,
+        guard(|| {
+            Ok(Scenario {
+                inner: ScenarioModel::from_json(text).map_err(sim_err)?,
+            })
         })
     }
 
     /// Writes the scenario as JSON.
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        self.inner.save(&path).map_err(sim_err)
+        guard(|| self.inner.save(&path).map_err(sim_err))
     }
 
     /// The scenario as JSON text.
@@ -364,9 +406,9 @@ impl Scenario {
     }
 
     /// Obstacle area fraction measured on the grid.
-    fn obstacle_area_frac(&self, py: Python<'_>) -> f64 {
+    fn obstacle_area_frac(&self, py: Python<'_>) -> PyResult<f64> {
         let s = self.inner.clone();
-        py.detach(move || World::build(&s).obstacle_area_frac)
+        guard(|| Ok(py.detach(move || World::build(&s).obstacle_area_frac)))
     }
 
     fn __repr__(&self) -> String {
@@ -389,20 +431,24 @@ fn generate(
     seed: u64,
     config: Option<PathBuf>,
 ) -> PyResult<Scenario> {
-    let d = Density::parse(density).map_err(sim_err)?;
-    let cfg = load_config(config)?;
-    let g = py
-        .detach(move || sim_generate(d, seed, &cfg.generator, &cfg.uav))
-        .map_err(sim_err)?;
-    Ok(Scenario { inner: g.scenario })
+    guard(|| {
+        let d = Density::parse(density).map_err(sim_err)?;
+        let cfg = load_config(config)?;
+        let g = py
+            .detach(move || sim_generate(d, seed, &cfg.generator, &cfg.uav))
+            .map_err(sim_err)?;
+        Ok(Scenario { inner: g.scenario })
+    })
 }
 
 /// The C pocket of docs/simulation.md, `mouth` m wide and `depth` m deep, entered head-on.
 #[pyfunction]
 fn c_pocket(mouth: f64, depth: f64) -> PyResult<Scenario> {
-    let s = fuzzypilot_sim::c_pocket(mouth, depth);
-    s.validate().map_err(sim_err)?;
-    Ok(Scenario { inner: s })
+    guard(|| {
+        let s = fuzzypilot_sim::c_pocket(mouth, depth);
+        s.validate().map_err(sim_err)?;
+        Ok(Scenario { inner: s })
+    })
 }
 
 fn load_config(config: Option<PathBuf>) -> PyResult<StudyConfig> {
@@ -422,45 +468,47 @@ fn simulate<'py>(
     config: Option<PathBuf>,
     controller: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let kind = PlannerKind::parse(planner).map_err(study_err)?;
-    let mut cfg = load_config(config)?;
-    if controller.is_some() {
-        cfg.controller = controller;
-    }
-    let s = scenario.inner.clone();
-    let r = py
-        .detach(move || -> Result<_, StudyError> {
-            let world = World::build(&s);
-            Planners::new(&cfg)?.fly(kind, &s, &world, true)
-        })
-        .map_err(study_err)?;
-    let d = PyDict::new(py);
-    d.set_item("planner", &r.planner)?;
-    d.set_item("outcome", r.outcome.as_str())?;
-    d.set_item("targets_reached", r.targets_reached)?;
-    d.set_item("steps", r.steps)?;
-    d.set_item("time_s", r.time_s)?;
-    d.set_item("distance_m", r.distance_m)?;
-    d.set_item("control_effort", r.control_effort)?;
-    d.set_item("optimal_length_m", r.optimal_length_m)?;
-    d.set_item("optimality", r.optimality)?;
-    d.set_item("min_clearance_m", r.min_clearance_m)?;
-    let t = PyDict::new(py);
-    let tr = r.trajectory;
-    for (name, col) in [
-        ("t", tr.t),
-        ("x", tr.x),
-        ("y", tr.y),
-        ("heading_deg", tr.heading_deg),
-        ("speed_mps", tr.speed_mps),
-        ("turn_rate_rad_s", tr.turn_rate_rad_s),
-        ("heading_cmd_deg", tr.heading_cmd_deg),
-        ("speed_cmd_mps", tr.speed_cmd_mps),
-    ] {
-        t.set_item(name, col.into_pyarray(py))?;
-    }
-    d.set_item("trajectory", t)?;
-    Ok(d)
+    guard(|| {
+        let kind = PlannerKind::parse(planner).map_err(study_err)?;
+        let mut cfg = load_config(config)?;
+        if controller.is_some() {
+            cfg.controller = controller;
+        }
+        let s = scenario.inner.clone();
+        let r = py
+            .detach(move || -> Result<_, StudyError> {
+                let world = World::build(&s);
+                Planners::new(&cfg)?.fly(kind, &s, &world, true)
+            })
+            .map_err(study_err)?;
+        let d = PyDict::new(py);
+        d.set_item("planner", &r.planner)?;
+        d.set_item("outcome", r.outcome.as_str())?;
+        d.set_item("targets_reached", r.targets_reached)?;
+        d.set_item("steps", r.steps)?;
+        d.set_item("time_s", r.time_s)?;
+        d.set_item("distance_m", r.distance_m)?;
+        d.set_item("control_effort", r.control_effort)?;
+        d.set_item("optimal_length_m", r.optimal_length_m)?;
+        d.set_item("optimality", r.optimality)?;
+        d.set_item("min_clearance_m", r.min_clearance_m)?;
+        let t = PyDict::new(py);
+        let tr = r.trajectory;
+        for (name, col) in [
+            ("t", tr.t),
+            ("x", tr.x),
+            ("y", tr.y),
+            ("heading_deg", tr.heading_deg),
+            ("speed_mps", tr.speed_mps),
+            ("turn_rate_rad_s", tr.turn_rate_rad_s),
+            ("heading_cmd_deg", tr.heading_cmd_deg),
+            ("speed_cmd_mps", tr.speed_cmd_mps),
+        ] {
+            t.set_item(name, col.into_pyarray(py))?;
+        }
+        d.set_item("trajectory", t)?;
+        Ok(d)
+    })
 }
 
 /// The optimal route: `(length, path as an (n, 2) array)`.
@@ -469,15 +517,17 @@ fn optimal<'py>(
     py: Python<'py>,
     scenario: &Scenario,
 ) -> PyResult<(f64, Bound<'py, PyArray2<f64>>)> {
-    let s = scenario.inner.clone();
-    let p = py
-        .detach(move || fuzzypilot_baselines::optimal_path(&s))
-        .map_err(|e| ScenarioError::new_err(e.to_string()))?;
-    let n = p.path.len();
-    Ok((
-        p.length,
-        numpy::ndarray::Array2::from_shape_fn((n, 2), |(i, j)| p.path[i][j]).into_pyarray(py),
-    ))
+    guard(|| {
+        let s = scenario.inner.clone();
+        let p = py
+            .detach(move || fuzzypilot_baselines::optimal_path(&s))
+            .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        let n = p.path.len();
+        Ok((
+            p.length,
+            numpy::ndarray::Array2::from_shape_fn((n, 2), |(i, j)| p.path[i][j]).into_pyarray(py),
+        ))
+    })
 }
 
 /// Cells added by obstacle redefinition during an FLC flight, as an `(n, 2)` array of cell
@@ -489,25 +539,28 @@ fn redefined_cells<'py>(
     scenario: &Scenario,
     config: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let cfg = load_config(config)?;
-    let s = scenario.inner.clone();
-    let pts = py
-        .detach(move || -> Result<Vec<[f64; 2]>, StudyError> {
-            let world = World::build(&s);
-            let mut planner = cfg.flc(cfg.engine()?)?;
-            let (_, mem) = fuzzypilot_sim::fly_with_memory(&s, &world, &mut planner, &cfg.flight)?;
-            Ok(mem
-                .redefined_cells()
-                .iter()
-                .map(|c| {
-                    let p = world.center(*c);
-                    [p.x, p.y]
-                })
-                .collect())
-        })
-        .map_err(study_err)?;
-    let n = pts.len();
-    Ok(numpy::ndarray::Array2::from_shape_fn((n, 2), |(i, j)| pts[i][j]).into_pyarray(py))
+    guard(|| {
+        let cfg = load_config(config)?;
+        let s = scenario.inner.clone();
+        let pts = py
+            .detach(move || -> Result<Vec<[f64; 2]>, StudyError> {
+                let world = World::build(&s);
+                let mut planner = cfg.flc(cfg.engine()?)?;
+                let (_, mem) =
+                    fuzzypilot_sim::fly_with_memory(&s, &world, &mut planner, &cfg.flight)?;
+                Ok(mem
+                    .redefined_cells()
+                    .iter()
+                    .map(|c| {
+                        let p = world.center(*c);
+                        [p.x, p.y]
+                    })
+                    .collect())
+            })
+            .map_err(study_err)?;
+        let n = pts.len();
+        Ok(numpy::ndarray::Array2::from_shape_fn((n, 2), |(i, j)| pts[i][j]).into_pyarray(py))
+    })
 }
 
 /// Runs the Monte Carlo study; returns `(columns dict, summary JSON text, tables text)`.
@@ -522,93 +575,105 @@ fn montecarlo<'py>(
     threads: Option<usize>,
     config: Option<PathBuf>,
 ) -> PyResult<(Bound<'py, PyDict>, String, String)> {
-    let planners = match planners {
-        Some(v) => v
-            .iter()
-            .map(|s| PlannerKind::parse(s))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(study_err)?,
-        None => PlannerKind::ALL.to_vec(),
-    };
-    let densities = match densities {
-        Some(v) => v
-            .iter()
-            .map(|s| Density::parse(s))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(sim_err)?,
-        None => Density::ALL.to_vec(),
-    };
-    if threads == Some(0) {
-        return Err(ParameterError::new_err("threads must be at least 1"));
-    }
-    let cfg = load_config(config)?;
-    let spec = StudySpec {
-        runs,
-        densities,
-        planners,
-        seed,
-    };
-    let rows = py
-        .detach(move || -> Result<_, StudyError> {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.unwrap_or(0))
-                .build()
-                .map_err(|e| StudyError::Options(e.to_string()))?;
-            pool.install(|| run_study(&spec, &cfg, &Default::default(), |_| Ok(())))
-        })
-        .map_err(study_err)?;
-    let summary = summarize(&rows, seed, runs);
-    let tables = render_tables(&summary);
-    let json =
-        serde_json::to_string(&summary).map_err(|e| FuzzyPilotError::new_err(e.to_string()))?;
-    // One column per runs.csv field, in its order (the DataFrame keeps it).
-    fn column<T>(rows: &[fuzzypilot::RunRow], f: impl Fn(&fuzzypilot::RunRow) -> T) -> Vec<T> {
-        rows.iter().map(f).collect()
-    }
-    let d = PyDict::new(py);
-    d.set_item("density", column(&rows, |r| r.density.as_str()))?;
-    d.set_item("env_index", column(&rows, |r| r.env_index).into_pyarray(py))?;
-    d.set_item("env_seed", column(&rows, |r| r.env_seed).into_pyarray(py))?;
-    d.set_item("planner", column(&rows, |r| r.planner.as_str()))?;
-    d.set_item("outcome", column(&rows, |r| r.outcome.as_str()))?;
-    d.set_item(
-        "distance_m",
-        column(&rows, |r| r.distance_m).into_pyarray(py),
-    )?;
-    d.set_item(
-        "control_effort",
-        column(&rows, |r| r.control_effort).into_pyarray(py),
-    )?;
-    d.set_item(
-        "optimal_length_m",
-        column(&rows, |r| r.optimal_length_m.unwrap_or(f64::NAN)).into_pyarray(py),
-    )?;
-    d.set_item(
-        "optimality",
-        column(&rows, |r| r.optimality.unwrap_or(f64::NAN)).into_pyarray(py),
-    )?;
-    d.set_item(
-        "obstacle_area_frac",
-        column(&rows, |r| r.obstacle_area_frac).into_pyarray(py),
-    )?;
-    d.set_item("steps", column(&rows, |r| r.steps).into_pyarray(py))?;
-    d.set_item("time_s", column(&rows, |r| r.time_s).into_pyarray(py))?;
-    d.set_item(
-        "min_clearance_m",
-        column(&rows, |r| r.min_clearance_m).into_pyarray(py),
-    )?;
-    d.set_item(
-        "targets_reached",
-        column(&rows, |r| r.targets_reached as u64).into_pyarray(py),
-    )?;
-    d.set_item(
-        "failure_mode",
-        column(&rows, |r| r.failure_mode.map_or("", |m| m.as_str())),
-    )?;
-    Ok((d, json, tables))
+    guard(|| {
+        let planners = match planners {
+            Some(v) => v
+                .iter()
+                .map(|s| PlannerKind::parse(s))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(study_err)?,
+            None => PlannerKind::ALL.to_vec(),
+        };
+        let densities = match densities {
+            Some(v) => v
+                .iter()
+                .map(|s| Density::parse(s))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(sim_err)?,
+            None => Density::ALL.to_vec(),
+        };
+        if threads == Some(0) {
+            return Err(ParameterError::new_err("threads must be at least 1"));
+        }
+        let cfg = load_config(config)?;
+        let spec = StudySpec {
+            runs,
+            densities,
+            planners,
+            seed,
+        };
+        let rows = py
+            .detach(move || -> Result<_, StudyError> {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads.unwrap_or(0))
+                    .build()
+                    .map_err(|e| StudyError::Options(e.to_string()))?;
+                pool.install(|| run_study(&spec, &cfg, &Default::default(), |_| Ok(())))
+            })
+            .map_err(study_err)?;
+        let summary = summarize(&rows, seed, runs);
+        let tables = render_tables(&summary);
+        let json =
+            serde_json::to_string(&summary).map_err(|e| FuzzyPilotError::new_err(e.to_string()))?;
+        // One column per runs.csv field, in its order (the DataFrame keeps it).
+        fn column<T>(rows: &[fuzzypilot::RunRow], f: impl Fn(&fuzzypilot::RunRow) -> T) -> Vec<T> {
+            rows.iter().map(f).collect()
+        }
+        let d = PyDict::new(py);
+        d.set_item("density", column(&rows, |r| r.density.as_str()))?;
+        d.set_item("env_index", column(&rows, |r| r.env_index).into_pyarray(py))?;
+        d.set_item("env_seed", column(&rows, |r| r.env_seed).into_pyarray(py))?;
+        d.set_item("planner", column(&rows, |r| r.planner.as_str()))?;
+        d.set_item("outcome", column(&rows, |r| r.outcome.as_str()))?;
+        d.set_item(
+            "distance_m",
+            column(&rows, |r| r.distance_m).into_pyarray(py),
+        )?;
+        d.set_item(
+            "control_effort",
+            column(&rows, |r| r.control_effort).into_pyarray(py),
+        )?;
+        d.set_item(
+            "optimal_length_m",
+            column(&rows, |r| r.optimal_length_m.unwrap_or(f64::NAN)).into_pyarray(py),
+        )?;
+        d.set_item(
+            "optimality",
+            column(&rows, |r| r.optimality.unwrap_or(f64::NAN)).into_pyarray(py),
+        )?;
+        d.set_item(
+            "obstacle_area_frac",
+            column(&rows, |r| r.obstacle_area_frac).into_pyarray(py),
+        )?;
+        d.set_item("steps", column(&rows, |r| r.steps).into_pyarray(py))?;
+        d.set_item("time_s", column(&rows, |r| r.time_s).into_pyarray(py))?;
+        d.set_item(
+            "min_clearance_m",
+            column(&rows, |r| r.min_clearance_m).into_pyarray(py),
+        )?;
+        d.set_item(
+            "targets_reached",
+            column(&rows, |r| r.targets_reached as u64).into_pyarray(py),
+        )?;
+        d.set_item(
+            "failure_mode",
+            column(&rows, |r| r.failure_mode.map_or("", |m| m.as_str())),
+        )?;
+        Ok((d, json, tables))
+    })
 }
 
 /// The paper's controller as FLL text.
+/// For the test suite only: panics inside a guarded entry point (and in a thread without the
+/// GIL, as the long calls run), to check that the panic arrives as `InternalError`.
+#[pyfunction]
+fn _selftest_panic(py: Python<'_>) -> PyResult<()> {
+    guard(|| {
+        py.detach(|| -> () { panic!("self-test panic") });
+        Ok(())
+    })
+}
+
 #[pyfunction]
 fn paper_fll() -> &'static str {
     fuzzypilot_sim::PAPER_FLL
@@ -630,5 +695,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FisFileError", py.get_type::<FisFileError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("ParameterError", py.get_type::<ParameterError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    m.add_function(wrap_pyfunction!(_selftest_panic, m)?)?;
     Ok(())
 }

@@ -85,6 +85,13 @@ impl Density {
     }
 }
 
+/// Random placements of one draw's obstacles tried before the start clearance is declared
+/// impossible (the default study needs a few dozen at most).
+const MAX_PLACEMENTS: usize = 100_000;
+
+/// Targets keep this distance from the map's border (m).
+const TARGET_MARGIN_M: f64 = 50.0;
+
 /// One obstacle type of the generator: a polygon centred near the origin (metres) and the
 /// relative weight with which it is drawn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -157,9 +164,37 @@ impl Default for GeneratorConfig {
 }
 
 impl GeneratorConfig {
-    /// Checks the settings that the world's own validation does not cover.
+    /// Checks every setting: the world (as a scenario's is checked), room for the targets'
+    /// 50 m margin, the start on the map, the counts, clearances and the obstacle family.
     pub fn validate(&self) -> Result<(), SimError> {
         let err = |m: String| Err(SimError::Params(format!("generator: {m}")));
+        self.world
+            .validate()
+            .map_err(|e| SimError::Params(format!("generator: {e}")))?;
+        let (w, h) = (self.world.width_m, self.world.height_m);
+        if w <= 2.0 * TARGET_MARGIN_M || h <= 2.0 * TARGET_MARGIN_M {
+            return err(format!(
+                "world {w} x {h} m is too small: targets keep {TARGET_MARGIN_M} m from the border, so both sides must exceed {} m",
+                2.0 * TARGET_MARGIN_M
+            ));
+        }
+        let st = &self.start;
+        for (n, v) in [
+            ("start.x", st.x),
+            ("start.y", st.y),
+            ("start.heading_deg", st.heading_deg),
+            ("start.speed_mps", st.speed_mps),
+        ] {
+            if !v.is_finite() {
+                return err(format!("{n} must be a finite number, got {v}"));
+            }
+        }
+        if st.x < 0.0 || st.y < 0.0 || st.x >= w || st.y >= h {
+            return err(format!(
+                "start ({}, {}) is off the map [0, {w}) x [0, {h})",
+                st.x, st.y
+            ));
+        }
         if self.n_targets == 0 {
             return err("n_targets must be at least 1".into());
         }
@@ -330,7 +365,14 @@ pub fn generate(
     let (lo, hi) = density.band();
     for attempt in 0..cfg.max_attempts {
         let mut obstacles = Vec::with_capacity(density.n_obstacles());
+        let mut placements = 0usize;
         while obstacles.len() < density.n_obstacles() {
+            placements += 1;
+            if placements > MAX_PLACEMENTS {
+                return Err(SimError::Generator(format!(
+                    "no placement of an obstacle keeps start_clearance_m = {start_clearance} from the start within {MAX_PLACEMENTS} tries (seed {seed})"
+                )));
+            }
             let k = cfg.draw_type(&mut rng);
             let cx = rng.random_range(margin..w - margin);
             let cy = rng.random_range(margin..h - margin);
@@ -354,8 +396,8 @@ pub fn generate(
                 break;
             }
             let t = [
-                rng.random_range(50.0..w - 50.0),
-                rng.random_range(50.0..h - 50.0),
+                rng.random_range(TARGET_MARGIN_M..w - TARGET_MARGIN_M),
+                rng.random_range(TARGET_MARGIN_M..h - TARGET_MARGIN_M),
             ];
             let far = ((t[0] - prev[0]).powi(2) + (t[1] - prev[1]).powi(2)).sqrt()
                 >= cfg.min_target_distance_m;

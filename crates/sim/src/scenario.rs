@@ -25,6 +25,66 @@ fn one() -> f64 {
     1.0
 }
 
+impl WorldSpec {
+    /// Most cells a world may have (a 1 m grid of 31.6 km x 31.6 km).
+    pub const MAX_CELLS: f64 = 1e9;
+
+    /// Checks the map: finite positive sizes and at most [`WorldSpec::MAX_CELLS`] cells. Every
+    /// path that builds a world (scenario JSON, study TOML, generator, Python) calls this.
+    ///
+    /// ```
+    /// use fuzzypilot_sim::WorldSpec;
+    /// let w = WorldSpec { height_m: 1e308, ..WorldSpec::default() };
+    /// assert!(w.validate().unwrap_err().to_string().starts_with("world: 3500 x 1e308 m in cells of 1 m"));
+    /// ```
+    pub fn validate(&self) -> Result<(), SimError> {
+        for (n, v) in [
+            ("world.width_m", self.width_m),
+            ("world.height_m", self.height_m),
+            ("world.cell_m", self.cell_m),
+        ] {
+            finite(n, v)?;
+            if v <= 0.0 {
+                return Err(SimError::Scenario(format!(
+                    "{n} must be positive, got {}",
+                    num(v)
+                )));
+            }
+        }
+        let cells = (self.width_m / self.cell_m).ceil() * (self.height_m / self.cell_m).ceil();
+        if cells.is_nan() || cells > Self::MAX_CELLS {
+            return Err(SimError::Scenario(format!(
+                "world: {} x {} m in cells of {} m is {cells:e} cells, too many (at most 1e9)",
+                num(self.width_m),
+                num(self.height_m),
+                num(self.cell_m)
+            )));
+        }
+        Ok(())
+    }
+
+    /// Refuses a vertex that lies farther outside the map than the map's own size: the part
+    /// of a polygon outside the map is clipped by the border, but coordinates like 1e308 are
+    /// a mistake, not geometry.
+    pub fn check_vertices(&self, name: &str, v: &[[f64; 2]]) -> Result<(), SimError> {
+        let (w, h) = (self.width_m, self.height_m);
+        for (k, p) in v.iter().enumerate() {
+            if p[0] < -w || p[0] > 2.0 * w || p[1] < -h || p[1] > 2.0 * h {
+                return Err(SimError::Scenario(format!(
+                    "{name}: vertex {k} ({}, {}) lies too far outside the map (vertices must be within [{}, {}] x [{}, {}])",
+                    num(p[0]),
+                    num(p[1]),
+                    -w,
+                    2.0 * w,
+                    -h,
+                    2.0 * h
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for WorldSpec {
     fn default() -> Self {
         WorldSpec {
@@ -135,6 +195,15 @@ pub struct Scenario {
     /// Vehicle parameters (Table 2 defaults for those not given).
     #[serde(default)]
     pub uav: UavParams,
+}
+
+/// A number for a message: plain when short, in exponent form when huge (1e308, not 309 digits).
+pub(crate) fn num(v: f64) -> String {
+    if v.is_finite() && v.abs() >= 1e15 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 fn finite(name: &str, v: f64) -> Result<(), SimError> {
@@ -283,26 +352,12 @@ impl Scenario {
     /// Checks every field: finite numbers, valid polygons, start and targets on the map and
     /// outside obstacles, at least one target, possible vehicle parameters.
     pub fn validate(&self) -> Result<(), SimError> {
-        let w = &self.world;
-        for (n, v) in [
-            ("world.width_m", w.width_m),
-            ("world.height_m", w.height_m),
-            ("world.cell_m", w.cell_m),
-        ] {
-            finite(n, v)?;
-            if v <= 0.0 {
-                return Err(SimError::Scenario(format!("{n} must be positive, got {v}")));
-            }
-        }
-        let cells = (w.width_m / w.cell_m).ceil() * (w.height_m / w.cell_m).ceil();
-        if cells > 1e9 {
-            return Err(SimError::Scenario(format!(
-                "world: {cells} cells is too many (at most 1e9)"
-            )));
-        }
+        self.world.validate()?;
         self.uav.validate()?;
         for (i, o) in self.obstacles.iter().enumerate() {
-            validate_polygon(&format!("obstacles[{i}]"), &o.vertices)?;
+            let name = format!("obstacles[{i}]");
+            validate_polygon(&name, &o.vertices)?;
+            self.world.check_vertices(&name, &o.vertices)?;
         }
         finite("start.x", self.start.x)?;
         finite("start.y", self.start.y)?;

@@ -21,6 +21,7 @@ from ._core import (
     Fis,
     FisFileError,
     FuzzyPilotError,
+    InternalError,
     ParameterError,
     Scenario,
     ScenarioError,
@@ -47,6 +48,7 @@ __all__ = [
     "FisFileError",
     "ScenarioError",
     "ParameterError",
+    "InternalError",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
