@@ -16,11 +16,13 @@
 //! ```
 
 mod error;
+mod fis_csv;
 pub mod output;
 mod study;
 pub mod summary;
 
 pub use error::StudyError;
+pub use fis_csv::eval_csv;
 pub use study::{
     FollowerConfig, PlannerKind, Planners, RunRow, StudyConfig, StudySpec, completed, optimality,
     run_environment, run_study, sort_rows,

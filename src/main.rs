@@ -253,14 +253,6 @@ fn montecarlo(
     Ok(())
 }
 
-fn fmt_value(x: f64) -> String {
-    if x.is_nan() {
-        "nan".into()
-    } else {
-        format!("{x}")
-    }
-}
-
 fn fis_eval(file: &Path, input: &Option<PathBuf>) -> Result<()> {
     let fis = fuzzypilot_fuzzy::load(file)?;
     let engine = Engine::new(fis)?;
@@ -276,59 +268,8 @@ fn fis_eval(file: &Path, input: &Option<PathBuf>) -> Result<()> {
             "<stdin>".to_string()
         }
     };
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let header: Vec<String> = rdr
-        .headers()
-        .with_context(|| format!("{source}: cannot read the header"))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let names = engine.input_names();
-    let mut cols = Vec::new();
-    for n in &names {
-        let k = header.iter().position(|h| h == n).ok_or_else(|| {
-            anyhow!(
-                "{source}: line 1: no column for input `{n}` (header has {})",
-                header.join(", ")
-            )
-        })?;
-        cols.push(k);
-    }
-    if let Some(extra) = header.iter().find(|h| !names.contains(&h.as_str())) {
-        bail!(
-            "{source}: line 1: column `{extra}` is not an input of the system (inputs: {})",
-            names.join(", ")
-        );
-    }
-    let mut ws = engine.workspace();
-    let mut out = vec![0.0; engine.n_outputs()];
-    let mut x = vec![0.0; names.len()];
     let mut so = std::io::BufWriter::new(std::io::stdout().lock());
-    writeln!(so, "{}", engine.output_names().join(","))?;
-    for (i, rec) in rdr.records().enumerate() {
-        let rec = rec.with_context(|| format!("{source}: line {}", i + 2))?;
-        for (k, &c) in cols.iter().enumerate() {
-            let v = rec.get(c).unwrap_or("");
-            x[k] = v.parse::<f64>().map_err(|_| {
-                anyhow!(
-                    "{source}: line {}: `{}` value `{v}` is not a number",
-                    i + 2,
-                    names[k]
-                )
-            })?;
-        }
-        engine.process(&x, &mut ws, &mut out);
-        writeln!(
-            so,
-            "{}",
-            out.iter()
-                .map(|v| fmt_value(*v))
-                .collect::<Vec<_>>()
-                .join(",")
-        )?;
-    }
+    fuzzypilot::eval_csv(&engine, &text, &source, &mut so)?;
     so.flush()?;
     Ok(())
 }

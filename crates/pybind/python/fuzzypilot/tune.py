@@ -305,7 +305,8 @@ def _write_outputs(outdir, target, study, complete, best, specs, names, fis_json
               f"effort; best trial {best.number}: failure rate {best.user_attrs['failure_rate']:.4f}, "
               f"excess {best.user_attrs['mean_excess']:.4f}, effort {best.user_attrs['control_effort']:.5f}.\n"
               f"# Variables tuned: {', '.join(meta['variables']) if target == 'flc' else 'k_att, k_rep, rho0_m'}"
-              f" (mirror {meta['mirror']}); started from {controller or 'the paper controller'}.\n")
+              + (f" (mirror {meta['mirror']}); started from {controller or 'the paper controller'}.\n"
+                 if target == "flc" else "; started from the base config's [apf] gains.\n"))
     if target == "flc":
         zs, k = [], 0
         for s in specs:
