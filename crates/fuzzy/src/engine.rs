@@ -689,14 +689,14 @@ impl Engine {
             return f64::NAN;
         }
         match v.defuzzifier {
-            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum => {
+            Defuzzifier::WeightedAverage { .. } | Defuzzifier::WeightedSum { .. } => {
                 let (mut sw, mut swz) = (0.0, 0.0);
                 for f in &ws.fired[o] {
                     let z = v.terms[f.term].membership(0.0, &ws.inputs);
                     sw += f.degree;
                     swz += f.degree * z;
                 }
-                if matches!(v.defuzzifier, Defuzzifier::WeightedSum) {
+                if matches!(v.defuzzifier, Defuzzifier::WeightedSum { .. }) {
                     swz
                 } else if sw > 0.0 {
                     swz / sw

@@ -6,7 +6,7 @@
 //! refused rather than ignored. Older files' `accumulation:` is read as `aggregation:`.
 
 use crate::error::FisError;
-use crate::model::{Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock};
+use crate::model::{Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock, WeightedKind};
 use crate::norm::{SNorm, TNorm};
 use crate::term::{Shape, Term};
 
@@ -226,12 +226,27 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
                     "defuzzifier" => {
                         let mut it = value.split_whitespace();
                         let name = it.next().unwrap_or("none");
-                        let res = match it.next() {
-                            None => None,
-                            Some(r) => Some(r.parse::<u32>().map_err(|_| {
-                                err(format!("resolution `{r}` is not a positive integer"))
-                            })?),
+                        let weighted = matches!(name, "WeightedAverage" | "WeightedSum");
+                        // Integral defuzzifiers take a resolution; weighted ones a type.
+                        let arg = it.next();
+                        let (res, kind) = match arg {
+                            None => (None, None),
+                            Some(k) if weighted => (
+                                None,
+                                Some(WeightedKind::parse(k).ok_or_else(|| {
+                                    err(format!("weighted defuzzifier type `{k}` is not Automatic, TakagiSugeno or Tsukamoto"))
+                                })?),
+                            ),
+                            Some(r) => (
+                                Some(r.parse::<u32>().map_err(|_| {
+                                    err(format!("resolution `{r}` is not a positive integer"))
+                                })?),
+                                None,
+                            ),
                         };
+                        if let Some(extra) = it.next() {
+                            return Err(err(format!("unexpected `{extra}` after the defuzzifier")));
+                        }
                         if name == "none" {
                             return Err(err(format!(
                                 "output variable `{}` needs a defuzzifier",
@@ -241,6 +256,13 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
                         v.defuzzifier = Defuzzifier::from_name(name, res).ok_or_else(|| {
                             err(format!("unknown defuzzifier `{name}` (expected Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum, WeightedAverage or WeightedSum)"))
                         })?;
+                        v.defuzzifier = match v.defuzzifier {
+                            Defuzzifier::WeightedAverage { .. } => {
+                                Defuzzifier::WeightedAverage { kind }
+                            }
+                            Defuzzifier::WeightedSum { .. } => Defuzzifier::WeightedSum { kind },
+                            d => d,
+                        };
                     }
                     "default" => {
                         let d = num(value)
@@ -336,9 +358,10 @@ pub fn to_string(fis: &Fis) -> String {
             opt_name(v.aggregation, SNorm::name)
         ));
         let d = &v.defuzzifier;
-        match d.resolution() {
-            Some(r) => o.push(format!("  defuzzifier: {} {r}", d.name())),
-            None => o.push(format!("  defuzzifier: {}", d.name())),
+        match (d.resolution(), d.weighted_kind()) {
+            (Some(r), _) => o.push(format!("  defuzzifier: {} {r}", d.name())),
+            (None, Some(k)) => o.push(format!("  defuzzifier: {} {}", d.name(), k.name())),
+            (None, None) => o.push(format!("  defuzzifier: {}", d.name())),
         }
         o.push(format!(
             "  default: {}",

@@ -65,7 +65,9 @@ use std::path::Path;
 
 pub use engine::{Engine, Workspace};
 pub use error::FisError;
-pub use model::{DEFAULT_RESOLUTION, Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock};
+pub use model::{
+    DEFAULT_RESOLUTION, Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock, WeightedKind,
+};
 pub use norm::{Hedge, SNorm, TNorm};
 pub use term::{Shape, ShapeError, Term};
 

@@ -42,8 +42,9 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
     let mut sections: Vec<Sect> = Vec::new();
     for (ln, raw) in text.lines().enumerate() {
         let line_no = ln + 1;
+        // `%` starts a comment anywhere; fuzzylite's exports begin with a `#` comment line.
         let line = raw.split('%').next().unwrap_or("").trim();
-        if line.is_empty() {
+        if line.is_empty() || line.starts_with('#') {
             continue;
         }
         if line.starts_with('[') && line.ends_with(']') {
@@ -140,8 +141,8 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
         "mom" => Defuzzifier::MeanOfMaximum { resolution: None },
         "som" => Defuzzifier::SmallestOfMaximum { resolution: None },
         "lom" => Defuzzifier::LargestOfMaximum { resolution: None },
-        "wtaver" => Defuzzifier::WeightedAverage,
-        "wtsum" => Defuzzifier::WeightedSum,
+        "wtaver" => Defuzzifier::WeightedAverage { kind: None },
+        "wtsum" => Defuzzifier::WeightedSum { kind: None },
         _ => return Err(perr(dl, format!("unknown DefuzzMethod `{dm}`"))),
     };
     if sugeno != defuzz.is_weighted() {
@@ -563,8 +564,8 @@ pub fn to_string(fis: &Fis) -> Result<String, FisError> {
         Some(Defuzzifier::MeanOfMaximum { .. }) => "mom",
         Some(Defuzzifier::SmallestOfMaximum { .. }) => "som",
         Some(Defuzzifier::LargestOfMaximum { .. }) => "lom",
-        Some(Defuzzifier::WeightedAverage) => "wtaver",
-        Some(Defuzzifier::WeightedSum) => "wtsum",
+        Some(Defuzzifier::WeightedAverage { .. }) => "wtaver",
+        Some(Defuzzifier::WeightedSum { .. }) => "wtsum",
     };
     let n_rules: usize = fis.rule_blocks.iter().map(|b| b.rules.len()).sum();
     let mut o = vec![

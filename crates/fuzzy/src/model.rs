@@ -75,10 +75,51 @@ pub enum Defuzzifier {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         resolution: Option<u32>,
     },
-    /// Takagi-Sugeno: `sum(w z) / sum(w)` over the activated Constant / Linear terms.
-    WeightedAverage,
-    /// Takagi-Sugeno: `sum(w z)`.
-    WeightedSum,
+    /// `sum(w z) / sum(w)` over the activated terms: z is a Constant / Linear term's value
+    /// (Takagi-Sugeno) or where a monotonic term reaches the activation w (Tsukamoto).
+    WeightedAverage {
+        /// fuzzylite's type token (`Automatic` when absent: inferred from the terms).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kind: Option<WeightedKind>,
+    },
+    /// `sum(w z)`, z as for [`Defuzzifier::WeightedAverage`].
+    WeightedSum {
+        /// fuzzylite's type token (`Automatic` when absent).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kind: Option<WeightedKind>,
+    },
+}
+
+/// How a weighted defuzzifier reads a term (fuzzylite writes it after the defuzzifier's name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WeightedKind {
+    /// Takagi-Sugeno when every term is Constant, Linear or Function; Tsukamoto otherwise.
+    Automatic,
+    /// z is the term's value at the inputs.
+    TakagiSugeno,
+    /// z is the point where the monotonic term's membership equals the activation.
+    Tsukamoto,
+}
+
+impl WeightedKind {
+    /// fuzzylite's token.
+    pub fn name(self) -> &'static str {
+        match self {
+            WeightedKind::Automatic => "Automatic",
+            WeightedKind::TakagiSugeno => "TakagiSugeno",
+            WeightedKind::Tsukamoto => "Tsukamoto",
+        }
+    }
+
+    /// Parses fuzzylite's token.
+    pub fn parse(s: &str) -> Option<WeightedKind> {
+        Some(match s {
+            "Automatic" => WeightedKind::Automatic,
+            "TakagiSugeno" => WeightedKind::TakagiSugeno,
+            "Tsukamoto" => WeightedKind::Tsukamoto,
+            _ => return None,
+        })
+    }
 }
 
 /// Numeric resolution used when a file gives none and the exact form does not apply.
@@ -95,8 +136,8 @@ impl Defuzzifier {
             Defuzzifier::MeanOfMaximum { .. } => "MeanOfMaximum",
             Defuzzifier::SmallestOfMaximum { .. } => "SmallestOfMaximum",
             Defuzzifier::LargestOfMaximum { .. } => "LargestOfMaximum",
-            Defuzzifier::WeightedAverage => "WeightedAverage",
-            Defuzzifier::WeightedSum => "WeightedSum",
+            Defuzzifier::WeightedAverage { .. } => "WeightedAverage",
+            Defuzzifier::WeightedSum { .. } => "WeightedSum",
         }
     }
 
@@ -120,8 +161,8 @@ impl Defuzzifier {
             "MeanOfMaximum" => Defuzzifier::MeanOfMaximum { resolution },
             "SmallestOfMaximum" => Defuzzifier::SmallestOfMaximum { resolution },
             "LargestOfMaximum" => Defuzzifier::LargestOfMaximum { resolution },
-            "WeightedAverage" => Defuzzifier::WeightedAverage,
-            "WeightedSum" => Defuzzifier::WeightedSum,
+            "WeightedAverage" => Defuzzifier::WeightedAverage { kind: None },
+            "WeightedSum" => Defuzzifier::WeightedSum { kind: None },
             _ => return None,
         })
     }
@@ -130,8 +171,16 @@ impl Defuzzifier {
     pub fn is_weighted(&self) -> bool {
         matches!(
             self,
-            Defuzzifier::WeightedAverage | Defuzzifier::WeightedSum
+            Defuzzifier::WeightedAverage { .. } | Defuzzifier::WeightedSum { .. }
         )
+    }
+
+    /// The weighted defuzzifier's type token, when one was given.
+    pub fn weighted_kind(&self) -> Option<WeightedKind> {
+        match *self {
+            Defuzzifier::WeightedAverage { kind } | Defuzzifier::WeightedSum { kind } => kind,
+            _ => None,
+        }
     }
 }
 
