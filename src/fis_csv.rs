@@ -3,7 +3,7 @@
 
 use std::io::Write;
 
-use fuzzypilot_fuzzy::Engine;
+use fuzzypilot_fuzzy::{Engine, Mode};
 
 use crate::error::StudyError;
 
@@ -15,23 +15,26 @@ fn fmt_value(x: f64) -> String {
     }
 }
 
-/// Evaluates every row of `text` (CSV from `source`, named in errors with its line) and writes
+/// Evaluates every row of `text` (CSV from `source`, named in errors with its line) in `mode`
+/// and writes
 /// the outputs to `out`. Columns may come in any order; a missing or unknown column, a bad
 /// number or a short row is an error naming the line.
 ///
 /// ```
+/// use fuzzypilot_fuzzy::Mode;
 /// let engine = fuzzypilot_fuzzy::Engine::new(fuzzypilot_sim::paper_fis()).unwrap();
 /// let mut out = Vec::new();
 /// let csv = "target_angle,target_distance,obstacle_angle,obstacle_distance\n0,3000,0,100\n";
-/// fuzzypilot::eval_csv(&engine, csv, "rows.csv", &mut out).unwrap();
+/// fuzzypilot::eval_csv(&engine, csv, "rows.csv", Mode::Exact, &mut out).unwrap();
 /// assert!(String::from_utf8(out).unwrap().starts_with("speed,heading_change\n"));
-/// let err = fuzzypilot::eval_csv(&engine, "obstacle_distance\nx\n", "rows.csv", &mut Vec::new());
+/// let err = fuzzypilot::eval_csv(&engine, "obstacle_distance\nx\n", "rows.csv", Mode::Exact, &mut Vec::new());
 /// assert!(err.unwrap_err().to_string().starts_with("rows.csv: line 1: no column for input `obstacle_angle`"));
 /// ```
 pub fn eval_csv(
     engine: &Engine,
     text: &str,
     source: &str,
+    mode: Mode,
     out: &mut impl Write,
 ) -> Result<(), StudyError> {
     let bad = |m: String| StudyError::Io(format!("{source}: {m}"));
@@ -78,7 +81,7 @@ pub fn eval_csv(
                 ))
             })?;
         }
-        engine.process(&x, &mut ws, &mut y);
+        engine.process_mode(&x, &mut ws, &mut y, mode);
         let row: Vec<String> = y.iter().map(|v| fmt_value(*v)).collect();
         writeln!(out, "{}", row.join(",")).map_err(io)?;
     }

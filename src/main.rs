@@ -108,6 +108,9 @@ enum FisCmd {
         /// Input CSV (stdin when absent).
         #[arg(long)]
         input: Option<PathBuf>,
+        /// exact (resolution-free, the default) or fuzzylite (sampled as fuzzylite does).
+        #[arg(long, default_value = "exact")]
+        mode: String,
     },
     /// Writes the paper's controller (or FILE) in a format.
     Export {
@@ -253,7 +256,8 @@ fn montecarlo(
     Ok(())
 }
 
-fn fis_eval(file: &Path, input: &Option<PathBuf>) -> Result<()> {
+fn fis_eval(file: &Path, input: &Option<PathBuf>, mode: &str) -> Result<()> {
+    let mode = fuzzypilot_fuzzy::Mode::parse(mode).map_err(|e| anyhow!("--mode: {e}"))?;
     let fis = fuzzypilot_fuzzy::load(file)?;
     let engine = Engine::new(fis)?;
     let mut text = String::new();
@@ -269,7 +273,7 @@ fn fis_eval(file: &Path, input: &Option<PathBuf>) -> Result<()> {
         }
     };
     let mut so = std::io::BufWriter::new(std::io::stdout().lock());
-    fuzzypilot::eval_csv(&engine, &text, &source, &mut so)?;
+    fuzzypilot::eval_csv(&engine, &text, &source, mode, &mut so)?;
     so.flush()?;
     Ok(())
 }
@@ -318,8 +322,8 @@ fn real_main() -> Result<()> {
             write_out(&None, &serde_json::to_string(&p)?)
         }
         Cmd::Fis {
-            cmd: FisCmd::Eval { file, input },
-        } => fis_eval(&file, &input),
+            cmd: FisCmd::Eval { file, input, mode },
+        } => fis_eval(&file, &input, &mode),
         Cmd::Fis {
             cmd: FisCmd::Export { format, file },
         } => {

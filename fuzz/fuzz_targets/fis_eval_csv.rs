@@ -10,7 +10,7 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let engine = ENGINE.get_or_init(|| Engine::new(fuzzypilot_sim::paper_fis()).unwrap());
     let Ok(text) = std::str::from_utf8(data) else { return };
     let mut out = Vec::new();
-    if fuzzypilot::eval_csv(engine, text, "fuzz.csv", &mut out).is_ok() {
+    if fuzzypilot::eval_csv(engine, text, "fuzz.csv", fuzzypilot_fuzzy::Mode::Exact, &mut out).is_ok() {
         let lines = String::from_utf8(out).unwrap().lines().count();
         assert!(lines >= 1);
     }

@@ -3,9 +3,10 @@
 use crate::defuzz::{self, PlScratch, PlTable};
 use crate::error::FisError;
 use crate::fast::FastRules;
-use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis};
+use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis, WeightedKind};
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{CompiledRule, Names, Node, parse_rule};
+use crate::sampled;
 use crate::term::{self, Shape, Term};
 
 /// A fuzzy inference system compiled for evaluation: names resolved to indices, operators
@@ -29,6 +30,31 @@ pub struct Engine {
     level_off: Vec<usize>,
     /// The compact form of every rule, when all are plain conjunctions into exact outputs.
     fast_rules: Option<FastRules>,
+}
+
+/// How an evaluation integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Mode {
+    /// Resolution-free: closed forms for piecewise-linear aggregates (the default).
+    #[default]
+    Exact,
+    /// As fuzzylite does: the aggregate sampled at the file's resolution (fuzzylite's 100 when
+    /// it gives none), fuzzylite's tolerance in comparisons and rule activation
+    /// ([`crate::sampled`]), so that a ported fuzzylite system gives fuzzylite's numbers.
+    Fuzzylite,
+}
+
+impl Mode {
+    /// Parses `exact` or `fuzzylite`.
+    pub fn parse(s: &str) -> Result<Mode, FisError> {
+        match s {
+            "exact" => Ok(Mode::Exact),
+            "fuzzylite" => Ok(Mode::Fuzzylite),
+            _ => Err(FisError::Invalid(format!(
+                "unknown mode `{s}` (expected exact or fuzzylite)"
+            ))),
+        }
+    }
 }
 
 /// An input term in the compact form of the hot path: no name, no heap, the common shapes
@@ -131,13 +157,9 @@ fn check_range(kind: &str, name: &str, min: f64, max: f64) -> Result<(), FisErro
 }
 
 fn check_terms(kind: &str, name: &str, terms: &[Term]) -> Result<(), FisError> {
-    for (i, t) in terms.iter().enumerate() {
-        if terms[..i].iter().any(|o| o.name == t.name) {
-            return Err(FisError::Invalid(format!(
-                "{kind} `{name}`: duplicate term `{}`",
-                t.name
-            )));
-        }
+    // Duplicate names are allowed, as in fuzzylite (MATLAB exports have them): rules name
+    // the first term of that name.
+    for t in terms {
         if t.name.is_empty() || t.name.contains(char::is_whitespace) {
             return Err(FisError::Invalid(format!(
                 "{kind} `{name}`: term name `{}` must be one word",
@@ -262,19 +284,29 @@ impl Engine {
             n += v.terms.len();
         }
         for v in &fis.outputs {
-            check_range("output variable", &v.name, v.min, v.max)?;
+            // A weighted output never integrates over its range, so an empty one (MATLAB's
+            // [0 0] for Sugeno outputs) is allowed there.
+            if !(v.defuzzifier.is_weighted() && v.min == v.max && v.min.is_finite()) {
+                check_range("output variable", &v.name, v.min, v.max)?;
+            }
             check_terms("output variable", &v.name, &v.terms)?;
             if v.defuzzifier.is_weighted() {
-                if let Some(t) = v
-                    .terms
-                    .iter()
-                    .find(|t| !matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. }))
-                {
+                let kind = v.defuzzifier.weighted_kind();
+                if let Some(t) = v.terms.iter().find(|t| {
+                    let ts = matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. });
+                    let tsukamoto = sampled::is_monotonic(&t.shape);
+                    match kind {
+                        Some(WeightedKind::TakagiSugeno) => !ts,
+                        Some(WeightedKind::Tsukamoto) => !tsukamoto,
+                        _ => !(ts || tsukamoto),
+                    }
+                }) {
                     return Err(FisError::Invalid(format!(
-                        "output variable `{}`, term `{}`: {} needs Constant or Linear terms (Tsukamoto is not supported)",
+                        "output variable `{}`, term `{}`: {} needs Constant or Linear terms (Takagi-Sugeno) or monotonic ones: Ramp, Sigmoid, SShape, ZShape, Concave (Tsukamoto); got {}",
                         v.name,
                         t.name,
-                        v.defuzzifier.name()
+                        v.defuzzifier.name(),
+                        t.type_name()
                     )));
                 }
             } else {
@@ -488,6 +520,17 @@ impl Engine {
         ws: &mut Workspace,
         outputs: &mut [f64],
     ) -> Result<(), FisError> {
+        self.evaluate_mode(inputs, ws, outputs, Mode::Exact)
+    }
+
+    /// [`Engine::evaluate`] in the given [`Mode`].
+    pub fn evaluate_mode(
+        &self,
+        inputs: &[f64],
+        ws: &mut Workspace,
+        outputs: &mut [f64],
+        mode: Mode,
+    ) -> Result<(), FisError> {
         if inputs.len() != self.n_inputs() {
             return Err(FisError::InputCount {
                 expected: self.n_inputs(),
@@ -501,7 +544,7 @@ impl Engine {
                 outputs.len()
             )));
         }
-        self.process(inputs, ws, outputs);
+        self.process_mode(inputs, ws, outputs, mode);
         Ok(())
     }
 
@@ -513,6 +556,17 @@ impl Engine {
         ws: &mut Workspace,
         outputs: &mut [f64],
     ) -> Result<(), FisError> {
+        self.evaluate_batch_mode(inputs, ws, outputs, Mode::Exact)
+    }
+
+    /// [`Engine::evaluate_batch`] in the given [`Mode`].
+    pub fn evaluate_batch_mode(
+        &self,
+        inputs: &[f64],
+        ws: &mut Workspace,
+        outputs: &mut [f64],
+        mode: Mode,
+    ) -> Result<(), FisError> {
         let (ni, no) = (self.n_inputs(), self.n_outputs());
         if ni == 0 || !inputs.len().is_multiple_of(ni) || outputs.len() != inputs.len() / ni * no {
             return Err(FisError::Invalid(format!(
@@ -522,14 +576,27 @@ impl Engine {
             )));
         }
         for (row, out) in inputs.chunks_exact(ni).zip(outputs.chunks_exact_mut(no)) {
-            self.process(row, ws, out);
+            self.process_mode(row, ws, out, mode);
         }
         Ok(())
     }
 
     /// Evaluates one row without checking lengths (they must match the engine's; panics
     /// otherwise). The hot path.
+    #[inline]
     pub fn process(&self, inputs: &[f64], ws: &mut Workspace, outputs: &mut [f64]) {
+        self.process_mode(inputs, ws, outputs, Mode::Exact)
+    }
+
+    /// [`Engine::process`] in the given [`Mode`].
+    #[inline]
+    pub fn process_mode(
+        &self,
+        inputs: &[f64],
+        ws: &mut Workspace,
+        outputs: &mut [f64],
+        mode: Mode,
+    ) {
         let mut any_nan = false;
         for (i, v) in self.fis.inputs.iter().enumerate() {
             let x = if v.lock_range {
@@ -555,7 +622,7 @@ impl Engine {
             }
         }
         match &self.fast_rules {
-            Some(fast) if !any_nan => {
+            Some(fast) if !any_nan && mode == Mode::Exact => {
                 fast.run(&ws.memb, &mut ws.activations, ws.levels.as_flattened_mut());
             }
             _ => {
@@ -563,11 +630,19 @@ impl Engine {
                     f.clear();
                 }
                 ws.levels.iter_mut().for_each(|l| *l = [0.0; 2]);
-                self.activate_rules(ws);
+                // fuzzylite fires a rule only when its degree exceeds 0 by its tolerance.
+                let threshold = match mode {
+                    Mode::Exact => 0.0,
+                    Mode::Fuzzylite => sampled::TOLERANCE,
+                };
+                self.activate_rules(ws, threshold);
             }
         }
         for (o, v) in self.fis.outputs.iter().enumerate() {
-            let mut y = self.defuzzify(o, ws);
+            let mut y = match mode {
+                Mode::Exact => self.defuzzify(o, ws),
+                Mode::Fuzzylite => self.defuzzify_sampled(o, ws),
+            };
             if y.is_nan() {
                 y = if v.lock_previous && !ws.previous[o].is_nan() {
                     ws.previous[o]
@@ -584,7 +659,7 @@ impl Engine {
     }
 
     /// The general rule loop (any antecedent, any output).
-    fn activate_rules(&self, ws: &mut Workspace) {
+    fn activate_rules(&self, ws: &mut Workspace, threshold: f64) {
         for (r, rule) in self.rules.iter().enumerate() {
             let ops = self.blocks[self.rule_block[r]];
             let value = if let (Some(terms), Some(conj)) = (
@@ -600,7 +675,7 @@ impl Engine {
             };
             let degree = rule.weight * value;
             ws.activations[r] = degree;
-            if degree > 0.0 {
+            if degree > 0.0 && degree >= threshold {
                 let product = usize::from(ops.implication == Some(TNorm::AlgebraicProduct));
                 for (ci, c) in rule.consequents.iter().enumerate() {
                     if self.exact[c.output] {
@@ -628,6 +703,8 @@ impl Engine {
                 Node::Prop(p) => {
                     let mut m = if p.term == usize::MAX {
                         1.0
+                    } else if let Some(o) = p.output {
+                        self.activation_degree(o, p.term, ws)
                     } else {
                         ws.memb[p.term]
                     };
@@ -647,6 +724,25 @@ impl Engine {
             }
         }
         ws.stack.pop().unwrap_or(f64::NAN)
+    }
+
+    /// The activation degree of term `t` of output `o` from the rules evaluated so far:
+    /// their degrees for that term combined by the output's aggregation (summed without one),
+    /// which is what a proposition on an output variable reads in fuzzylite.
+    fn activation_degree(&self, o: usize, t: usize, ws: &Workspace) -> f64 {
+        if self.exact[o] {
+            // Exact outputs aggregate by max and keep, per term, the strongest degree.
+            let l = ws.levels[self.level_off[o] + t];
+            return l[0].max(l[1]);
+        }
+        let agg = self.fis.outputs[o].aggregation;
+        ws.fired[o]
+            .iter()
+            .filter(|f| f.term == t)
+            .fold(0.0, |acc, f| match agg {
+                Some(s) => s.apply(acc, f.degree),
+                None => acc + f.degree,
+            })
     }
 
     fn implication(&self, f: &Fired) -> TNorm {
@@ -692,9 +788,20 @@ impl Engine {
             Defuzzifier::WeightedAverage { .. } | Defuzzifier::WeightedSum { .. } => {
                 let (mut sw, mut swz) = (0.0, 0.0);
                 for f in &ws.fired[o] {
-                    let z = v.terms[f.term].membership(0.0, &ws.inputs);
-                    sw += f.degree;
-                    swz += f.degree * z;
+                    let t = &v.terms[f.term];
+                    // A weighted term has no membership to modify: the consequent's hedges
+                    // act on the rule's degree, as in fuzzylite.
+                    let w = self.rules[f.rule].consequents[..=f.consequent]
+                        .iter()
+                        .fold(f.degree, |w, c| {
+                            c.hedges.iter().rev().fold(w, |w, h| h.apply(w))
+                        });
+                    // Tsukamoto for a monotonic term: where it reaches the degree; otherwise
+                    // (Constant, Linear) Takagi-Sugeno: the term's value.
+                    let z = sampled::tsukamoto(&t.shape, w)
+                        .unwrap_or_else(|| t.membership(0.0, &ws.inputs));
+                    sw += w;
+                    swz += w * z;
                 }
                 if matches!(v.defuzzifier, Defuzzifier::WeightedSum { .. }) {
                     swz
@@ -745,6 +852,27 @@ impl Engine {
                     }
                 }
             }
+        }
+    }
+
+    /// fuzzylite's defuzzification: the aggregate sampled at the resolution (see
+    /// [`crate::sampled`]); weighted defuzzifiers as in exact mode.
+    fn defuzzify_sampled(&self, o: usize, ws: &mut Workspace) -> f64 {
+        let v = &self.fis.outputs[o];
+        let d = v.defuzzifier;
+        if d.is_weighted() {
+            return self.defuzzify(o, ws);
+        }
+        let n = d.resolution().unwrap_or(sampled::DEFAULT_RESOLUTION);
+        let f = |x: f64| self.aggregated(o, ws, x);
+        match d {
+            Defuzzifier::Centroid { .. } => sampled::centroid(f, v.min, v.max, n),
+            Defuzzifier::Bisector { .. } => sampled::bisector(f, v.min, v.max, n),
+            Defuzzifier::SmallestOfMaximum { .. } => {
+                sampled::smallest_of_maximum(f, v.min, v.max, n)
+            }
+            Defuzzifier::LargestOfMaximum { .. } => sampled::largest_of_maximum(f, v.min, v.max, n),
+            _ => sampled::mean_of_maximum(f, v.min, v.max, n),
         }
     }
 

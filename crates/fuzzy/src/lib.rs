@@ -59,11 +59,12 @@ pub mod matlab;
 mod model;
 mod norm;
 mod rule;
+pub mod sampled;
 mod term;
 
 use std::path::Path;
 
-pub use engine::{Engine, Workspace};
+pub use engine::{Engine, Mode, Workspace};
 pub use error::FisError;
 pub use model::{
     DEFAULT_RESOLUTION, Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock, WeightedKind,

@@ -11,9 +11,13 @@ use crate::norm::Hedge;
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Prop {
     pub input: usize,
-    /// Global index into the flat membership table; `usize::MAX` for `any`.
+    /// Global index into the flat membership table; `usize::MAX` for `any`. For a
+    /// proposition on an output variable, the output's local term index.
     pub term: usize,
     pub hedges: Vec<Hedge>,
+    /// `Some(o)` when the variable is output `o` (a chained system): the proposition's value
+    /// is the activation degree of the term in that output so far, as fuzzylite reads it.
+    pub output: Option<usize>,
 }
 
 /// Postfix node of an antecedent.
@@ -115,6 +119,25 @@ impl<N: Names> Parser<'_, N> {
         let var = self
             .next()
             .ok_or("expected an input variable, found the end of the rule")?;
+        if let (None, Some(o)) = (self.names.input(&var), self.names.output(&var)) {
+            // An output variable in an antecedent: a chained system.
+            self.expect("is")?;
+            let (hedges, term) = self.hedges_and_term(&var)?;
+            let term = match term {
+                None => usize::MAX,
+                Some(t) => self
+                    .names
+                    .output_term(o, &t)
+                    .ok_or_else(|| format!("unknown term `{t}` of output variable `{var}`"))?,
+            };
+            out.push(Node::Prop(Prop {
+                input: usize::MAX,
+                term,
+                hedges,
+                output: Some(o),
+            }));
+            return Ok(());
+        }
         let input = self
             .names
             .input(&var)
@@ -132,6 +155,7 @@ impl<N: Names> Parser<'_, N> {
             input,
             term,
             hedges,
+            output: None,
         }));
         Ok(())
     }
@@ -225,7 +249,7 @@ pub(crate) fn parse_rule<N: Names>(text: &str, names: &N) -> Result<CompiledRule
         }
     }
     let plain = postfix.iter().all(|n| match n {
-        Node::Prop(p) => p.hedges.is_empty() && p.term != usize::MAX,
+        Node::Prop(p) => p.hedges.is_empty() && p.term != usize::MAX && p.output.is_none(),
         Node::And => true,
         Node::Or => false,
     });

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use fuzzypilot::{
     PlannerKind, Planners, StudyConfig, StudyError, StudySpec, render_tables, run_study, summarize,
 };
-use fuzzypilot_fuzzy::{Engine, FisError, Format};
+use fuzzypilot_fuzzy::{Engine, FisError, Format, Mode};
 use fuzzypilot_sim::{
     Density, Scenario as ScenarioModel, SimError, World, generate as sim_generate,
 };
@@ -179,16 +179,20 @@ impl Fis {
     }
 
     /// Evaluates one row given as `{input name: value}`; returns `{output name: value}`.
+    /// `mode` is `exact` (resolution-free) or `fuzzylite` (fuzzylite's sampling).
+    #[pyo3(signature = (inputs, mode="exact"))]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
         inputs: &Bound<'py, PyDict>,
+        mode: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {
+            let mode = Mode::parse(mode).map_err(|e| ParameterError::new_err(e.to_string()))?;
             let x = self.row(inputs)?;
             let mut ws = self.engine.workspace();
             let mut out = vec![0.0; self.engine.n_outputs()];
-            self.engine.process(&x, &mut ws, &mut out);
+            self.engine.process_mode(&x, &mut ws, &mut out, mode);
             let d = PyDict::new(py);
             for (n, v) in self.engine.output_names().iter().zip(out) {
                 d.set_item(n, v)?;
@@ -220,12 +224,16 @@ impl Fis {
     }
 
     /// Evaluates an `(n, inputs)` float64 array into an `(n, outputs)` array, without the GIL.
+    /// `mode` as for `evaluate`.
+    #[pyo3(signature = (x, mode="exact"))]
     fn evaluate_batch<'py>(
         &self,
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
+        mode: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
+            let mode = Mode::parse(mode).map_err(|e| ParameterError::new_err(e.to_string()))?;
             let shape = x.shape();
             let (n, ni) = (shape[0], shape[1]);
             if ni != self.engine.n_inputs() {
@@ -242,7 +250,9 @@ impl Fis {
                 .detach(move || {
                     let mut out = vec![0.0; n * no];
                     let mut ws = engine.workspace();
-                    engine.evaluate_batch(&data, &mut ws, &mut out).map(|_| out)
+                    engine
+                        .evaluate_batch_mode(&data, &mut ws, &mut out, mode)
+                        .map(|_| out)
                 })
                 .map_err(fis_err)?;
             Ok(numpy::ndarray::Array2::from_shape_vec((n, no), out)
