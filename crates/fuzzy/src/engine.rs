@@ -102,6 +102,8 @@ pub struct Workspace {
     /// outputs, flat (see `Engine::level_off`).
     levels: Vec<[f64; 2]>,
     previous: Vec<f64>,
+    /// Scratch for Function terms' variable values.
+    formula: Vec<f64>,
     pl: PlScratch,
 }
 
@@ -152,6 +154,58 @@ fn check_range(kind: &str, name: &str, min: f64, max: f64) -> Result<(), FisErro
         return Err(FisError::Invalid(format!(
             "{kind} `{name}`: reversed or empty range [{min}, {max}] (min must be below max)"
         )));
+    }
+    Ok(())
+}
+
+/// Binds every `Function` term's formula to the slots `[x, inputs..., outputs...]` that the
+/// weighted defuzzifiers pass it; a Function term elsewhere, or a formula naming something
+/// that is not a variable (or `x`), is an error.
+fn bind_functions(fis: &mut Fis) -> Result<(), FisError> {
+    let names: Vec<String> = fis
+        .inputs
+        .iter()
+        .map(|v| v.name.clone())
+        .chain(fis.outputs.iter().map(|v| v.name.clone()))
+        .collect();
+    for v in &fis.inputs {
+        if let Some(t) = v
+            .terms
+            .iter()
+            .find(|t| matches!(t.shape, Shape::Function { .. }))
+        {
+            return Err(FisError::Invalid(format!(
+                "input variable `{}`, term `{}`: Function terms are supported in weighted (Takagi-Sugeno) outputs only",
+                v.name, t.name
+            )));
+        }
+    }
+    for v in &mut fis.outputs {
+        let weighted = v.defuzzifier.is_weighted();
+        for t in &mut v.terms {
+            if let Shape::Function { formula } = &mut t.shape {
+                if !weighted {
+                    return Err(FisError::Invalid(format!(
+                        "output variable `{}`, term `{}`: Function terms are supported in weighted (Takagi-Sugeno) outputs only",
+                        v.name, t.name
+                    )));
+                }
+                formula
+                    .bind(|n| {
+                        if n == "x" {
+                            Some(0)
+                        } else {
+                            names.iter().position(|m| m == n).map(|k| 1 + k)
+                        }
+                    })
+                    .map_err(|e| {
+                        FisError::Invalid(format!(
+                            "output variable `{}`, term `{}`: {e} (a formula may name x and the variables)",
+                            v.name, t.name
+                        ))
+                    })?;
+            }
+        }
     }
     Ok(())
 }
@@ -242,7 +296,8 @@ impl Engine {
     /// engine.evaluate(&[10.0], &mut ws, &mut out).unwrap();
     /// assert!((out[0] - 25.0).abs() < 1e-12); // centroid of the right triangle 15-30-30
     /// ```
-    pub fn new(fis: Fis) -> Result<Engine, FisError> {
+    pub fn new(mut fis: Fis) -> Result<Engine, FisError> {
+        bind_functions(&mut fis)?;
         if fis.inputs.is_empty() && fis.outputs.is_empty() {
             return Err(FisError::Invalid("the system has no variables".into()));
         }
@@ -293,7 +348,10 @@ impl Engine {
             if v.defuzzifier.is_weighted() {
                 let kind = v.defuzzifier.weighted_kind();
                 if let Some(t) = v.terms.iter().find(|t| {
-                    let ts = matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. });
+                    let ts = matches!(
+                        t.shape,
+                        Shape::Constant { .. } | Shape::Linear { .. } | Shape::Function { .. }
+                    );
                     let tsukamoto = sampled::is_monotonic(&t.shape);
                     match kind {
                         Some(WeightedKind::TakagiSugeno) => !ts,
@@ -509,6 +567,7 @@ impl Engine {
             fired: vec![Vec::with_capacity(16); self.n_outputs()],
             levels: vec![[0.0; 2]; self.level_off.last().copied().unwrap_or(0)],
             previous: vec![f64::NAN; self.n_outputs()],
+            formula: Vec::new(),
             pl: PlScratch::default(),
         }
     }
@@ -798,8 +857,23 @@ impl Engine {
                         });
                     // Tsukamoto for a monotonic term: where it reaches the degree; otherwise
                     // (Constant, Linear) Takagi-Sugeno: the term's value.
-                    let z = sampled::tsukamoto(&t.shape, w)
-                        .unwrap_or_else(|| t.membership(0.0, &ws.inputs));
+                    let z = match &t.shape {
+                        // The formula reads x (the degree), the inputs and the outputs' current
+                        // values: those before `o` from this evaluation, the others from the
+                        // last one (fuzzylite's order).
+                        Shape::Function { formula } => {
+                            let mut vals = std::mem::take(&mut ws.formula);
+                            vals.clear();
+                            vals.push(w);
+                            vals.extend_from_slice(&ws.inputs);
+                            vals.extend_from_slice(&ws.previous);
+                            let z = t.height * formula.eval(&vals);
+                            ws.formula = vals;
+                            z
+                        }
+                        s => sampled::tsukamoto(s, w)
+                            .unwrap_or_else(|| t.membership(0.0, &ws.inputs)),
+                    };
                     sw += w;
                     swz += w * z;
                 }

@@ -75,6 +75,13 @@ pub(crate) fn parse_term(v: &str) -> Result<Term, String> {
     let ty = it
         .next()
         .ok_or_else(|| format!("term `{name}` needs a type"))?;
+    if ty == "Function" {
+        // The rest of the line is the formula (it may hold spaces).
+        let text = it.collect::<Vec<_>>().join(" ");
+        let formula = crate::formula::Formula::parse(&text)
+            .map_err(|e| format!("term `{name}` (Function `{text}`): {e}"))?;
+        return Ok(Term::new(name, Shape::Function { formula }));
+    }
     let mut params = Vec::new();
     for p in it {
         params
@@ -320,6 +327,10 @@ fn opt_name<T>(v: Option<T>, f: impl Fn(T) -> &'static str) -> &'static str {
 
 fn term_line(t: &Term) -> String {
     let mut s = format!("  term: {} {}", t.name, t.type_name());
+    if let Shape::Function { formula } = &t.shape {
+        s.push(' ');
+        s.push_str(formula.text());
+    }
     for p in t.shape.params() {
         s.push(' ');
         s.push_str(&fmt_num(p));

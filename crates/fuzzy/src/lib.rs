@@ -55,6 +55,7 @@ mod engine;
 mod error;
 mod fast;
 pub mod fll;
+pub mod formula;
 pub mod matlab;
 mod model;
 mod norm;

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 
 use crate::error::FisError;
 use crate::fll::fmt_num;
-use crate::model::{Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock};
+use crate::model::{Defuzzifier, Fis, InputVariable, OutputVariable, RuleBlock, WeightedKind};
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::term::{Shape, Term};
 
@@ -90,13 +90,18 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
             .map_err(|_| perr(l, format!("`{k}` must be a whole number, found `{v}`")))
     };
     let (kind, kl) = get(sys, "Type")?;
-    let sugeno = match unquote(&kind) {
-        "mamdani" => false,
-        "sugeno" => true,
+    // fuzzylite's exports add `tsukamoto` and `hybrid` (Mamdani and Takagi-Sugeno outputs in
+    // one system) to MATLAB's two types.
+    let kind = unquote(&kind).to_string();
+    let sugeno = match kind.as_str() {
+        "mamdani" | "hybrid" => false,
+        "sugeno" | "tsukamoto" => true,
         other => {
             return Err(perr(
                 kl,
-                format!("unknown Type `{other}` (expected 'mamdani' or 'sugeno')"),
+                format!(
+                    "unknown Type `{other}` (expected 'mamdani', 'sugeno', 'tsukamoto' or 'hybrid')"
+                ),
             ));
         }
     };
@@ -107,15 +112,23 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
             .map(|(v, l)| (unquote(v).to_string(), *l))
             .unwrap_or((default.to_string(), sys.line)))
     };
+    // MATLAB's names, and fuzzylite's for its other norms (the class name in snake case).
     let tnorm = |k: &str, d: &str| -> Result<TNorm, FisError> {
         let (v, l) = method(k, d)?;
         match v.as_str() {
             "min" => Ok(TNorm::Minimum),
             "prod" => Ok(TNorm::AlgebraicProduct),
-            _ => Err(perr(
-                l,
-                format!("`{k}` `{v}` is not supported (expected 'min' or 'prod')"),
-            )),
+            other => TNorm::ALL
+                .iter()
+                .copied()
+                .find(|t| snake(t.name()) == other)
+                .ok_or_else(|| {
+                    perr(
+                        l,
+                        format!("`{k}` `{v}` is not a T-norm (expected 'min', 'prod' or one of fuzzylite's: {})",
+                            TNorm::ALL.iter().skip(2).map(|t| snake(t.name())).collect::<Vec<_>>().join(", ")),
+                    )
+                }),
         }
     };
     let snorm = |k: &str, d: &str| -> Result<SNorm, FisError> {
@@ -124,10 +137,17 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
             "max" => Ok(SNorm::Maximum),
             "probor" => Ok(SNorm::AlgebraicSum),
             "sum" => Ok(SNorm::UnboundedSum),
-            _ => Err(perr(
-                l,
-                format!("`{k}` `{v}` is not supported (expected 'max', 'probor' or 'sum')"),
-            )),
+            other => SNorm::ALL
+                .iter()
+                .copied()
+                .find(|t| snake(t.name()) == other)
+                .ok_or_else(|| {
+                    perr(
+                        l,
+                        format!("`{k}` `{v}` is not an S-norm (expected 'max', 'probor', 'sum' or one of fuzzylite's: {})",
+                            SNorm::ALL.iter().skip(2).map(|t| snake(t.name())).collect::<Vec<_>>().join(", ")),
+                    )
+                }),
         }
     };
     let and = tnorm("AndMethod", "min")?;
@@ -144,6 +164,15 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
         "wtaver" => Defuzzifier::WeightedAverage { kind: None },
         "wtsum" => Defuzzifier::WeightedSum { kind: None },
         _ => return Err(perr(dl, format!("unknown DefuzzMethod `{dm}`"))),
+    };
+    let defuzz = match (kind.as_str(), defuzz) {
+        ("tsukamoto", Defuzzifier::WeightedAverage { .. }) => Defuzzifier::WeightedAverage {
+            kind: Some(WeightedKind::Tsukamoto),
+        },
+        ("tsukamoto", Defuzzifier::WeightedSum { .. }) => Defuzzifier::WeightedSum {
+            kind: Some(WeightedKind::Tsukamoto),
+        },
+        (_, d) => d,
     };
     if sugeno != defuzz.is_weighted() {
         return Err(perr(
@@ -182,9 +211,17 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
             let (ty, params) = rest
                 .split_once(',')
                 .ok_or_else(|| e("expected `'type',[params]`".into()))?;
+            let ty = unquote(ty);
+            if ty == "function" {
+                // fuzzylite's export of a Function term: `[formula]`.
+                let text = params.trim().trim_start_matches('[').trim_end_matches(']');
+                let formula = crate::formula::Formula::parse(text)
+                    .map_err(|r| e(format!("function `{text}`: {r}")))?;
+                terms.push(Term::new(unquote(tname), Shape::Function { formula }));
+                continue;
+            }
             let p = numbers(params)
                 .ok_or_else(|| e(format!("parameters `{}` are not numbers", params.trim())))?;
-            let ty = unquote(ty);
             let need = |n: usize| {
                 if p.len() == n {
                     Ok(())
@@ -292,6 +329,53 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
                         coefficients: p.clone(),
                     }
                 }
+                // fuzzylite's extensions, parameters in its own order.
+                "rampmf" => {
+                    need(2)?;
+                    Shape::Ramp {
+                        start: p[0],
+                        end: p[1],
+                    }
+                }
+                "rectmf" => {
+                    need(2)?;
+                    Shape::Rectangle {
+                        start: p[0],
+                        end: p[1],
+                    }
+                }
+                "cosinemf" => {
+                    need(2)?;
+                    Shape::Cosine {
+                        center: p[0],
+                        width: p[1],
+                    }
+                }
+                "spikemf" => {
+                    need(2)?;
+                    Shape::Spike {
+                        center: p[0],
+                        width: p[1],
+                    }
+                }
+                "concavemf" => {
+                    need(2)?;
+                    Shape::Concave {
+                        inflection: p[0],
+                        end: p[1],
+                    }
+                }
+                "discretemf" => {
+                    if p.len() < 2 || p.len() % 2 != 0 {
+                        return Err(e(format!(
+                            "discretemf takes pairs of x y, got {} numbers",
+                            p.len()
+                        )));
+                    }
+                    Shape::Discrete {
+                        xy: p.chunks_exact(2).map(|c| (c[0], c[1])).collect(),
+                    }
+                }
                 other => return Err(e(format!("unknown membership function type `{other}`"))),
             };
             terms.push(Term::new(unquote(tname), shape));
@@ -317,13 +401,26 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
     }
     for i in 1..=n_out {
         let (name, min, max, terms) = read_var(var("Output", i)?, n_in)?;
+        // In a hybrid system an output of Constant / Linear / Function terms is Takagi-Sugeno.
+        let weighted = sugeno
+            || (kind == "hybrid"
+                && terms.iter().all(|t| {
+                    matches!(
+                        t.shape,
+                        Shape::Constant { .. } | Shape::Linear { .. } | Shape::Function { .. }
+                    )
+                }));
         fis.outputs.push(OutputVariable {
             name,
             min,
             max,
             lock_range: false,
-            aggregation: if sugeno { None } else { Some(agg) },
-            defuzzifier: defuzz,
+            aggregation: if weighted { None } else { Some(agg) },
+            defuzzifier: if weighted && !defuzz.is_weighted() {
+                Defuzzifier::WeightedAverage { kind: None }
+            } else {
+                defuzz
+            },
             default: None,
             lock_previous: false,
             terms,
@@ -392,14 +489,30 @@ fn rule_text(fis: &Fis, line: &str) -> Result<String, String> {
             )
         }
     };
-    let parse_idx = |s: &str| -> Result<Vec<i64>, String> {
+    // An index is a term number, negative for `not`; fuzzylite's exports add hedges as the
+    // fraction: .2 very, .3 extremely, .4 very very, and 0.99 for `any`.
+    let parse_idx = |s: &str| -> Result<Vec<(i64, &'static str)>, String> {
         s.split_whitespace()
             .map(|t| {
-                t.parse::<f64>()
+                let v = t
+                    .parse::<f64>()
                     .ok()
-                    .filter(|v| v.fract() == 0.0)
-                    .map(|v| v as i64)
-                    .ok_or(format!("rule index `{t}` is not an integer"))
+                    .filter(|v| v.is_finite())
+                    .ok_or(format!("rule index `{t}` is not a number"))?;
+                let (k, frac) = (v.trunc() as i64, ((v.abs().fract()) * 100.0).round() as i64);
+                let hedge = match (k, frac) {
+                    (_, 0) => "",
+                    (0, 99) => "any",
+                    (_, 20) => "very ",
+                    (_, 30) => "extremely ",
+                    (_, 40) => "very very ",
+                    _ => {
+                        return Err(format!(
+                            "rule index `{t}` has a hedge code we do not know (fuzzylite writes .2 for very, .3 for extremely, .4 for very very and 0.99 for any)"
+                        ));
+                    }
+                };
+                Ok((k, hedge))
             })
             .collect()
     };
@@ -414,20 +527,24 @@ fn rule_text(fis: &Fis, line: &str) -> Result<String, String> {
             outs.len()
         ));
     }
-    let prop = |name: &str, terms: &[Term], k: i64| -> Result<Option<String>, String> {
-        if k == 0 {
-            return Ok(None);
-        }
-        let t = terms.get(k.unsigned_abs() as usize - 1).ok_or(format!(
-            "rule index {k} is out of range for `{name}` ({} terms)",
-            terms.len()
-        ))?;
-        Ok(Some(format!(
-            "{name} is {}{}",
-            if k < 0 { "not " } else { "" },
-            t.name
-        )))
-    };
+    let prop =
+        |name: &str, terms: &[Term], (k, hedge): (i64, &str)| -> Result<Option<String>, String> {
+            if hedge == "any" {
+                return Ok(Some(format!("{name} is any")));
+            }
+            if k == 0 {
+                return Ok(None);
+            }
+            let t = terms.get(k.unsigned_abs() as usize - 1).ok_or(format!(
+                "rule index {k} is out of range for `{name}` ({} terms)",
+                terms.len()
+            ))?;
+            Ok(Some(format!(
+                "{name} is {}{hedge}{}",
+                if k < 0 { "not " } else { "" },
+                t.name
+            )))
+        };
     let mut ante = Vec::new();
     for (v, &k) in fis.inputs.iter().zip(&ins) {
         ante.extend(prop(&v.name, &v.terms, k)?);
@@ -437,7 +554,7 @@ fn rule_text(fis: &Fis, line: &str) -> Result<String, String> {
         cons.extend(prop(&v.name, &v.terms, k)?);
     }
     if ante.is_empty() {
-        return Err("a rule needs at least one non-zero input index".into());
+        return Err("a rule needs at least one non-zero input index (fuzzylite writes a rule whose antecedent names only output variables, a chained system, this way: .fis cannot express it; read the .fll)".into());
     }
     if cons.is_empty() {
         return Err("a rule needs at least one non-zero output index".into());
@@ -451,6 +568,44 @@ fn rule_text(fis: &Fis, line: &str) -> Result<String, String> {
         s.push_str(&format!(" with {}", fmt_num(weight)));
     }
     Ok(s)
+}
+
+/// fuzzylite's `.fis` name of a norm: its class name in snake case (`EinsteinProduct` ->
+/// `einstein_product`).
+fn snake(name: &str) -> String {
+    let mut o = String::new();
+    for (i, c) in name.chars().enumerate() {
+        if c.is_ascii_uppercase() {
+            if i > 0 {
+                o.push('_');
+            }
+            o.push(c.to_ascii_lowercase());
+        } else {
+            o.push(c);
+        }
+    }
+    o
+}
+
+/// The `.fis` encoding of a proposition's hedges: `not` as the sign, then fuzzylite's
+/// fractions (.2 very, .3 extremely, .4 very very).
+fn hedge_code(h: &[Hedge]) -> Result<(bool, f64), FisError> {
+    let (neg, rest) = match h {
+        [Hedge::Not, rest @ ..] => (true, rest),
+        rest => (false, rest),
+    };
+    let code = match rest {
+        [] => 0.0,
+        [Hedge::Very] => 0.2,
+        [Hedge::Extremely] => 0.3,
+        [Hedge::Very, Hedge::Very] => 0.4,
+        _ => {
+            return Err(unsupported(
+                "hedges other than not, very, extremely and very very".into(),
+            ));
+        }
+    };
+    Ok((neg, code))
 }
 
 fn unsupported(reason: String) -> FisError {
@@ -505,6 +660,17 @@ fn mf(t: &Term) -> Result<String, FisError> {
         } => ("pimf", vec![bottom_left, top_left, top_right, bottom_right]),
         Shape::Constant { value } => ("constant", vec![value]),
         Shape::Linear { coefficients } => ("linear", coefficients),
+        // fuzzylite's extensions (its own importer reads them).
+        Shape::Ramp { start, end } => ("rampmf", vec![start, end]),
+        Shape::Rectangle { start, end } => ("rectmf", vec![start, end]),
+        Shape::Cosine { center, width } => ("cosinemf", vec![center, width]),
+        Shape::Spike { center, width } => ("spikemf", vec![center, width]),
+        Shape::Concave { inflection, end } => ("concavemf", vec![inflection, end]),
+        Shape::Discrete { xy } => ("discretemf", xy.iter().flat_map(|p| [p.0, p.1]).collect()),
+        Shape::Function { formula } => {
+            return Ok(format!("'{}':'function',[{}]", t.name, formula.text()));
+        }
+        #[allow(unreachable_patterns)]
         other => {
             return Err(unsupported(format!(
                 "term `{}` is a {}, which .fis cannot express",
@@ -534,31 +700,54 @@ pub fn to_string(fis: &Fis) -> Result<String, FisError> {
     }) {
         return Err(unsupported("rule blocks with different operators".into()));
     }
-    let sugeno = fis
+    // MATLAB's mamdani and sugeno, and fuzzylite's tsukamoto and hybrid (both kinds of output).
+    let (weighted, integral): (Vec<&OutputVariable>, Vec<&OutputVariable>) = fis
         .outputs
-        .first()
-        .is_some_and(|o| o.defuzzifier.is_weighted());
-    if fis.outputs.iter().any(|o| {
-        o.defuzzifier.is_weighted() != sugeno
-            || o.defuzzifier != fis.outputs[0].defuzzifier
-            || o.aggregation != fis.outputs[0].aggregation
-    }) {
+        .iter()
+        .partition(|o| o.defuzzifier.is_weighted());
+    let tsukamoto = weighted.iter().any(|o| {
+        o.defuzzifier.weighted_kind() == Some(WeightedKind::Tsukamoto)
+            || o.terms
+                .iter()
+                .any(|t| crate::sampled::is_monotonic(&t.shape))
+    });
+    let kind = match (weighted.is_empty(), integral.is_empty()) {
+        (_, true) if tsukamoto => "tsukamoto",
+        (_, true) => "sugeno",
+        (true, false) => "mamdani",
+        (false, false) => "hybrid",
+    };
+    let sugeno = integral.is_empty();
+    if weighted
+        .iter()
+        .any(|o| o.defuzzifier.name() != weighted[0].defuzzifier.name())
+        || integral.iter().any(|o| {
+            o.defuzzifier.name() != integral[0].defuzzifier.name()
+                || o.aggregation != integral[0].aggregation
+        })
+    {
         return Err(unsupported(
             "outputs with different defuzzifiers or aggregations".into(),
         ));
     }
+    if kind == "hybrid" && weighted[0].defuzzifier.name() != "WeightedAverage" {
+        return Err(unsupported(
+            "a hybrid system whose Takagi-Sugeno outputs are not WeightedAverage".into(),
+        ));
+    }
     let tn = |t: Option<TNorm>| match t {
-        None | Some(TNorm::Minimum) => Ok("min"),
-        Some(TNorm::AlgebraicProduct) => Ok("prod"),
-        Some(o) => Err(unsupported(format!("T-norm {}", o.name()))),
+        None | Some(TNorm::Minimum) => Ok("min".to_string()),
+        Some(TNorm::AlgebraicProduct) => Ok("prod".to_string()),
+        Some(o) => Ok(snake(o.name())),
     };
     let sn = |s: Option<SNorm>| match s {
-        None | Some(SNorm::Maximum) => Ok("max"),
-        Some(SNorm::AlgebraicSum) => Ok("probor"),
-        Some(SNorm::UnboundedSum) => Ok("sum"),
-        Some(o) => Err(unsupported(format!("S-norm {}", o.name()))),
+        None | Some(SNorm::Maximum) => Ok::<String, FisError>("max".to_string()),
+        Some(SNorm::AlgebraicSum) => Ok("probor".to_string()),
+        Some(SNorm::UnboundedSum) => Ok("sum".to_string()),
+        Some(o) => Ok(snake(o.name())),
     };
-    let defuzz = match fis.outputs.first().map(|o| o.defuzzifier) {
+    let shown = integral.first().or(weighted.first()).copied();
+    let defuzz = match shown.map(|o| o.defuzzifier) {
         Some(Defuzzifier::Centroid { .. }) | None => "centroid",
         Some(Defuzzifier::Bisector { .. }) => "bisector",
         Some(Defuzzifier::MeanOfMaximum { .. }) => "mom",
@@ -571,17 +760,24 @@ pub fn to_string(fis: &Fis) -> Result<String, FisError> {
     let mut o = vec![
         "[System]".to_string(),
         format!("Name='{}'", fis.name),
-        format!("Type='{}'", if sugeno { "sugeno" } else { "mamdani" }),
+        format!("Type='{kind}'"),
         "Version=2.0".into(),
         format!("NumInputs={}", fis.inputs.len()),
         format!("NumOutputs={}", fis.outputs.len()),
         format!("NumRules={n_rules}"),
         format!("AndMethod='{}'", tn(first.and_then(|b| b.conjunction))?),
         format!("OrMethod='{}'", sn(first.and_then(|b| b.disjunction))?),
-        format!("ImpMethod='{}'", tn(first.and_then(|b| b.implication))?),
+        format!(
+            "ImpMethod='{}'",
+            if sugeno {
+                "prod".to_string()
+            } else {
+                tn(first.and_then(|b| b.implication))?
+            }
+        ),
         format!(
             "AggMethod='{}'",
-            sn(fis.outputs.first().and_then(|o| o.aggregation))?
+            sn(integral.first().and_then(|o| o.aggregation))?
         ),
         format!("DefuzzMethod='{defuzz}'"),
     ];
@@ -611,23 +807,26 @@ pub fn to_string(fis: &Fis) -> Result<String, FisError> {
     o.push(String::new());
     o.push("[Rules]".into());
     for r in &engine.rules {
-        let mut ins = vec![0i64; fis.inputs.len()];
+        let mut ins = vec![0.0f64; fis.inputs.len()];
         let mut conn = None;
         for n in &r.postfix {
             match n {
                 crate::rule::Node::Prop(p) => {
-                    let neg = match p.hedges.as_slice() {
-                        [] => false,
-                        [Hedge::Not] => true,
-                        _ => return Err(unsupported("hedges other than `not`".into())),
-                    };
-                    if p.term == usize::MAX || ins[p.input] != 0 {
+                    if p.output.is_some() {
                         return Err(unsupported(
-                            "`any`, or an input named twice in one rule".into(),
+                            "output variables in antecedents (a chained system)".into(),
                         ));
                     }
-                    let k = (p.term - engine.input_offsets[p.input] + 1) as i64;
-                    ins[p.input] = if neg { -k } else { k };
+                    if ins[p.input] != 0.0 {
+                        return Err(unsupported("an input named twice in one rule".into()));
+                    }
+                    ins[p.input] = if p.term == usize::MAX {
+                        0.99
+                    } else {
+                        let (neg, code) = hedge_code(&p.hedges)?;
+                        let k = (p.term - engine.input_offsets[p.input] + 1) as f64 + code;
+                        if neg { -k } else { k }
+                    };
                 }
                 c => {
                     let this = if matches!(c, crate::rule::Node::And) {
@@ -642,19 +841,13 @@ pub fn to_string(fis: &Fis) -> Result<String, FisError> {
                 }
             }
         }
-        let mut outs = vec![0i64; fis.outputs.len()];
+        let mut outs = vec![0.0f64; fis.outputs.len()];
         for c in &r.consequents {
-            if !c.hedges.is_empty() {
-                return Err(unsupported("hedges in consequents".into()));
-            }
-            outs[c.output] = c.term as i64 + 1;
+            let (neg, code) = hedge_code(&c.hedges)?;
+            let k = (c.term + 1) as f64 + code;
+            outs[c.output] = if neg { -k } else { k };
         }
-        let j = |v: &[i64]| {
-            v.iter()
-                .map(|x| x.to_string())
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let j = |v: &[f64]| v.iter().map(|x| fmt_num(*x)).collect::<Vec<_>>().join(" ");
         o.push(format!(
             "{}, {} ({}) : {}",
             j(&ins),

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::formula::Formula;
+
 /// The shape of a linguistic term. Parameters follow fuzzylite's order (see each variant);
 /// `height` scales the membership (1 unless given).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,6 +68,9 @@ pub enum Shape {
     Constant { value: f64 },
     /// Takagi-Sugeno linear output: `sum(coefficients[i] * input[i]) + coefficients[n]`.
     Linear { coefficients: Vec<f64> },
+    /// Takagi-Sugeno output given by a formula of the inputs' and outputs' names (and `x`, the
+    /// argument), e.g. `sin(inputX)/inputX` (see [`crate::formula`]).
+    Function { formula: Formula },
 }
 
 /// A named term of a variable. (serde's `flatten` cannot deny unknown fields here; the
@@ -108,7 +113,12 @@ impl Term {
     /// assert_eq!(t.membership(2.0, &[]), 0.5);
     /// ```
     pub fn membership(&self, x: f64, inputs: &[f64]) -> f64 {
-        if x.is_nan() && !matches!(self.shape, Shape::Constant { .. } | Shape::Linear { .. }) {
+        if x.is_nan()
+            && !matches!(
+                self.shape,
+                Shape::Constant { .. } | Shape::Linear { .. } | Shape::Function { .. }
+            )
+        {
             return f64::NAN;
         }
         self.height * self.shape.eval(x, inputs)
@@ -219,6 +229,7 @@ impl Shape {
             Shape::Discrete { .. } => "Discrete",
             Shape::Constant { .. } => "Constant",
             Shape::Linear { .. } => "Linear",
+            Shape::Function { .. } => "Function",
         }
     }
 
@@ -275,6 +286,7 @@ impl Shape {
             Shape::Discrete { xy } => xy.iter().flat_map(|p| [p.0, p.1]).collect(),
             Shape::Constant { value } => vec![*value],
             Shape::Linear { coefficients } => coefficients.clone(),
+            Shape::Function { .. } => vec![],
         }
     }
 
@@ -581,6 +593,14 @@ impl Shape {
                     s += c * v;
                 }
                 s
+            }
+            // Bound by the engine to [x, inputs..., outputs...]; alone, only `x` and the
+            // inputs have values (outputs read NaN).
+            Shape::Function { ref formula } => {
+                let mut v = Vec::with_capacity(1 + inputs.len());
+                v.push(x);
+                v.extend_from_slice(inputs);
+                formula.eval(&v)
             }
         }
     }
