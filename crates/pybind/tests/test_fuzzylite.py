@@ -79,3 +79,52 @@ MF2='l':'linear',[1 2 3]
     finally:
         fl.lib.abs_tolerance = saved
     assert worst_difference(fis.to_string("fll"), fis, rows) < 1e-4
+
+
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[3] / ".." / "shared" / "fuzzylite-examples"
+
+
+def _examples():
+    if not EXAMPLES.is_dir():
+        return []
+    return sorted(EXAMPLES.rglob("*.fll"))
+
+
+@pytest.mark.skipif(not EXAMPLES.is_dir(), reason=f"fuzzylite examples not found at {EXAMPLES}")
+def test_fuzzylite_reads_what_we_write_of_its_39_examples_and_evaluates_it_the_same():
+    files = _examples()
+    assert len(files) == 39
+    for f in files:
+        ours = fp.Fis.load(str(f)).to_string("fll")
+        e1 = fl.FllImporter().from_string(f.read_text())
+        e2 = fl.FllImporter().from_string(ours)
+        rows = np.loadtxt(f.with_suffix(".fld"), skiprows=1, ndmin=2)[::32]
+        for r in rows:
+            for e in (e1, e2):
+                for k, v in enumerate(e.input_variables):
+                    v.value = r[k]
+                e.process()
+            for a, b in zip(e1.output_variables, e2.output_variables):
+                assert (np.isnan(a.value) and np.isnan(b.value)) or a.value == b.value, (f.name, r)
+
+
+@pytest.mark.skipif(not EXAMPLES.is_dir(), reason=f"fuzzylite examples not found at {EXAMPLES}")
+def test_fuzzylite_mode_reproduces_a_dataset_through_python_and_the_cli(cli, tmp_path):
+    f = EXAMPLES / "mamdani" / "Laundry.fll"
+    data = np.loadtxt(f.with_suffix(".fld"), skiprows=1, ndmin=2)
+    fis = fp.Fis.load(str(f))
+    out = fis.evaluate_batch(data[:, :2], mode="fuzzylite")
+    assert np.nanmax(np.abs(out - data[:, 2:])) < 1e-9
+    # Exact mode reads MeanOfMaximum over every maximum, fuzzylite over the first plateau.
+    assert np.nanmax(np.abs(fis.evaluate_batch(data[:, :2]) - data[:, 2:])) > 1.0
+    row = {"Load": float(data[7, 0]), "Dirt": float(data[7, 1])}
+    assert fis.evaluate(row, mode="fuzzylite")["Detergent"] == pytest.approx(data[7, 2], abs=1e-9)
+    with pytest.raises(fp.ParameterError, match="unknown mode `matlab`"):
+        fis.evaluate(row, mode="matlab")
+    csv = tmp_path / "rows.csv"
+    csv.write_text("Load,Dirt\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in data[:50, :2]) + "\n")
+    p = cli("fis", "eval", f, "--input", csv, "--mode", "fuzzylite")
+    got = np.loadtxt(p.stdout.splitlines()[1:], delimiter=",", ndmin=2)
+    assert np.nanmax(np.abs(got - data[:50, 2:])) < 1e-9
+    bad = cli("fis", "eval", f, "--input", csv, "--mode", "nope", check=False)
+    assert bad.returncode != 0 and "--mode: unknown mode `nope`" in bad.stderr
