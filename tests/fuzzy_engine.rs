@@ -289,3 +289,73 @@ proptest! {
         prop_assert!(a.is_nan() || (0.0..=10.0).contains(&a));
     }
 }
+
+#[test]
+fn exact_mode_integrates_smooth_aggregates_without_a_resolution() {
+    // Probabilistic aggregation of clipped Gaussian and bell terms: not piecewise linear. The
+    // reference is the same aggregate written out here and integrated by Simpson's rule on
+    // 2 million intervals (error far below 1e-12 of the range for these smooth pieces).
+    use fuzzypilot_fuzzy::{Engine, Mode, fll};
+    let text = "Engine: smooth
+InputVariable: a
+  range: 0 1
+  term: lo Triangle 0 0 1
+  term: hi Triangle 0 1 1
+OutputVariable: y
+  range: 0 10
+  aggregation: AlgebraicSum
+  defuzzifier: DEF
+  term: left Gaussian 3 1.2
+  term: right Bell 7 1.5 2
+RuleBlock: r
+  conjunction: Minimum
+  implication: Minimum
+  rule: if a is lo then y is left
+  rule: if a is hi then y is right
+";
+    let gauss = |x: f64| (-(x - 3.0f64).powi(2) / (2.0 * 1.44)).exp();
+    let bell = |x: f64| 1.0 / (1.0 + ((x - 7.0) / 1.5f64).abs().powf(4.0));
+    for a in [0.2, 0.5, 0.85] {
+        let agg = |x: f64| {
+            let (p, q) = ((1.0f64 - a).min(gauss(x)), a.min(bell(x)));
+            p + q - p * q
+        };
+        let n = 2_000_000;
+        let h = 10.0 / n as f64;
+        let (mut area, mut moment) = (0.0, 0.0);
+        let mut cum = Vec::with_capacity(n + 1);
+        cum.push(0.0);
+        for i in 0..n {
+            let (x0, x1) = (i as f64 * h, (i + 1) as f64 * h);
+            let xm = 0.5 * (x0 + x1);
+            let s = h / 6.0 * (agg(x0) + 4.0 * agg(xm) + agg(x1));
+            area += s;
+            moment += h / 6.0 * (x0 * agg(x0) + 4.0 * xm * agg(xm) + x1 * agg(x1));
+            cum.push(area);
+        }
+        let k = cum.iter().position(|c| *c >= 0.5 * area).unwrap();
+        let bisector = (k - 1) as f64 * h + (0.5 * area - cum[k - 1]) / (cum[k] - cum[k - 1]) * h;
+        for (def, want, tol) in [
+            ("Centroid", moment / area, 1e-11),
+            ("Bisector", bisector, 1e-9),
+        ] {
+            let fis = fll::parse_str(&text.replace("DEF", def), "smooth.fll").unwrap();
+            let e = Engine::new(fis).unwrap();
+            let (mut ws, mut out) = (e.workspace(), [0.0]);
+            e.evaluate_mode(&[a], &mut ws, &mut out, Mode::Exact)
+                .unwrap();
+            assert!(
+                (out[0] - want).abs() < tol * 10.0,
+                "{def} at {a}: {} vs {want}",
+                out[0]
+            );
+            // The file's resolution does not matter in exact mode.
+            let fis = fll::parse_str(&text.replace("DEF", &format!("{def} 37")), "s.fll").unwrap();
+            let e = Engine::new(fis).unwrap();
+            let mut o2 = [0.0];
+            e.evaluate_mode(&[a], &mut e.workspace(), &mut o2, Mode::Exact)
+                .unwrap();
+            assert_eq!(o2[0].to_bits(), out[0].to_bits());
+        }
+    }
+}

@@ -476,6 +476,7 @@ pub(crate) fn maxima_exact(segs: &[Seg]) -> (f64, f64) {
 }
 
 /// fuzzylite's numeric centroid: midpoint rule with `n` samples.
+#[cfg(test)]
 pub(crate) fn centroid_numeric(f: impl Fn(f64) -> f64, min: f64, max: f64, n: u32) -> f64 {
     let dx = (max - min) / n as f64;
     let (mut area, mut moment) = (0.0, 0.0);
@@ -489,6 +490,7 @@ pub(crate) fn centroid_numeric(f: impl Fn(f64) -> f64, min: f64, max: f64, n: u3
 }
 
 /// Numeric bisector: midpoint sums, the crossing of half the area interpolated in its sample.
+#[cfg(test)]
 pub(crate) fn bisector_numeric(f: impl Fn(f64) -> f64, min: f64, max: f64, n: u32) -> f64 {
     let dx = (max - min) / n as f64;
     let ys: Vec<f64> = (0..n).map(|i| f(min + (i as f64 + 0.5) * dx)).collect();

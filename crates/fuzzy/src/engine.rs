@@ -5,6 +5,7 @@ use crate::error::FisError;
 use crate::fast::FastRules;
 use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis, WeightedKind};
 use crate::norm::{Hedge, SNorm, TNorm};
+use crate::quadrature;
 use crate::rule::{CompiledRule, Names, Node, parse_rule};
 use crate::sampled;
 use crate::term::{self, Shape, Term};
@@ -911,9 +912,21 @@ impl Engine {
             d => {
                 let n = d.resolution().unwrap_or(DEFAULT_RESOLUTION);
                 let f = |x: f64| self.aggregated(o, ws, x);
+                // Areas need no samples: adaptive quadrature from the terms' characteristic
+                // points (their parameters) to a relative 1e-12.
+                let splits = || -> Vec<f64> {
+                    ws.fired[o]
+                        .iter()
+                        .flat_map(|fd| v.terms[fd.term].shape.params())
+                        .collect()
+                };
                 match d {
-                    Defuzzifier::Centroid { .. } => defuzz::centroid_numeric(f, v.min, v.max, n),
-                    Defuzzifier::Bisector { .. } => defuzz::bisector_numeric(f, v.min, v.max, n),
+                    Defuzzifier::Centroid { .. } => {
+                        quadrature::centroid(f, v.min, v.max, &splits())
+                    }
+                    Defuzzifier::Bisector { .. } => {
+                        quadrature::bisector(f, v.min, v.max, &splits())
+                    }
                     Defuzzifier::SmallestOfMaximum { .. } => {
                         defuzz::maxima_numeric(f, v.min, v.max, n).0
                     }

@@ -59,6 +59,7 @@ pub mod formula;
 pub mod matlab;
 mod model;
 mod norm;
+mod quadrature;
 mod rule;
 pub mod sampled;
 mod term;
