@@ -915,10 +915,16 @@ impl Engine {
                 // Areas need no samples: adaptive quadrature from the terms' characteristic
                 // points (their parameters) to a relative 1e-12.
                 let splits = || -> Vec<f64> {
-                    ws.fired[o]
-                        .iter()
-                        .flat_map(|fd| v.terms[fd.term].shape.params())
-                        .collect()
+                    let mut pts = Vec::new();
+                    for fd in &ws.fired[o] {
+                        let t = &v.terms[fd.term];
+                        pts.extend(t.shape.params());
+                        // A minimum implication clips the term: split where it is cut.
+                        if self.implication(fd) == TNorm::Minimum && self.hedges(fd).is_empty() {
+                            quadrature::crossings(t, fd.degree, &mut pts);
+                        }
+                    }
+                    pts
                 };
                 match d {
                     Defuzzifier::Centroid { .. } => {

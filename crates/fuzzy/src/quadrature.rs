@@ -2,7 +2,11 @@
 //! sigmoid terms; probabilistic or Einstein aggregation; hedges): adaptive Gauss-Kronrod
 //! (7-point Gauss inside 15-point Kronrod) between the terms' characteristic points, each
 //! piece halved until its two estimates agree to a relative 1e-12 of the whole integral. The
-//! kinks where an activation level clips a term are found by the subdivision itself.
+//! kinks where an activation level clips a term are split at where they are known in closed
+//! form ([`crossings`]) and found by the subdivision otherwise.
+
+use crate::sampled;
+use crate::term::{Shape, Term};
 
 /// Kronrod abscissae on [-1, 1] (the positive half; index 1, 3, 5 are also Gauss nodes) and
 /// weights, from the standard G7-K15 table.
@@ -37,29 +41,107 @@ const WG: [f64; 4] = [
 /// Relative tolerance of every integral, against the whole.
 pub const REL_TOL: f64 = 1e-12;
 
-/// One GK15 step on [a, b] for the area and the first moment: (area, moment, error bound).
+/// One GK15 step on [a, b] for the area and the first moment: (area, moment, error). The
+/// error is QUADPACK's estimate: |K15 - G7| scaled by the integrand's variation, which is far
+/// closer to the Kronrod sum's true error than |K15 - G7| itself.
 fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64, f64) {
     let c = 0.5 * (a + b);
     let h = 0.5 * (b - a);
-    let fc = f(c);
-    let (mut k_area, mut k_mom) = (WK[7] * fc, WK[7] * fc * c);
-    let (mut g_area, mut g_mom) = (WG[3] * fc, WG[3] * fc * c);
+    let mut ys = [0.0f64; 15];
+    let mut xs = [0.0f64; 15];
+    xs[7] = c;
+    ys[7] = f(c);
     for i in 0..7 {
         let dx = h * XK[i];
-        let (x1, x2) = (c - dx, c + dx);
-        let (y1, y2) = (f(x1), f(x2));
-        k_area += WK[i] * (y1 + y2);
-        k_mom += WK[i] * (y1 * x1 + y2 * x2);
-        if i % 2 == 1 {
-            g_area += WG[i / 2] * (y1 + y2);
-            g_mom += WG[i / 2] * (y1 * x1 + y2 * x2);
+        xs[i] = c - dx;
+        xs[14 - i] = c + dx;
+        ys[i] = f(xs[i]);
+        ys[14 - i] = f(xs[14 - i]);
+    }
+    let w = |i: usize| WK[i.min(14 - i)];
+    let (mut k_area, mut k_mom, mut g_area, mut g_mom) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..15 {
+        k_area += w(i) * ys[i];
+        k_mom += w(i) * ys[i] * xs[i];
+        let j = i.min(14 - i);
+        if j % 2 == 1 || j == 7 {
+            let wg = WG[j / 2];
+            g_area += wg * ys[i];
+            g_mom += wg * ys[i] * xs[i];
         }
     }
+    let mean = 0.5 * k_area;
+    let resasc: f64 = (0..15).map(|i| w(i) * (ys[i] - mean).abs()).sum::<f64>() * h;
+    let scale = |raw: f64| {
+        if resasc > 0.0 && raw > 0.0 {
+            resasc * (200.0 * raw / resasc).powf(1.5).min(1.0)
+        } else {
+            raw
+        }
+    };
     let (area, mom) = (k_area * h, k_mom * h);
-    let err = ((k_area - g_area) * h)
-        .abs()
-        .max(((k_mom - g_mom) * h).abs() / c.abs().max(h).max(1.0));
+    let e_area = scale(((k_area - g_area) * h).abs());
+    let e_mom = ((k_mom - g_mom) * h).abs() / c.abs().max(h).max(1.0);
+    let err = e_area.max(scale(e_mom));
     (area, mom, err)
+}
+
+/// Where a term's membership crosses `level` (the kinks of `min(level, membership)`), for the
+/// shapes whose inverse has a closed form; other shapes leave their kinks to the subdivision.
+pub(crate) fn crossings(t: &Term, level: f64, out: &mut Vec<f64>) {
+    if t.height.is_nan() || t.height <= 0.0 {
+        return;
+    }
+    let u = level / t.height;
+    if u.is_nan() || u <= 0.0 || u >= 1.0 {
+        return;
+    }
+    let l = (-2.0 * u.ln()).sqrt();
+    match t.shape {
+        Shape::Triangle { a, b, c } => out.extend([a + u * (b - a), c - u * (c - b)]),
+        Shape::Trapezoid { a, b, c, d } => out.extend([a + u * (b - a), d - u * (d - c)]),
+        Shape::Gaussian { mean, sd } => out.extend([mean - sd.abs() * l, mean + sd.abs() * l]),
+        Shape::GaussianProduct {
+            mean_a,
+            sd_a,
+            mean_b,
+            sd_b,
+        } => out.extend([mean_a - sd_a.abs() * l, mean_b + sd_b.abs() * l]),
+        Shape::Bell {
+            center,
+            width,
+            slope,
+        } if slope != 0.0 => {
+            let d = width.abs() * (1.0 / u - 1.0).powf(1.0 / (2.0 * slope));
+            out.extend([center - d, center + d]);
+        }
+        Shape::Cosine { center, width } => {
+            let d = width / std::f64::consts::TAU * (2.0 * u - 1.0).acos();
+            out.extend([center - d, center + d]);
+        }
+        Shape::Spike { center, width } => {
+            let d = width.abs() / 10.0 * (-u.ln());
+            out.extend([center - d, center + d]);
+        }
+        Shape::PiShape {
+            bottom_left,
+            top_left,
+            top_right,
+            bottom_right,
+        } => {
+            let s = Shape::SShape {
+                start: bottom_left,
+                end: top_left,
+            };
+            let z = Shape::ZShape {
+                start: top_right,
+                end: bottom_right,
+            };
+            out.extend(sampled::tsukamoto(&s, u));
+            out.extend(sampled::tsukamoto(&z, u));
+        }
+        ref s => out.extend(sampled::tsukamoto(s, u)),
+    }
 }
 
 /// A converged piece: `[a, b]`, its area and first moment.
@@ -79,8 +161,8 @@ pub(crate) fn integrate(f: impl Fn(f64) -> f64, min: f64, max: f64, splits: &[f6
         .copied()
         .filter(|x| x.is_finite() && *x > min && *x < max)
         .collect();
-    // A few uniform cuts as well, so that no narrow feature falls between two nodes unseen.
-    pts.extend((1..16).map(|k| min + (max - min) * f64::from(k) / 16.0));
+    // Quarter cuts as well, so that a feature away from every parameter is not missed.
+    pts.extend((1..4).map(|k| min + (max - min) * f64::from(k) / 4.0));
     pts.push(min);
     pts.push(max);
     pts.sort_by(f64::total_cmp);

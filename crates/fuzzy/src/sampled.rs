@@ -208,7 +208,7 @@ mod tests {
         assert_eq!(largest_of_maximum(f, 0.0, 10.0, 10), 3.5);
         assert_eq!(mean_of_maximum(f, 0.0, 10.0, 10), 3.0);
         // Two plateaus of equal height: the mean of maximum takes the first only.
-        let g = |x: f64| if x < 2.0 || x > 8.0 { 1.0 } else { 0.2 };
+        let g = |x: f64| if (2.0..=8.0).contains(&x) { 0.2 } else { 1.0 };
         assert_eq!(mean_of_maximum(g, 0.0, 10.0, 10), 1.0);
         // The bisector of a symmetric set is its centre.
         let tri = |x: f64| (1.0 - (x - 5.0).abs() / 5.0).max(0.0);
