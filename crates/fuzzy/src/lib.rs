@@ -8,11 +8,14 @@
 //!   immutable, `Send + Sync` engine with names resolved to indices.
 //! * Each thread evaluates with its own [`Workspace`] (scratch buffers and the previous outputs
 //!   for `lock_previous`), so rayon threads share one engine without locks.
-//! * Centroid, bisector and the maxima defuzzifiers are exact (closed form over breakpoints)
-//!   when the aggregate is piecewise linear: max aggregation, min or product implication,
-//!   Triangle / Trapezoid / Rectangle / Ramp / Discrete terms, no consequent hedges. Otherwise
-//!   they integrate numerically like fuzzylite, at the file's resolution or
-//!   [`DEFAULT_RESOLUTION`].
+//! * Two evaluation [`Mode`]s. `Exact` (the default) is resolution-free. Centroid, bisector and
+//!   the maxima defuzzifiers have closed forms over breakpoints when the aggregate is piecewise
+//!   linear: max aggregation, min or product implication, Triangle / Trapezoid / Rectangle /
+//!   Ramp / Discrete terms, no consequent hedges. Otherwise centroid and bisector come from
+//!   adaptive Gauss-Kronrod quadrature to a relative 1e-12, and the maxima from the file's
+//!   resolution or [`DEFAULT_RESOLUTION`] samples. `Fuzzylite` integrates as fuzzylite does
+//!   ([`sampled`]), and reproduces the datasets of all 39 of its example systems
+//!   (docs/fuzzylite.md).
 //! * Rule bases of plain conjunctions into max-aggregated outputs (most Mamdani systems, the
 //!   paper's controller among them) run on a compact rule table that skips rules whose first
 //!   proposition is zero; it gives the general rule loop's results bit for bit (tested). The
@@ -47,6 +50,9 @@
 //! let mut out = [0.0];
 //! engine.evaluate(&[5.0], &mut ws, &mut out).unwrap();
 //! // both rules at 0.5: (0.5 * 5 + 0.5 * (2 * 5 + 10)) / 1
+//! assert!((out[0] - 12.5).abs() < 1e-12);
+//! // A weighted system does not sample, so fuzzylite's way gives the same.
+//! engine.evaluate_mode(&[5.0], &mut ws, &mut out, fuzzypilot_fuzzy::Mode::Fuzzylite).unwrap();
 //! assert!((out[0] - 12.5).abs() < 1e-12);
 //! ```
 
