@@ -55,7 +55,12 @@ const FUNCTIONS: &[(&str, usize)] = &[
 struct Parser<'a> {
     s: &'a [u8],
     pos: usize,
+    depth: usize,
 }
+
+/// Deepest nesting of parentheses, calls and unary signs a formula may have (the parser
+/// recurses; a hostile file must not exhaust the stack).
+const MAX_DEPTH: usize = 64;
 
 impl Parser<'_> {
     fn skip(&mut self) {
@@ -104,6 +109,16 @@ impl Parser<'_> {
 
     // unary := ('-' | '+') unary | power
     fn unary(&mut self) -> Result<Node, String> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(self.err(&format!("formula nested deeper than {MAX_DEPTH}")));
+        }
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+
+    fn unary_inner(&mut self) -> Result<Node, String> {
         if self.eat(b'-') {
             return Ok(Node::Neg(Box::new(self.unary()?)));
         }
@@ -216,6 +231,7 @@ impl Formula {
         let mut p = Parser {
             s: text.as_bytes(),
             pos: 0,
+            depth: 0,
         };
         let root = p.sum()?;
         if p.peek().is_some() {
@@ -396,5 +412,8 @@ mod tests {
             "unknown variable `y`"
         );
         assert_eq!(f.variables(), ["x", "y"]);
+        let deep = format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000));
+        assert!(Formula::parse(&deep).unwrap_err().contains("nested deeper than 64"));
+        assert!(Formula::parse(&"-".repeat(100_000)).is_err());
     }
 }
