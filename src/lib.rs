@@ -8,7 +8,7 @@
 //! ```
 //! use fuzzypilot::{run_study, summarize, StudyConfig, StudySpec, PlannerKind};
 //! use fuzzypilot_sim::Density;
-//! let spec = StudySpec { runs: 2, densities: vec![Density::Simple], planners: vec![PlannerKind::Optimal], seed: 1 };
+//! let spec = StudySpec { runs: 2, densities: vec![Density::Simple], planners: vec![PlannerKind::Optimal], seed: 1, first: 0 };
 //! let rows = run_study(&spec, &StudyConfig::default(), &Default::default(), |_| Ok(())).unwrap();
 //! assert_eq!(rows.len(), 2);
 //! let s = summarize(&rows, 1, 2);

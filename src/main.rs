@@ -176,6 +176,7 @@ fn montecarlo(
             PlannerKind::parse(s).map_err(|e| e.to_string())
         })?,
         seed,
+        first: 0,
     };
     spec.validate()?;
     if threads == Some(0) {

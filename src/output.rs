@@ -17,13 +17,16 @@ fn complete_lines(text: &str) -> &str {
 pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, StudyError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
-    let complete = complete_lines(&text);
+    parse_rows(&text, &path.display().to_string())
+}
+
+/// The rows of runs.csv text from `source` (named in errors); a truncated last line is dropped.
+pub fn parse_rows(text: &str, source: &str) -> Result<Vec<RunRow>, StudyError> {
+    let complete = complete_lines(text);
     let mut rdr = csv::Reader::from_reader(complete.as_bytes());
     let mut rows = Vec::new();
     for (i, r) in rdr.deserialize::<RunRow>().enumerate() {
-        rows.push(
-            r.map_err(|e| StudyError::Io(format!("{}: row {}: {e}", path.display(), i + 2)))?,
-        );
+        rows.push(r.map_err(|e| StudyError::Io(format!("{source}: row {}: {e}", i + 2)))?);
     }
     Ok(rows)
 }

@@ -144,6 +144,9 @@ pub struct StudySpec {
     pub planners: Vec<PlannerKind>,
     /// Master seed.
     pub seed: u64,
+    /// Index of the first environment of each density (a chunk of a larger study: indices
+    /// `first..first + runs`, with the seeds the whole study would give them).
+    pub first: u64,
 }
 
 impl Default for StudySpec {
@@ -153,6 +156,7 @@ impl Default for StudySpec {
             densities: Density::ALL.to_vec(),
             planners: PlannerKind::ALL.to_vec(),
             seed: 0,
+            first: 0,
         }
     }
 }
@@ -394,7 +398,7 @@ pub fn run_study(
     let jobs: Vec<(Density, u64)> = spec
         .densities
         .iter()
-        .flat_map(|&d| (0..spec.runs as u64).map(move |i| (d, i)))
+        .flat_map(|&d| (spec.first..spec.first + spec.runs as u64).map(move |i| (d, i)))
         .filter(|k| !skip.contains(k))
         .collect();
     let (tx, rx) = std::sync::mpsc::channel::<Result<Vec<RunRow>, StudyError>>();

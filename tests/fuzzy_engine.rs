@@ -359,3 +359,46 @@ RuleBlock: r
         }
     }
 }
+
+#[test]
+fn a_system_mixing_tsukamoto_and_sugeno_outputs_survives_fis() {
+    // Found by the parse_fis fuzzer: written as Type='tsukamoto', the Constant output must
+    // still read as Takagi-Sugeno.
+    use fuzzypilot_fuzzy::{Engine, Format, fll, load_str, to_string};
+    let fis = fll::parse_str(
+        "Engine: mix
+InputVariable: x
+  range: 0 1
+  term: lo Triangle 0 0 1
+  term: hi Triangle 0 1 1
+OutputVariable: c
+  range: 0 10
+  defuzzifier: WeightedAverage
+  term: a Constant 2
+  term: b Constant 8
+OutputVariable: s
+  range: 0 1
+  defuzzifier: WeightedAverage
+  term: up Sigmoid 0.5 12
+  term: down Ramp 1 0
+RuleBlock:
+  conjunction: Minimum
+  rule: if x is lo then c is a and s is down
+  rule: if x is hi then c is b and s is up
+",
+        "mix.fll",
+    )
+    .unwrap();
+    let e = Engine::new(fis).unwrap();
+    let text = to_string(e.fis(), Format::Fis).unwrap();
+    assert!(text.contains("Type='tsukamoto'"), "{text}");
+    let back = Engine::new(load_str(&text, Format::Fis, "mix.fis").unwrap()).unwrap();
+    for x in [0.1, 0.4, 0.77] {
+        let (mut o1, mut o2) = ([0.0; 2], [0.0; 2]);
+        e.evaluate(&[x], &mut e.workspace(), &mut o1).unwrap();
+        back.evaluate(&[x], &mut back.workspace(), &mut o2).unwrap();
+        assert_eq!(o1, o2);
+        // Takagi-Sugeno by hand: degrees 1 - x and x.
+        assert!((o1[0] - ((1.0 - x) * 2.0 + x * 8.0)).abs() < 1e-12);
+    }
+}

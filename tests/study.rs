@@ -12,6 +12,7 @@ fn spec(runs: usize) -> StudySpec {
         densities: Density::ALL.to_vec(),
         planners: PlannerKind::ALL.to_vec(),
         seed: 42,
+        first: 0,
     }
 }
 

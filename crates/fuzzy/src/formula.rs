@@ -413,7 +413,11 @@ mod tests {
         );
         assert_eq!(f.variables(), ["x", "y"]);
         let deep = format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000));
-        assert!(Formula::parse(&deep).unwrap_err().contains("nested deeper than 64"));
+        assert!(
+            Formula::parse(&deep)
+                .unwrap_err()
+                .contains("nested deeper than 64")
+        );
         assert!(Formula::parse(&"-".repeat(100_000)).is_err());
     }
 }

@@ -165,15 +165,8 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
         "wtsum" => Defuzzifier::WeightedSum { kind: None },
         _ => return Err(perr(dl, format!("unknown DefuzzMethod `{dm}`"))),
     };
-    let defuzz = match (kind.as_str(), defuzz) {
-        ("tsukamoto", Defuzzifier::WeightedAverage { .. }) => Defuzzifier::WeightedAverage {
-            kind: Some(WeightedKind::Tsukamoto),
-        },
-        ("tsukamoto", Defuzzifier::WeightedSum { .. }) => Defuzzifier::WeightedSum {
-            kind: Some(WeightedKind::Tsukamoto),
-        },
-        (_, d) => d,
-    };
+    // A tsukamoto system's outputs read each term by its kind (Automatic): monotonic terms by
+    // Tsukamoto's inverse, Constant / Linear / Function ones as Takagi-Sugeno.
     if sugeno != defuzz.is_weighted() {
         return Err(perr(
             dl,

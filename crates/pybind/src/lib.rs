@@ -575,7 +575,7 @@ fn redefined_cells<'py>(
 
 /// Runs the Monte Carlo study; returns `(columns dict, summary JSON text, tables text)`.
 #[pyfunction]
-#[pyo3(signature = (runs=300, seed=0, planners=None, densities=None, threads=None, config=None))]
+#[pyo3(signature = (runs=300, seed=0, planners=None, densities=None, threads=None, config=None, first=0))]
 fn montecarlo<'py>(
     py: Python<'py>,
     runs: usize,
@@ -584,6 +584,7 @@ fn montecarlo<'py>(
     densities: Option<Vec<String>>,
     threads: Option<usize>,
     config: Option<PathBuf>,
+    first: u64,
 ) -> PyResult<(Bound<'py, PyDict>, String, String)> {
     guard(|| {
         let planners = match planners {
@@ -611,6 +612,7 @@ fn montecarlo<'py>(
             densities,
             planners,
             seed,
+            first,
         };
         let rows = py
             .detach(move || -> Result<_, StudyError> {
@@ -674,6 +676,19 @@ fn montecarlo<'py>(
 }
 
 /// The paper's controller as FLL text.
+/// Summary JSON and printed tables of runs.csv text (rows of any study or campaign):
+/// `(summary_json, tables)`.
+#[pyfunction]
+fn summarize_csv(text: &str, seed: u64, runs: usize) -> PyResult<(String, String)> {
+    guard(|| {
+        let rows = fuzzypilot::output::parse_rows(text, "runs.csv").map_err(study_err)?;
+        let summary = summarize(&rows, seed, runs);
+        let json =
+            serde_json::to_string(&summary).map_err(|e| FuzzyPilotError::new_err(e.to_string()))?;
+        Ok((json, render_tables(&summary)))
+    })
+}
+
 /// For the test suite only: panics inside a guarded entry point (and in a thread without the
 /// GIL, as the long calls run), to check that the panic arrives as `InternalError`.
 #[pyfunction]
@@ -707,5 +722,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ParameterError", py.get_type::<ParameterError>())?;
     m.add("InternalError", py.get_type::<InternalError>())?;
     m.add_function(wrap_pyfunction!(_selftest_panic, m)?)?;
+    m.add_function(wrap_pyfunction!(summarize_csv, m)?)?;
     Ok(())
 }

@@ -57,7 +57,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 def __getattr__(name: str):
     # PEP 562: `fp.plot` (and `fp.tune`) load on first use, so matplotlib stays optional and
     # both `import fuzzypilot.plot` and `fp.plot.trajectory(...)` work.
-    if name in ("plot", "tune"):
+    if name in ("plot", "tune", "campaign"):
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
@@ -111,10 +111,12 @@ class StudyResult:
 
 def montecarlo(runs: int = 300, seed: int = 0, planners: Optional[Sequence[str]] = None,
                densities: Optional[Sequence[str]] = None, threads: Optional[int] = None,
-               config: Optional[PathLike] = None) -> StudyResult:
+               config: Optional[PathLike] = None, first: int = 0) -> StudyResult:
     """Runs the paper's study: ``runs`` environments per density, every planner on each.
 
-    The same arguments give the same numbers as ``fuzzypilot montecarlo``.
+    The same arguments give the same numbers as ``fuzzypilot montecarlo``. ``first`` starts at
+    environment ``first`` of each density (a chunk of a larger study, with the seeds the whole
+    study gives those environments).
     """
     cols, summary, tables = _core.montecarlo(
         runs, seed,
@@ -122,6 +124,7 @@ def montecarlo(runs: int = 300, seed: int = 0, planners: Optional[Sequence[str]]
         None if densities is None else list(densities),
         threads,
         None if config is None else str(config),
+        first,
     )
     try:
         import pandas as pd
