@@ -215,3 +215,36 @@ def failures(study, *, per_mode: int = 3, planner: Optional[str] = None, config=
             ax.set_ylabel("")
     fig.tight_layout()
     return fig
+
+
+def sweep(table, key: str, *, planners: Optional[Sequence[str]] = None, density: Optional[str] = None):
+    """Failure rate against a swept config key (a ``fuzzypilot.campaign.run_sweep`` table), one
+    line per planner, with Wilson 95 % intervals; ``density`` keeps one density."""
+    plt = _plt()
+    rows = table if density is None else table[table["density"] == density]
+    planners = list(planners or [p for p in ("flc", "apf", "dwa", "vfh", "tangentbug")
+                                 if p in set(rows["planner"])])
+    z = 1.959963984540054
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for p in planners:
+        sel = rows[rows["planner"] == p]
+        xs, ys, lo, hi = [], [], [], []
+        for x, part in sel.groupby(key, sort=True):
+            n = len(part)
+            k = int((part["outcome"] != "reached").sum())
+            q = k / n
+            den = 1 + z * z / n
+            c = (q + z * z / (2 * n)) / den
+            h = z * ((q * (1 - q) / n + z * z / (4 * n * n)) ** 0.5) / den
+            xs.append(x)
+            ys.append(100 * q)
+            lo.append(100 * max(0.0, c - h))
+            hi.append(100 * min(1.0, c + h))
+        line, = ax.plot(xs, ys, "o-", label=p)
+        ax.fill_between(xs, lo, hi, color=line.get_color(), alpha=0.2)
+    ax.set_xlabel(key)
+    ax.set_ylabel("failure rate (%)")
+    ax.set_title("failure rate with 95 % intervals" + (f" ({density})" if density else ""))
+    ax.legend()
+    fig.tight_layout()
+    return fig

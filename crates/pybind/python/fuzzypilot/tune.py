@@ -154,10 +154,16 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
          runs: int = 30, seed: int = 1000, densities: Optional[Sequence[str]] = None,
          weights: Sequence[float] = (1.0, 0.1, 0.01), config: Optional[str] = None,
          storage: Optional[str] = None, study_name: Optional[str] = None, out: str = "tune",
-         threads: Optional[int] = None, sigma: float = 0.3, progress: bool = True) -> dict:
+         threads: Optional[int] = None, sigma: float = 0.3, progress: bool = True,
+         client=None, batch: Optional[int] = None) -> dict:
     """Runs (or resumes) a tuning study; returns the best trial's scores and writes into
     ``out``: ``best.fll`` (FLC) or ``best_apf.toml`` (APF), ``trials.csv``, ``objective.png``
-    and, for the FLC, ``membership.png`` (tuned against original)."""
+    and, for the FLC, ``membership.png`` (tuned against original).
+
+    With a dask ``client`` (``fuzzypilot.campaign.connect()``), ``batch`` trials at a time
+    (default: CMA-ES's population) are asked of the sampler, their studies run together on the
+    cluster as campaign chunks, and then told: CMA-ES updates once per population, so this
+    draws the same trials as the one-at-a-time loop."""
     import optuna
 
     if target not in ("flc", "apf"):
@@ -239,7 +245,7 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
 
     work = Path(tempfile.mkdtemp(prefix="fuzzypilot-tune-"))
 
-    def evaluate(params: Dict[str, float], tag: str) -> Dict[str, float]:
+    def trial_config(params: Dict[str, float], tag: str) -> Path:
         cfg_path = work / f"{tag}.toml"
         if target == "flc":
             zs, k = [], 0
@@ -252,6 +258,10 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
             _write_config(base, cfg_path, fll, None)
         else:
             _write_config(base, cfg_path, None, {g: math.exp(params[g]) for g in names})
+        return cfg_path
+
+    def evaluate(params: Dict[str, float], tag: str) -> Dict[str, float]:
+        cfg_path = trial_config(params, tag)
         study_runs = fp.montecarlo(runs=runs, seed=seed, planners=[target], densities=densities,
                                    threads=threads, config=str(cfg_path)).runs
         return score(study_runs, weights)
@@ -271,9 +281,28 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
         from tqdm import tqdm
 
         bar = tqdm(total=trials, initial=done, desc=f"tuning {target}", unit="trial")
+    popsize = 4 + math.floor(3 * math.log(len(names)))
     while done < trials:
-        study.sampler = sampler_for(len(study.trials))
-        study.optimize(objective, n_trials=1)
+        # The baseline (trial 0) goes alone: the sampler learns the search space from it.
+        if client is None or done == 0:
+            study.sampler = sampler_for(len(study.trials))
+            study.optimize(objective, n_trials=1)
+        else:
+            from . import campaign
+
+            asked = []
+            for _ in range(min(batch or popsize, trials - done)):
+                study.sampler = sampler_for(len(study.trials))
+                t = study.ask()
+                asked.append((t, {n: t.suggest_float(n, *bounds[n]) for n in names}))
+            tables = campaign.run_many(client, [
+                dict(runs=runs, seed=seed, planners=[target], densities=densities,
+                     config=str(trial_config(p, f"trial{t.number}"))) for t, p in asked])
+            for (t, _), table in zip(asked, tables):
+                s = score(table, weights)
+                for k, v in s.items():
+                    t.set_user_attr(k, v)
+                study.tell(t, s["objective"])
         done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
         if bar is not None:
             bar.n = done

@@ -1,0 +1,430 @@
+"""Campaigns beyond one machine: studies and sweeps on dask.distributed (docs/cluster.md).
+
+    python -m fuzzypilot.campaign study --runs 300 --seed 0 [--scheduler tcp://HOST:8786]
+    python -m fuzzypilot.campaign sweep --grid uav.r_s=40,50,60 --runs 100 [--scheduler ...]
+
+A study is cut into chunks of environments (a density and an index range). Each chunk is one
+task: the worker builds every Rust object from the seed and the config text it receives (no
+PyO3 object travels), runs ``fp.montecarlo`` on its own thread budget with the GIL released,
+and returns the rows. The rows are the ones the whole study gives: the same table as
+``fp.montecarlo`` and the CLI's runs.csv, bit for bit, for any number of workers and any chunk
+size. With ``out=`` the rows are appended to a file as chunks finish; rerunning with the same
+``out`` keeps the complete chunks and computes only the others. Installed by
+``pip install "./crates/pybind[cluster]"``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import os
+import sys
+import tempfile
+import tomllib
+import uuid
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import fuzzypilot as fp
+
+DENSITIES = ("simple", "moderate", "complex")
+PLANNERS = ("optimal", "flc", "apf")
+# The order of runs.csv: density, environment, planner (the Rust enums' order).
+_DENSITY_RANK = {d: k for k, d in enumerate(DENSITIES)}
+_PLANNER_RANK = {p: k for k, p in enumerate(("optimal", "flc", "apf", "dwa", "vfh", "tangentbug"))}
+_COLUMNS = ["density", "env_index", "env_seed", "planner", "outcome", "distance_m",
+            "control_effort", "optimal_length_m", "optimality", "obstacle_area_frac", "steps",
+            "time_s", "min_clearance_m", "targets_reached", "failure_mode"]
+_UNSIGNED = ("env_index", "env_seed", "steps", "targets_reached")
+
+
+class CampaignError(fp.FuzzyPilotError):
+    """A campaign could not run: no scheduler, a failed chunk (named), bad arguments."""
+
+
+# --- what travels: config text and the controller's text -----------------------------------
+
+def _bundle(config: Optional[Any]) -> Dict[str, Any]:
+    """The config as a TOML table plus the controller file's text, read here once, so that
+    workers on other machines need no shared file system."""
+    if config is None:
+        return {"table": {}, "controller": None}
+    if isinstance(config, dict):
+        table, base = json.loads(json.dumps(config)), Path.cwd()
+    else:
+        path = Path(config)
+        try:
+            table = tomllib.loads(path.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as e:
+            raise CampaignError(f"{path}: {e}") from None
+        base = path.parent
+    controller = None
+    if "controller" in table:
+        c = Path(table.pop("controller"))
+        c = c if c.is_absolute() else base / c
+        try:
+            controller = (c.name, c.read_text())
+        except OSError as e:
+            raise CampaignError(f"controller {c}: {e}") from None
+    return {"table": table, "controller": controller}
+
+
+def _set_key(table: dict, dotted: str, value: Any) -> None:
+    *path, last = dotted.split(".")
+    t = table
+    for p in path:
+        t = t.setdefault(p, {})
+        if not isinstance(t, dict):
+            raise CampaignError(f"sweep key `{dotted}`: `{p}` is not a section")
+    t[last] = value
+
+
+def _chunk_task(density: str, start: int, stop: int, seed: int, planners: List[str],
+                bundle: Dict[str, Any], threads: Optional[int] = None) -> Dict[str, list]:
+    """One chunk on a worker: environments ``start..stop`` of ``density``. Returns the rows
+    as plain columns (what travels back)."""
+    import tomli_w
+
+    if threads is None:
+        try:
+            from distributed import get_worker
+
+            threads = get_worker().state.nthreads
+        except (ImportError, ValueError, AttributeError):
+            threads = 1
+    try:
+        with tempfile.TemporaryDirectory(prefix="fuzzypilot-chunk-") as d:
+            table = json.loads(json.dumps(bundle["table"]))
+            if bundle["controller"] is not None:
+                name, text = bundle["controller"]
+                (Path(d) / name).write_text(text)
+                table["controller"] = name
+            cfg = Path(d) / "study.toml"
+            cfg.write_text(tomli_w.dumps(table))
+            st = fp.montecarlo(runs=stop - start, seed=seed, planners=planners,
+                               densities=[density], threads=threads, config=str(cfg),
+                               first=start)
+    except Exception as e:  # the chunk names itself; the campaign stops with this message
+        raise CampaignError(
+            f"{density} environments {start}..{stop - 1} of seed {seed}: {type(e).__name__}: {e}"
+        ) from None
+    runs = st.runs
+    return {c: [v.item() if hasattr(v, "item") else v for v in runs[c]] for c in _COLUMNS}
+
+
+# --- tables ----------------------------------------------------------------------------------
+
+def _frame(cols_list: List[Dict[str, list]]):
+    import numpy as np
+    import pandas as pd
+
+    cols = {c: [] for c in _COLUMNS}
+    for part in cols_list:
+        for c in _COLUMNS:
+            cols[c].extend(part[c])
+    df = pd.DataFrame({c: (np.asarray(cols[c], dtype=np.uint64) if c in _UNSIGNED else
+                           np.asarray(cols[c], dtype=float) if c not in
+                           ("density", "planner", "outcome", "failure_mode") else cols[c])
+                       for c in _COLUMNS})
+    if len(df):
+        order = sorted(range(len(df)), key=lambda i: (_DENSITY_RANK[df["density"][i]],
+                                                      int(df["env_index"][i]),
+                                                      _PLANNER_RANK[df["planner"][i]]))
+        df = df.iloc[order].reset_index(drop=True)
+    return df
+
+
+def _read_out(path: Path) -> List[Dict[str, list]]:
+    """Rows of a partial ``out`` file as one column dict (a torn last line is dropped)."""
+    import csv
+
+    text = path.read_text()
+    text = text[: text.rfind("\n") + 1] if "\n" in text else ""
+    cols = {c: [] for c in _COLUMNS}
+    for r in csv.DictReader(text.splitlines()):
+        for c in _COLUMNS:
+            v = r.get(c, "")
+            if c in _UNSIGNED:
+                cols[c].append(int(v))
+            elif c in ("density", "planner", "outcome", "failure_mode"):
+                cols[c].append(v)
+            else:
+                cols[c].append(float(v) if v != "" else math.nan)
+    return [cols]
+
+
+def _csv_rows(cols: Dict[str, list]) -> str:
+    def cell(c, v):
+        if isinstance(v, float):
+            return "" if math.isnan(v) else repr(v)
+        return str(v)
+
+    n = len(cols["density"])
+    return "".join(",".join(cell(c, cols[c][i]) for c in _COLUMNS) + "\n" for i in range(n))
+
+
+def tables(df, seed: int = 0, runs: int = 0) -> Tuple[dict, str]:
+    """Summary (the dict of summary.json) and the printed tables of a runs table, computed by
+    the same code as ``fuzzypilot montecarlo``."""
+    cols = {c: [v.item() if hasattr(v, "item") else v for v in df[c]] for c in _COLUMNS}
+    summary, text = fp._core.summarize_csv(",".join(_COLUMNS) + "\n" + _csv_rows(cols), seed, runs)
+    return json.loads(summary), text
+
+
+# --- the campaign ----------------------------------------------------------------------------
+
+class _Study:
+    """One study's chunks and its ``out`` file."""
+
+    def __init__(self, runs, seed, densities, planners, config, chunk, out, label=None):
+        if runs < 1:
+            raise CampaignError(f"runs must be at least 1, got {runs}")
+        self.runs, self.seed = runs, seed
+        self.densities = list(densities or DENSITIES)
+        self.planners = list(planners or PLANNERS)
+        for d in self.densities:
+            if d not in _DENSITY_RANK:
+                raise CampaignError(f"unknown density `{d}` (expected simple, moderate or complex)")
+        self.bundle = _bundle(config)
+        self.chunk = max(1, int(chunk))
+        self.out = Path(out) if out is not None else None
+        self.label = label
+        self.parts: List[Dict[str, list]] = []
+        self.todo = [(d, s, min(s + self.chunk, runs)) for d in self.densities
+                     for s in range(0, runs, self.chunk)]
+        if self.out is not None and self.out.exists() and self.out.stat().st_size:
+            self._resume()
+
+    def _resume(self):
+        old = _read_out(self.out)[0]
+        have = {}
+        for i in range(len(old["density"])):
+            have.setdefault((old["density"][i], old["env_index"][i]), set()).add(old["planner"][i])
+        complete = {k for k, ps in have.items() if set(self.planners) <= ps}
+        done, keep = [], set()
+        for d, s, e in self.todo:
+            if all((d, i) in complete for i in range(s, e)):
+                done.append((d, s, e))
+                keep.update((d, i) for i in range(s, e))
+        # Rows of chunks that did not finish are dropped and computed again.
+        idx = [i for i in range(len(old["density"])) if (old["density"][i], old["env_index"][i]) in keep
+               and old["planner"][i] in self.planners]
+        cols = {c: [old[c][i] for i in idx] for c in _COLUMNS}
+        self.out.write_text(",".join(_COLUMNS) + "\n" + _csv_rows(cols))
+        self.parts.append(cols)
+        self.todo = [t for t in self.todo if t not in done]
+
+    def record(self, cols):
+        self.parts.append(cols)
+        if self.out is not None:
+            new = not self.out.exists() or self.out.stat().st_size == 0
+            with open(self.out, "a") as f:
+                if new:
+                    f.write(",".join(_COLUMNS) + "\n")
+                f.write(_csv_rows(cols))
+                f.flush()
+                os.fsync(f.fileno())
+
+
+def _default_chunk(client, runs: int, n_studies: int, n_densities: int) -> int:
+    try:
+        workers = max(1, len(client.scheduler_info().get("workers", {})))
+    except Exception:
+        workers = 1
+    # About four chunks per worker keeps every worker busy to the end.
+    total = runs * n_studies * n_densities
+    return max(1, math.ceil(total / (4 * workers) / max(1, n_studies * n_densities)))
+
+
+def _run(client, studies: List[_Study], progress: bool) -> None:
+    from distributed import as_completed
+
+    futures = {}
+    tag = uuid.uuid4().hex[:8]
+    for k, st in enumerate(studies):
+        for d, s, e in st.todo:
+            f = client.submit(_chunk_task, d, s, e, st.seed, st.planners, st.bundle,
+                              key=f"fuzzypilot-{tag}-{k}-{d}-{s}", pure=False)
+            futures[f] = st
+    bar = None
+    if progress and futures:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(futures), desc="chunks", unit="chunk", file=sys.stderr)
+    try:
+        for f in as_completed(list(futures)):
+            try:
+                cols = f.result()
+            except CampaignError:
+                raise
+            except Exception as e:  # a worker that kept dying, a lost connection ...
+                raise CampaignError(f"chunk {f.key}: {type(e).__name__}: {e}") from None
+            futures[f].record(cols)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        for f in futures:
+            if not f.done():
+                f.cancel()
+        if bar is not None:
+            bar.close()
+
+
+def run_study(client, runs: int = 300, seed: int = 0, densities: Optional[Sequence[str]] = None,
+              planners: Optional[Sequence[str]] = None, config=None, chunk: Optional[int] = None,
+              out=None, progress: bool = False):
+    """The study of ``fp.montecarlo(runs, seed, planners, densities, config=config)`` on a
+    dask cluster; returns the same runs table (a pandas DataFrame), row for row and bit for
+    bit. ``config`` is a TOML path or a dict of its tables; ``chunk`` environments per task
+    (default: about four tasks per worker); ``out`` a CSV file that rows are appended to as
+    chunks finish, and from which a rerun resumes."""
+    chunk = chunk or _default_chunk(client, runs, 1, len(densities or DENSITIES))
+    st = _Study(runs, seed, densities, planners, config, chunk, out)
+    _run(client, [st], progress)
+    return _frame(st.parts)
+
+
+def run_many(client, studies: Sequence[Dict[str, Any]], chunk: Optional[int] = None,
+             progress: bool = False) -> list:
+    """Several studies at once (each a dict of ``run_study``'s arguments but ``out``), their
+    chunks on the cluster together; returns their runs tables in order. The tuner evaluates a
+    population of trials this way."""
+    studies = list(studies)
+    if not studies:
+        return []
+    chunk = chunk or _default_chunk(client, max(s.get("runs", 300) for s in studies),
+                                    len(studies), len(DENSITIES))
+    objs = [_Study(s.get("runs", 300), s.get("seed", 0), s.get("densities"), s.get("planners"),
+                   s.get("config"), chunk, None) for s in studies]
+    _run(client, objs, progress)
+    return [_frame(st.parts) for st in objs]
+
+
+def run_sweep(client, grid: Dict[str, Sequence[Any]], runs: int = 100, seed: int = 0,
+              densities: Optional[Sequence[str]] = None, planners: Optional[Sequence[str]] = None,
+              config=None, chunk: Optional[int] = None, out=None, progress: bool = False):
+    """One study per point of the product of ``grid`` (config keys such as ``"uav.r_s"`` or
+    ``"flight.stuck_window_s"`` to lists of values), all on the same environments, their
+    chunks on the cluster at once. Returns one table: a column per swept key, then the runs
+    columns. ``out`` is a folder holding one runs file per point (``point_K.csv``, with
+    ``points.json`` naming them), from which a rerun resumes."""
+    if not grid:
+        raise CampaignError("the sweep grid is empty")
+    keys = list(grid)
+    for k in keys:
+        if not list(grid[k]):
+            raise CampaignError(f"sweep key `{k}` has no values")
+    base = _bundle(config)
+    points = list(itertools.product(*(list(grid[k]) for k in keys)))
+    outdir = Path(out) if out is not None else None
+    if outdir is not None:
+        outdir.mkdir(parents=True, exist_ok=True)
+        (outdir / "points.json").write_text(json.dumps(
+            [{"file": f"point_{i}.csv", **dict(zip(keys, p))} for i, p in enumerate(points)],
+            indent=1))
+    chunk = chunk or _default_chunk(client, runs, len(points), len(densities or DENSITIES))
+    studies = []
+    for i, p in enumerate(points):
+        table = json.loads(json.dumps(base["table"]))
+        for k, v in zip(keys, p):
+            _set_key(table, k, v)
+        st = _Study(runs, seed, densities, planners, None, chunk,
+                    None if outdir is None else outdir / f"point_{i}.csv")
+        st.bundle = {"table": table, "controller": base["controller"]}
+        studies.append(st)
+    _run(client, studies, progress)
+    import pandas as pd
+
+    frames = []
+    for p, st in zip(points, studies):
+        df = _frame(st.parts)
+        for k, v in reversed(list(zip(keys, p))):
+            df.insert(0, k, [v] * len(df))
+        frames.append(df)
+    return pd.concat(frames, ignore_index=True)
+
+
+def connect(scheduler: Optional[str] = None, workers: Optional[int] = None,
+            threads_per_worker: int = 1, timeout: float = 5.0):
+    """A client: of the scheduler at ``scheduler`` (an error within ``timeout`` seconds when
+    it cannot be reached), or of a new LocalCluster of ``workers`` processes (default: one
+    per core) of ``threads_per_worker`` threads."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout=f"{timeout}s")
+        except (OSError, TimeoutError) as e:
+            raise CampaignError(
+                f"cannot reach the dask scheduler at {scheduler} within {timeout:g} s: {e}"
+            ) from None
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker,
+                           processes=True, dashboard_address=None)
+    return Client(cluster)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m fuzzypilot.campaign", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    for name in ("study", "sweep"):
+        s = sub.add_parser(name)
+        s.add_argument("--runs", type=int, default=300 if name == "study" else 100)
+        s.add_argument("--seed", type=int, default=0)
+        s.add_argument("--densities", default=",".join(DENSITIES))
+        s.add_argument("--planners", default=",".join(PLANNERS))
+        s.add_argument("--config")
+        s.add_argument("--chunk", type=int)
+        s.add_argument("--out")
+        s.add_argument("--scheduler", help="tcp://HOST:8786 (default: a LocalCluster here)")
+        s.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
+        if name == "sweep":
+            s.add_argument("--grid", action="append", required=True,
+                           help="KEY=V1,V2,... (repeat for a product), e.g. uav.r_s=40,50,60")
+    a = p.parse_args(argv)
+    try:
+        client = connect(a.scheduler, a.workers)
+    except CampaignError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    try:
+        kw = dict(runs=a.runs, seed=a.seed, densities=a.densities.split(","),
+                  planners=a.planners.split(","), config=a.config, chunk=a.chunk, out=a.out,
+                  progress=True)
+        if a.cmd == "study":
+            df = run_study(client, **kw)
+            print(tables(df, a.seed, a.runs)[1])
+        else:
+            grid = {}
+            for g in a.grid:
+                k, _, vs = g.partition("=")
+                if not vs:
+                    raise CampaignError(f"--grid `{g}`: expected KEY=V1,V2,...")
+                grid[k] = [_number(v) for v in vs.split(",")]
+            df = run_sweep(client, grid, **kw)
+            keys = list(grid)
+            for point, part in df.groupby(keys, sort=False):
+                point = point if isinstance(point, tuple) else (point,)
+                print(", ".join(f"{k} = {v}" for k, v in zip(keys, point)))
+                print(tables(part, a.seed, a.runs)[1])
+        return 0
+    except (CampaignError, fp.FuzzyPilotError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        client.close()
+
+
+def _number(v: str):
+    for t in (int, float):
+        try:
+            return t(v)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(v, v)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
