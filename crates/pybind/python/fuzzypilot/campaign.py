@@ -87,13 +87,9 @@ def _chunk_task(density: str, start: int, stop: int, seed: int, planners: List[s
     as plain columns (what travels back)."""
     import tomli_w
 
-    if threads is None:
-        try:
-            from distributed import get_worker
-
-            threads = get_worker().state.nthreads
-        except (ImportError, ValueError, AttributeError):
-            threads = 1
+    # A worker runs as many chunks at once as it has threads, so each chunk gets one rayon
+    # thread: the worker's thread budget is never exceeded.
+    threads = threads or 1
     try:
         with tempfile.TemporaryDirectory(prefix="fuzzypilot-chunk-") as d:
             table = json.loads(json.dumps(bundle["table"]))
@@ -233,9 +229,14 @@ def _default_chunk(client, runs: int, n_studies: int, n_densities: int) -> int:
         workers = max(1, len(client.scheduler_info().get("workers", {})))
     except Exception:
         workers = 1
-    # About four chunks per worker keeps every worker busy to the end.
+    # About sixteen chunks per worker thread keeps every thread busy to the end (a chunk costs
+    # some 5-8 ms of scheduling, docs/performance.md).
+    try:
+        threads = sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values())
+    except Exception:
+        threads = workers
     total = runs * n_studies * n_densities
-    return max(1, math.ceil(total / (4 * workers) / max(1, n_studies * n_densities)))
+    return max(1, math.ceil(total / (16 * max(1, threads)) / max(1, n_studies * n_densities)))
 
 
 def _run(client, studies: List[_Study], progress: bool) -> None:
@@ -361,6 +362,14 @@ def connect(scheduler: Optional[str] = None, workers: Optional[int] = None,
                 f"cannot reach the dask scheduler at {scheduler} within {timeout:g} s: {e}"
             ) from None
     n = workers or os.cpu_count() or 1
+    # dask's workers set MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's adaptive mmap
+    # threshold: every flight's memory map (megabytes) would then be mapped and faulted in
+    # afresh. Our workers keep glibc's default (docs/cluster.md: do the same for remote ones).
+    import dask
+
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    dask.config.set({"distributed.nanny.pre-spawn-environ": environ})
     cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker,
                            processes=True, dashboard_address=None)
     return Client(cluster)
