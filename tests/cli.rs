@@ -257,3 +257,81 @@ fn a_config_reads_its_controller_relative_to_itself_and_runs_csv_names_failure_m
         }
     }
 }
+
+#[test]
+fn the_inputs_that_once_panicked_exit_1_naming_file_and_field_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases = [
+        (
+            "[generator.world]\nwidth_m = 3.0\nheight_m = 3500.0\ncell_m = 1.0\n",
+            "generator: world 3 x 3500 m is too small",
+        ),
+        (
+            "[generator.world]\nwidth_m = -1e308\nheight_m = 3500.0\ncell_m = 1.0\n",
+            "generator: world.width_m must be positive, got -1e308",
+        ),
+        (
+            "[generator.world]\nwidth_m = 3500.0\nheight_m = 1e308\ncell_m = 1.0\n",
+            "generator: world: 3500 x 1e308 m in cells of 1 m is inf cells, too many",
+        ),
+        (
+            "[generator.world]\nwidth_m = 3500.0\nheight_m = 3500.0\ncell_m = nan\n",
+            "generator: world.cell_m must be a finite number, got NaN",
+        ),
+    ];
+    for (k, (text, message)) in cases.iter().enumerate() {
+        let cfg = d.join(format!("bad{k}.toml"));
+        std::fs::write(&cfg, text).unwrap();
+        let out = d.join(format!("out{k}"));
+        for args in [
+            vec!["montecarlo", "--runs", "1", "--out", out.to_str().unwrap()],
+            vec![
+                "generate",
+                "--density",
+                "simple",
+                "--seed",
+                "1",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        ] {
+            let mut args = args.clone();
+            args.extend(["--config", cfg.to_str().unwrap()]);
+            let o = run(&args, None);
+            assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+            let want = format!("bad{k}.toml: {message}");
+            assert!(
+                stderr(&o).contains(&want),
+                "{args:?}: {} (wanted {want})",
+                stderr(&o)
+            );
+            assert!(!out.exists(), "{args:?} wrote {}", out.display());
+        }
+    }
+    // A vertex at 1e308: refused by obstacle and vertex, by every command that reads it.
+    let mut s = fuzzypilot_sim::c_pocket(100.0, 100.0);
+    s.obstacles[0].vertices[1] = [700.0, 1e308];
+    let scene = d.join("far.json");
+    std::fs::write(&scene, serde_json::to_string(&s).unwrap()).unwrap();
+    for args in [
+        vec![
+            "run",
+            "--scenario",
+            scene.to_str().unwrap(),
+            "--planner",
+            "apf",
+        ],
+        vec!["optimal", "--scenario", scene.to_str().unwrap()],
+    ] {
+        let o = run(&args, None);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(
+            stderr(&o).contains(
+                "far.json: obstacles[0]: vertex 1 (700, 1e308) lies too far outside the map"
+            ),
+            "{}",
+            stderr(&o)
+        );
+    }
+}
