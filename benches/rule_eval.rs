@@ -43,23 +43,7 @@ fn bench(c: &mut Criterion) {
 /// probabilistic sum): exact mode's adaptive quadrature against fuzzylite's way, 1000 samples.
 fn smooth(c: &mut Criterion) {
     use fuzzypilot_fuzzy::{Engine, Mode, fll};
-    let text = "Engine: smooth
-InputVariable: a
-  range: 0 1
-  term: lo Triangle 0 0 1
-  term: hi Triangle 0 1 1
-OutputVariable: y
-  range: 0 10
-  aggregation: AlgebraicSum
-  defuzzifier: Centroid 1000
-  term: left Gaussian 3 1.2
-  term: right Bell 7 1.5 2
-RuleBlock: r
-  conjunction: Minimum
-  implication: Minimum
-  rule: if a is lo then y is left
-  rule: if a is hi then y is right
-";
+    let text = include_str!("../tests/data/smooth_mamdani.fll");
     let e = Engine::new(fll::parse_str(text, "smooth.fll").unwrap()).unwrap();
     let mut ws = e.workspace();
     let mut out = [0.0];

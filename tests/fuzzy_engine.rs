@@ -296,23 +296,7 @@ fn exact_mode_integrates_smooth_aggregates_without_a_resolution() {
     // reference is the same aggregate written out here and integrated by Simpson's rule on
     // 2 million intervals (error far below 1e-12 of the range for these smooth pieces).
     use fuzzypilot_fuzzy::{Engine, Mode, fll};
-    let text = "Engine: smooth
-InputVariable: a
-  range: 0 1
-  term: lo Triangle 0 0 1
-  term: hi Triangle 0 1 1
-OutputVariable: y
-  range: 0 10
-  aggregation: AlgebraicSum
-  defuzzifier: DEF
-  term: left Gaussian 3 1.2
-  term: right Bell 7 1.5 2
-RuleBlock: r
-  conjunction: Minimum
-  implication: Minimum
-  rule: if a is lo then y is left
-  rule: if a is hi then y is right
-";
+    let text = include_str!("data/smooth_mamdani.fll");
     let gauss = |x: f64| (-(x - 3.0f64).powi(2) / (2.0 * 1.44)).exp();
     let bell = |x: f64| 1.0 / (1.0 + ((x - 7.0) / 1.5f64).abs().powf(4.0));
     for a in [0.2, 0.5, 0.85] {
@@ -339,7 +323,7 @@ RuleBlock: r
             ("Centroid", moment / area, 1e-11),
             ("Bisector", bisector, 1e-9),
         ] {
-            let fis = fll::parse_str(&text.replace("DEF", def), "smooth.fll").unwrap();
+            let fis = fll::parse_str(&text.replace("Centroid 1000", def), "smooth.fll").unwrap();
             let e = Engine::new(fis).unwrap();
             let (mut ws, mut out) = (e.workspace(), [0.0]);
             e.evaluate_mode(&[a], &mut ws, &mut out, Mode::Exact)
@@ -350,7 +334,11 @@ RuleBlock: r
                 out[0]
             );
             // The file's resolution does not matter in exact mode.
-            let fis = fll::parse_str(&text.replace("DEF", &format!("{def} 37")), "s.fll").unwrap();
+            let fis = fll::parse_str(
+                &text.replace("Centroid 1000", &format!("{def} 37")),
+                "s.fll",
+            )
+            .unwrap();
             let e = Engine::new(fis).unwrap();
             let mut o2 = [0.0];
             e.evaluate_mode(&[a], &mut e.workspace(), &mut o2, Mode::Exact)

@@ -119,34 +119,21 @@ impl<N: Names> Parser<'_, N> {
         let var = self
             .next()
             .ok_or("expected an input variable, found the end of the rule")?;
-        if let (None, Some(o)) = (self.names.input(&var), self.names.output(&var)) {
-            // An output variable in an antecedent: a chained system.
-            self.expect("is")?;
-            let (hedges, term) = self.hedges_and_term(&var)?;
-            let term = match term {
-                None => usize::MAX,
-                Some(t) => self
-                    .names
-                    .output_term(o, &t)
-                    .ok_or_else(|| format!("unknown term `{t}` of output variable `{var}`"))?,
-            };
-            out.push(Node::Prop(Prop {
-                input: usize::MAX,
-                term,
-                hedges,
-                output: Some(o),
-            }));
-            return Ok(());
-        }
-        let input = self
-            .names
-            .input(&var)
-            .ok_or_else(|| format!("unknown input variable `{var}`"))?;
+        // An output variable in an antecedent makes a chained system.
+        let (input, output) = match (self.names.input(&var), self.names.output(&var)) {
+            (Some(i), _) => (i, None),
+            (None, Some(o)) => (usize::MAX, Some(o)),
+            (None, None) => return Err(format!("unknown input variable `{var}`")),
+        };
         self.expect("is")?;
         let (hedges, term) = self.hedges_and_term(&var)?;
-        let term = match term {
-            None => usize::MAX,
-            Some(t) => self
+        let term = match (term, output) {
+            (None, _) => usize::MAX,
+            (Some(t), Some(o)) => self
+                .names
+                .output_term(o, &t)
+                .ok_or_else(|| format!("unknown term `{t}` of output variable `{var}`"))?,
+            (Some(t), None) => self
                 .names
                 .input_term(input, &t)
                 .ok_or_else(|| format!("unknown term `{t}` of input variable `{var}`"))?,
@@ -155,7 +142,7 @@ impl<N: Names> Parser<'_, N> {
             input,
             term,
             hedges,
-            output: None,
+            output,
         }));
         Ok(())
     }

@@ -576,6 +576,7 @@ fn redefined_cells<'py>(
 /// Runs the Monte Carlo study; returns `(columns dict, summary JSON text, tables text)`.
 #[pyfunction]
 #[pyo3(signature = (runs=300, seed=0, planners=None, densities=None, threads=None, config=None, first=0))]
+#[allow(clippy::too_many_arguments)] // Python's keyword arguments, one by one
 fn montecarlo<'py>(
     py: Python<'py>,
     runs: usize,
