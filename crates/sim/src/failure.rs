@@ -97,15 +97,12 @@ fn ray(world: &World, p: Point, angle: f64, max: f64) -> f64 {
 /// been recorded (`FlightConfig::record`).
 ///
 /// ```
-/// use fuzzypilot_sim::{classify_failure, fly, FailureMode, FlcPlanner, FlightConfig, Scenario, World};
-/// // Flying square at a wall from 50 m: the nearest point stays dead ahead.
-/// let s = Scenario::from_json(r#"{"world": {"width_m": 400, "height_m": 400},
-///   "obstacles": [{"vertices": [[250, 0], [300, 0], [300, 400], [250, 400]]}],
-///   "start": {"x": 200, "y": 200, "heading_deg": 0}, "targets": [{"x": 350, "y": 200}]}"#).unwrap();
-/// let cfg = FlightConfig::default();
-/// let r = fly(&s, &World::build(&s), &mut FlcPlanner::paper(), &cfg).unwrap();
-/// let mode = classify_failure(&s, &World::build(&s), &r, &cfg).unwrap();
-/// assert_eq!(mode, Some(FailureMode::HeadOn));
+/// use fuzzypilot_sim::{c_pocket, classify_failure, fly, FailureMode, FlcPlanner, FlightConfig, World};
+/// // The paper's FLC in a C pocket 300 m wide, the target behind its back wall: stuck inside.
+/// let s = c_pocket(300.0, 200.0);
+/// let (world, cfg) = (World::build(&s), FlightConfig::default());
+/// let r = fly(&s, &world, &mut FlcPlanner::paper(), &cfg).unwrap();
+/// assert_eq!(classify_failure(&s, &world, &r, &cfg).unwrap(), Some(FailureMode::Pocket));
 /// ```
 pub fn classify_failure(
     s: &Scenario,
