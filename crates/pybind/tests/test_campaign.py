@@ -91,7 +91,9 @@ def test_a_sweep_has_a_column_per_key_and_each_point_is_its_study(client, tmp_pa
 
 
 def test_a_failing_chunk_names_itself_and_a_missing_scheduler_is_an_error(client):
-    with pytest.raises(fc.CampaignError, match=r"simple environments 0\.\.1 of seed 1: .*v_min \(20\) must not exceed v_max"):
+    # Whichever chunk fails first names its density, range and seed, and the user's config.
+    with pytest.raises(fc.CampaignError, match=r"(simple|moderate|complex) environments 0\.\.1 of seed 1: "
+                       r"ParameterError: the config dict: uav: v_min \(20\) must not exceed v_max"):
         fc.run_study(client, runs=2, seed=1, chunk=2, config={"uav": {"v_min": 20.0}})
     t = time.time()
     with pytest.raises(fc.CampaignError, match="cannot reach the dask scheduler at tcp://127.0.0.1:9"):

@@ -50,16 +50,16 @@ def _bundle(config: Optional[Any]) -> Dict[str, Any]:
     """The config as a TOML table plus the controller file's text, read here once, so that
     workers on other machines need no shared file system."""
     if config is None:
-        return {"table": {}, "controller": None}
+        return {"table": {}, "controller": None, "source": "the default config"}
     if isinstance(config, dict):
-        table, base = json.loads(json.dumps(config)), Path.cwd()
+        table, base, source = json.loads(json.dumps(config)), Path.cwd(), "the config dict"
     else:
         path = Path(config)
         try:
             table = tomllib.loads(path.read_text())
         except (OSError, tomllib.TOMLDecodeError) as e:
             raise CampaignError(f"{path}: {e}") from None
-        base = path.parent
+        base, source = path.parent, str(path)
     controller = None
     if "controller" in table:
         c = Path(table.pop("controller"))
@@ -68,7 +68,7 @@ def _bundle(config: Optional[Any]) -> Dict[str, Any]:
             controller = (c.name, c.read_text())
         except OSError as e:
             raise CampaignError(f"controller {c}: {e}") from None
-    return {"table": table, "controller": controller}
+    return {"table": table, "controller": controller, "source": source}
 
 
 def _set_key(table: dict, dotted: str, value: Any) -> None:
@@ -90,6 +90,7 @@ def _chunk_task(density: str, start: int, stop: int, seed: int, planners: List[s
     # A worker runs as many chunks at once as it has threads, so each chunk gets one rayon
     # thread: the worker's thread budget is never exceeded.
     threads = threads or 1
+    cfg = None
     try:
         with tempfile.TemporaryDirectory(prefix="fuzzypilot-chunk-") as d:
             table = json.loads(json.dumps(bundle["table"]))
@@ -103,8 +104,10 @@ def _chunk_task(density: str, start: int, stop: int, seed: int, planners: List[s
                                densities=[density], threads=threads, config=str(cfg),
                                first=start)
     except Exception as e:  # the chunk names itself; the campaign stops with this message
+        # Errors name the worker's copy of the config: name the user's instead.
+        msg = str(e) if cfg is None else str(e).replace(str(cfg), bundle.get("source", "the config"))
         raise CampaignError(
-            f"{density} environments {start}..{stop - 1} of seed {seed}: {type(e).__name__}: {e}"
+            f"{density} environments {start}..{stop - 1} of seed {seed}: {type(e).__name__}: {msg}"
         ) from None
     runs = st.runs
     return {c: [v.item() if hasattr(v, "item") else v for v in runs[c]] for c in _COLUMNS}
@@ -333,7 +336,8 @@ def run_sweep(client, grid: Dict[str, Sequence[Any]], runs: int = 100, seed: int
             _set_key(table, k, v)
         st = _Study(runs, seed, densities, planners, None, chunk,
                     None if outdir is None else outdir / f"point_{i}.csv")
-        st.bundle = {"table": table, "controller": base["controller"]}
+        st.bundle = {"table": table, "controller": base["controller"],
+                     "source": f"{base['source']} with " + ", ".join(f"{k} = {v}" for k, v in zip(keys, p))}
         studies.append(st)
     _run(client, studies, progress)
     import pandas as pd
