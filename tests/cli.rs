@@ -335,3 +335,37 @@ fn the_inputs_that_once_panicked_exit_1_naming_file_and_field_and_write_nothing(
         );
     }
 }
+
+#[test]
+fn every_shipped_preset_runs_through_montecarlo_config() {
+    let dir = tempfile::tempdir().unwrap();
+    for preset in [
+        "tuned_flc.toml",
+        "best_flc.toml",
+        "tuned_apf.toml",
+        "flc_tiebreak.toml",
+        "flc_route.toml",
+        "study.toml",
+    ] {
+        let path = format!("{}/examples/{preset}", env!("CARGO_MANIFEST_DIR"));
+        let out = dir.path().join(preset);
+        let o = run(
+            &[
+                "montecarlo",
+                "--runs",
+                "1",
+                "--densities",
+                "simple",
+                "--planners",
+                "flc,apf",
+                "--config",
+                &path,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            None,
+        );
+        assert!(o.status.success(), "{preset}: {}", stderr(&o));
+        assert!(out.join("runs.csv").exists(), "{preset}");
+    }
+}
