@@ -17,8 +17,13 @@ use std::path::{Path, PathBuf};
 
 use fuzzypilot_fuzzy::{Engine, Format, Mode, load, load_str, to_string};
 
+/// `$FUZZYLITE_EXAMPLES`, else `../shared/fuzzylite-examples` beside the checkout.
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/fuzzylite-examples")
+    std::env::var_os("FUZZYLITE_EXAMPLES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/fuzzylite-examples")
+        })
 }
 
 fn systems(dir: &Path) -> Vec<PathBuf> {

@@ -81,7 +81,9 @@ MF2='l':'linear',[1 2 3]
     assert worst_difference(fis.to_string("fll"), fis, rows) < 1e-4
 
 
-EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[3] / ".." / "shared" / "fuzzylite-examples"
+EXAMPLES = __import__("pathlib").Path(
+    __import__("os").environ.get("FUZZYLITE_EXAMPLES")
+    or __import__("pathlib").Path(__file__).resolve().parents[3] / ".." / "shared" / "fuzzylite-examples")
 
 
 def _examples():
