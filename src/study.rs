@@ -4,12 +4,14 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use fuzzypilot_baselines::{ApfConfig, ApfPlanner, OptimalPath, PathFollower, optimal_path};
+use fuzzypilot_baselines::{
+    ApfConfig, ApfPlanner, MapError, OptimalPath, PathFollower, optimal_path,
+};
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
     Density, FailureMode, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome,
-    RouteConfig, Scenario, UavParams, World, classify_failure, env_seed, fly, generate,
-    require_positive,
+    PositionNoise, RouteConfig, Scenario, SensorNoise, UavParams, Uncertainty, Wind, World,
+    classify_failure, env_seed, fly_uncertain, generate, require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -72,6 +74,19 @@ pub struct StudyConfig {
     pub controller: Option<PathBuf>,
     /// The FLC's route extension (off by default: the paper's FLC).
     pub flc_route: RouteConfig,
+    /// A noisy sensor (off by default; docs/robustness.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor_noise: Option<SensorNoise>,
+    /// A wrong position estimate (off by default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_noise: Option<PositionNoise>,
+    /// Wind (off by default).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wind: Option<Wind>,
+    /// A wrong a-priori map for the optimal planner, whose flight is then judged (off by
+    /// default: the optimal is the unjudged reference).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_error: Option<MapError>,
 }
 
 /// Path follower settings.
@@ -115,7 +130,20 @@ impl StudyConfig {
         self.apf.validate()?;
         self.flc_route.validate()?;
         require_positive("follower", &[("lookahead_m", self.follower.lookahead_m)])?;
+        self.uncertainty().validate()?;
+        if let Some(m) = &self.map_error {
+            m.validate()?;
+        }
         Ok(())
+    }
+
+    /// The uncertainty models of every flight.
+    pub fn uncertainty(&self) -> Uncertainty {
+        Uncertainty {
+            sensor_noise: self.sensor_noise,
+            position_noise: self.position_noise,
+            wind: self.wind,
+        }
     }
 
     /// The FLC engine: the configured controller or the paper's.
@@ -244,12 +272,41 @@ impl Planners {
             (PlannerKind::Optimal, Err(e)) => return Err(e.into()),
             (_, opt) => opt.ok(),
         };
-        self.fly_with_optimal(kind, s, world, opt.as_ref(), record)
+        // A single flight draws its noise and map errors from seed 0.
+        if kind == PlannerKind::Optimal
+            && let Some(me) = &self.cfg.map_error
+        {
+            let route = me.route(s, 0)?;
+            let mut r = self.fly_route(&route, s, world, record, 0, true)?;
+            r.optimal_length_m = opt.as_ref().map(|o| o.length);
+            return Ok(r);
+        }
+        self.fly_with_optimal(kind, s, world, opt.as_ref(), record, 0)
+    }
+
+    /// The path follower on `route`, judged for collisions when `judged`.
+    fn fly_route(
+        &self,
+        route: &OptimalPath,
+        s: &Scenario,
+        world: &World,
+        record: bool,
+        seed: u64,
+        judged: bool,
+    ) -> Result<FlightResult, StudyError> {
+        let fc = FlightConfig {
+            record,
+            ..self.cfg.flight
+        };
+        let mut follower =
+            PathFollower::new(&route.path, self.cfg.follower.lookahead_m).judged(judged);
+        Ok(fly_uncertain(s, world, &mut follower, &fc, &self.cfg.uncertainty(), seed)?.0)
     }
 
     /// [`Planners::fly`] with the optimal route already computed (`None`: no route exists,
     /// which the `optimal` planner cannot fly). Sets `optimal_length_m` and, for a reached
     /// flight, `optimality`.
+    #[allow(clippy::too_many_arguments)]
     fn fly_with_optimal(
         &self,
         kind: PlannerKind,
@@ -257,24 +314,27 @@ impl Planners {
         world: &World,
         opt: Option<&OptimalPath>,
         record: bool,
+        seed: u64,
     ) -> Result<FlightResult, StudyError> {
         let fc = FlightConfig {
             record,
             ..self.cfg.flight
         };
+        let u = self.cfg.uncertainty();
         let mut r = match kind {
-            PlannerKind::Flc => fly(s, world, &mut self.cfg.flc(self.engine.clone())?, &fc)?,
-            PlannerKind::Apf => fly(s, world, &mut ApfPlanner::new(self.cfg.apf)?, &fc)?,
+            PlannerKind::Flc => {
+                let mut flc = self.cfg.flc(self.engine.clone())?;
+                fly_uncertain(s, world, &mut flc, &fc, &u, seed)?.0
+            }
+            PlannerKind::Apf => {
+                let mut apf = ApfPlanner::new(self.cfg.apf)?;
+                fly_uncertain(s, world, &mut apf, &fc, &u, seed)?.0
+            }
             PlannerKind::Optimal => {
-                let path = &opt
-                    .ok_or_else(|| StudyError::Options("the optimal planner needs a route".into()))?
-                    .path;
-                fly(
-                    s,
-                    world,
-                    &mut PathFollower::new(path, self.cfg.follower.lookahead_m),
-                    &fc,
-                )?
+                let route = opt.ok_or_else(|| {
+                    StudyError::Options("the optimal planner needs a route".into())
+                })?;
+                self.fly_route(route, s, world, record, seed, false)?
             }
         };
         if let Some(o) = opt {
@@ -356,13 +416,73 @@ pub fn run_environment(
                 };
                 rows.push(row(&empty, Outcome::Stuck, 0.0, None, None));
             }
+            // On a wrong map the optimal plans on what it believes and is judged on the truth.
+            (PlannerKind::Optimal, Some(o)) if cfg.map_error.is_some() => {
+                let me = cfg.map_error.expect("guarded");
+                let fly = |record| -> Result<Option<FlightResult>, StudyError> {
+                    match me.route(&g.scenario, seed) {
+                        Ok(route) => Ok(Some(planners.fly_route(
+                            &route,
+                            &g.scenario,
+                            &g.world,
+                            record,
+                            seed,
+                            true,
+                        )?)),
+                        Err(_) => Ok(None),
+                    }
+                };
+                match fly(false)? {
+                    Some(r) => {
+                        let j = (r.outcome == Outcome::Reached).then(|| {
+                            optimality(r.distance_m, o.length, cfg.flight.target_radius_m)
+                        });
+                        let mode = if r.outcome == Outcome::Reached {
+                            None
+                        } else {
+                            let rec = fly(true)?.expect("the same route again");
+                            classify_failure(&g.scenario, &g.world, &rec, &cfg.flight)?
+                        };
+                        rows.push(row(&r, r.outcome, r.distance_m, j, mode));
+                    }
+                    None => {
+                        let none = FlightResult {
+                            planner: "optimal".into(),
+                            outcome: Outcome::Stuck,
+                            targets_reached: 0,
+                            steps: 0,
+                            time_s: 0.0,
+                            distance_m: 0.0,
+                            control_effort: 0.0,
+                            optimal_length_m: None,
+                            optimality: None,
+                            min_clearance_m: 0.0,
+                            trajectory: Default::default(),
+                        };
+                        rows.push(row(
+                            &none,
+                            Outcome::Stuck,
+                            0.0,
+                            None,
+                            Some(FailureMode::NoRoute),
+                        ));
+                    }
+                }
+            }
             (PlannerKind::Optimal, Some(o)) => {
-                let r = planners.fly_with_optimal(kind, &g.scenario, &g.world, Some(o), false)?;
+                let r =
+                    planners.fly_with_optimal(kind, &g.scenario, &g.world, Some(o), false, seed)?;
                 rows.push(row(&r, Outcome::Reached, o.length, Some(1.0), None));
             }
             _ => {
-                let r =
-                    planners.fly_with_optimal(kind, &g.scenario, &g.world, opt.as_ref(), false)?;
+                let r = planners.fly_with_optimal(
+                    kind,
+                    &g.scenario,
+                    &g.world,
+                    opt.as_ref(),
+                    false,
+                    seed,
+                )?;
                 // Flights are deterministic: a failed one is flown again, recorded, to be
                 // classified (cheaper than recording every flight).
                 let mode = if r.outcome == Outcome::Reached {
@@ -374,6 +494,7 @@ pub fn run_environment(
                         &g.world,
                         opt.as_ref(),
                         true,
+                        seed,
                     )?;
                     classify_failure(&g.scenario, &g.world, &rec, &cfg.flight)?
                 };

@@ -11,6 +11,7 @@ pub struct PathFollower {
     cum: Vec<f64>,
     lookahead: f64,
     progress: f64,
+    judged: bool,
 }
 
 impl PathFollower {
@@ -26,7 +27,15 @@ impl PathFollower {
             cum,
             lookahead: lookahead_m,
             progress: 0.0,
+            judged: false,
         }
+    }
+
+    /// Judged for collisions like any planner (the route came from a map that may be wrong);
+    /// the plain reference is not (SPEC section 4).
+    pub fn judged(mut self, judged: bool) -> Self {
+        self.judged = judged;
+        self
     }
 
     fn point_at(&self, s: f64) -> Point {
@@ -104,6 +113,6 @@ impl Planner for PathFollower {
     }
 
     fn judged_for_collisions(&self) -> bool {
-        false
+        self.judged
     }
 }

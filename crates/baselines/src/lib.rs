@@ -20,8 +20,10 @@
 
 mod apf;
 mod follower;
+mod map_error;
 mod visibility;
 
 pub use apf::{ApfConfig, ApfPlanner};
 pub use follower::PathFollower;
+pub use map_error::MapError;
 pub use visibility::{FreeSpace, OptimalError, OptimalPath, optimal_path};

@@ -49,11 +49,13 @@ pub enum FailureMode {
     Patrol,
     /// Stuck while still travelling away from the target.
     Detour,
+    /// The optimal planner's believed map (`[map_error]`) had no route.
+    NoRoute,
 }
 
 impl FailureMode {
     /// Every mode, in table order.
-    pub const ALL: [FailureMode; 8] = [
+    pub const ALL: [FailureMode; 9] = [
         FailureMode::Border,
         FailureMode::HeadOn,
         FailureMode::Wedge,
@@ -62,6 +64,7 @@ impl FailureMode {
         FailureMode::Pocket,
         FailureMode::Patrol,
         FailureMode::Detour,
+        FailureMode::NoRoute,
     ];
 
     /// The CSV / JSON spelling.
@@ -75,6 +78,7 @@ impl FailureMode {
             FailureMode::Pocket => "pocket",
             FailureMode::Patrol => "patrol",
             FailureMode::Detour => "detour",
+            FailureMode::NoRoute => "no_route",
         }
     }
 }

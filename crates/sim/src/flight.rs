@@ -11,6 +11,7 @@ use crate::params::require_positive;
 use crate::planner::{Observation, Planner};
 use crate::scenario::{Scenario, Target};
 use crate::sensor::{MemoryMap, SensePass, sense};
+use crate::uncertainty::{NoiseState, Uncertainty};
 
 /// How a flight ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -182,6 +183,44 @@ pub fn fly_with_memory(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
+    fly_inner(scenario, world, planner, cfg, None)
+}
+
+/// Like [`fly_with_memory`] under the uncertainty models of `u` (docs/robustness.md), drawn
+/// from `seed` (the environment's seed in a study). With every model off it is
+/// [`fly_with_memory`], bit for bit.
+///
+/// ```
+/// use fuzzypilot_sim::{fly_uncertain, FlcPlanner, FlightConfig, Scenario, Uncertainty, Wind, World};
+/// let s = Scenario::from_json(r#"{"world": {"width_m": 1000, "height_m": 1000}, "obstacles": [],
+///   "start": {"x": 100, "y": 500}, "targets": [{"x": 900, "y": 500}]}"#).unwrap();
+/// let wind = Uncertainty { wind: Some(Wind { mean_mps: 1.0, direction_deg: 90.0, ..Default::default() }), ..Default::default() };
+/// let (r, _) = fly_uncertain(&s, &World::build(&s), &mut FlcPlanner::paper(), &FlightConfig::default(), &wind, 7).unwrap();
+/// assert_eq!(r.outcome.as_str(), "reached"); // it crabs into a 1 m/s cross wind
+/// ```
+pub fn fly_uncertain(
+    scenario: &Scenario,
+    world: &World,
+    planner: &mut dyn Planner,
+    cfg: &FlightConfig,
+    u: &Uncertainty,
+    seed: u64,
+) -> Result<(FlightResult, MemoryMap), SimError> {
+    u.validate()?;
+    if !u.any() {
+        return fly_inner(scenario, world, planner, cfg, None);
+    }
+    let mut noise = NoiseState::new(*u, seed, scenario.uav.dt);
+    fly_inner(scenario, world, planner, cfg, Some(&mut noise))
+}
+
+fn fly_inner(
+    scenario: &Scenario,
+    world: &World,
+    planner: &mut dyn Planner,
+    cfg: &FlightConfig,
+    mut noise: Option<&mut NoiseState>,
+) -> Result<(FlightResult, MemoryMap), SimError> {
     cfg.validate()?;
     let p = scenario.uav;
     p.validate()?;
@@ -219,6 +258,12 @@ pub fn fly_with_memory(
     let (mut budget, mut travelled) = (0.0f64, 0.0f64);
     let mut best = f64::INFINITY;
     let mut last_progress = 0.0;
+    // Under sensor or position noise the sensor reports into the believed frame on every
+    // update (false detections defeat the skipping of far-from-obstacle passes).
+    let noisy_sensing = noise
+        .as_deref()
+        .is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
+    let mut seen: Vec<Point> = Vec::new();
     let outcome = loop {
         while let Some(r) = retask.peek() {
             if r.t_s <= t {
@@ -251,8 +296,57 @@ pub fn fly_with_memory(
         if t >= limit {
             break Outcome::Timeout;
         }
+        let believed = match noise.as_deref_mut() {
+            Some(n) => n.believed(state.pos, p.dt),
+            None => state.pos,
+        };
         let mut nearest = None;
-        if travelled >= budget {
+        if noisy_sensing {
+            let n = noise.as_deref_mut().expect("noisy sensing implies noise");
+            if steps % n.sense_every == 0 {
+                let s = sense(
+                    world,
+                    None,
+                    state.pos,
+                    state.heading,
+                    SensePass {
+                        learn: false,
+                        ..pass
+                    },
+                    Some(&mut seen),
+                    &mut scratch,
+                );
+                if let Some(c) = s.clearance {
+                    min_clear = min_clear.min(c);
+                }
+                let heading = state.heading;
+                let cell = world.spec.cell_m;
+                let mut reported = std::mem::take(&mut visible);
+                n.report(
+                    &seen,
+                    state.pos,
+                    believed,
+                    heading,
+                    p.r_s,
+                    pass.fov_half,
+                    cell,
+                    &mut reported,
+                );
+                if needs.memory {
+                    for &q in &reported {
+                        memory.learn_point(world, q, believed, p.r_s, p.r_f);
+                    }
+                }
+                visible = reported;
+                if !needs.visible {
+                    visible.clear();
+                }
+            }
+            if needs.memory {
+                nearest =
+                    memory.nearest_in_view(world, believed, state.heading, p.r_s, pass.fov_half);
+            }
+        } else if travelled >= budget {
             let vis = if needs.visible {
                 Some(&mut visible)
             } else {
@@ -284,9 +378,13 @@ pub fn fly_with_memory(
         } else {
             visible.clear();
         }
+        let seen_state = State {
+            pos: believed,
+            ..state
+        };
         let obs = Observation {
             t,
-            state: &state,
+            state: &seen_state,
             target,
             target_index: idx,
             params: &p,
@@ -296,7 +394,11 @@ pub fn fly_with_memory(
             world,
         };
         let cmd = limit_command(&p, &state, planner.command(&obs));
-        let next = step(&p, &state, cmd);
+        let mut next = step(&p, &state, cmd);
+        if let Some(n) = noise.as_deref_mut() {
+            // Wind drifts the ground track; the limits held for the motion through the air.
+            next.pos += n.wind(p.dt) * p.dt;
+        }
         if cfg.record {
             traj.push(t, &state, next.turn_rate, cmd);
         }

@@ -35,12 +35,15 @@ mod route;
 mod scenario;
 mod scenes;
 mod sensor;
+mod uncertainty;
 
 pub use dynamics::{Command, State, limit_command, step};
 pub use error::SimError;
 pub use failure::{FailureMode, LOOK_BACK_S, classify_failure};
 pub use flc::{FlcPlanner, PAPER_FLL, paper_engine, paper_fis};
-pub use flight::{FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_with_memory};
+pub use flight::{
+    FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_uncertain, fly_with_memory,
+};
 pub use generator::{
     Density, Generated, GeneratorConfig, ObstacleType, Reachability, env_seed, generate,
     obstacle_types,
@@ -55,3 +58,4 @@ pub use scenario::{
 };
 pub use scenes::c_pocket;
 pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
+pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};

@@ -109,6 +109,17 @@ impl MemoryMap {
         }
     }
 
+    /// Records a sensed point (a noisy sensor's report, in the believed frame) as its cell and
+    /// redefines around it; points off the map are dropped.
+    pub fn learn_point(&mut self, world: &World, p: Point, vehicle: Point, r_s: f64, r_f: f64) {
+        let (i, j) = world.cell_of(p);
+        if i < 0 || j < 0 || i as usize >= world.w() || j as usize >= world.h() {
+            return;
+        }
+        let c = (j as usize * world.w() + i as usize) as u32;
+        self.learn(world, c, vehicle, r_s, r_f);
+    }
+
     /// Records a newly sensed cell and redefines around it (see the module docs).
     fn learn(&mut self, world: &World, c: u32, vehicle: Point, r_s: f64, r_f: f64) {
         let w = world.w();
