@@ -401,19 +401,7 @@ pub fn run_environment(
         match (kind, &opt) {
             // The reference fails only where no path exists; its flight gives C_o.
             (PlannerKind::Optimal, None) => {
-                let empty = FlightResult {
-                    planner: "optimal".into(),
-                    outcome: Outcome::Stuck,
-                    targets_reached: 0,
-                    steps: 0,
-                    time_s: 0.0,
-                    distance_m: 0.0,
-                    control_effort: 0.0,
-                    optimal_length_m: None,
-                    optimality: None,
-                    min_clearance_m: 0.0,
-                    trajectory: Default::default(),
-                };
+                let empty = FlightResult::not_flown("optimal");
                 rows.push(row(&empty, Outcome::Stuck, 0.0, None, None));
             }
             // On a wrong map the optimal plans on what it believes and is judged on the truth.
@@ -446,19 +434,7 @@ pub fn run_environment(
                         rows.push(row(&r, r.outcome, r.distance_m, j, mode));
                     }
                     None => {
-                        let none = FlightResult {
-                            planner: "optimal".into(),
-                            outcome: Outcome::Stuck,
-                            targets_reached: 0,
-                            steps: 0,
-                            time_s: 0.0,
-                            distance_m: 0.0,
-                            control_effort: 0.0,
-                            optimal_length_m: None,
-                            optimality: None,
-                            min_clearance_m: 0.0,
-                            trajectory: Default::default(),
-                        };
+                        let none = FlightResult::not_flown("optimal");
                         rows.push(row(
                             &none,
                             Outcome::Stuck,

@@ -8,7 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use fuzzypilot_sim::{Obstacle, Scenario, SimError};
+use fuzzypilot_sim::{Obstacle, Scenario, SimError, require_in_range};
 
 use crate::visibility::{OptimalError, OptimalPath, optimal_path};
 
@@ -31,24 +31,16 @@ pub struct MapError {
 impl MapError {
     /// Checks the levels; the message names the key.
     pub fn validate(&self) -> Result<(), SimError> {
-        for (name, v, hi) in [
-            ("offset_sigma_m", self.offset_sigma_m, f64::INFINITY),
-            ("scale_sigma", self.scale_sigma, f64::INFINITY),
-            ("missing_prob", self.missing_prob, 1.0),
-            ("margin_m", self.margin_m.unwrap_or(0.0), f64::INFINITY),
-        ] {
-            if !(v.is_finite() && (0.0..=hi).contains(&v)) {
-                let range = if hi.is_finite() {
-                    format!("between 0 and {hi}")
-                } else {
-                    "a non-negative number".into()
-                };
-                return Err(SimError::Params(format!(
-                    "map_error: {name} must be {range}, got {v}"
-                )));
-            }
-        }
-        Ok(())
+        let inf = f64::INFINITY;
+        require_in_range(
+            "map_error",
+            &[
+                ("offset_sigma_m", self.offset_sigma_m, inf),
+                ("scale_sigma", self.scale_sigma, inf),
+                ("missing_prob", self.missing_prob, 1.0),
+                ("margin_m", self.margin_m.unwrap_or(0.0), inf),
+            ],
+        )
     }
 
     /// The believed map: each obstacle left out with `missing_prob`, scaled and shifted by

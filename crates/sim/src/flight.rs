@@ -165,6 +165,25 @@ pub struct FlightResult {
     pub trajectory: Trajectory,
 }
 
+impl FlightResult {
+    /// A flight that never started (no route to fly): `stuck` after 0 steps.
+    pub fn not_flown(planner: &str) -> FlightResult {
+        FlightResult {
+            planner: planner.into(),
+            outcome: Outcome::Stuck,
+            targets_reached: 0,
+            steps: 0,
+            time_s: 0.0,
+            distance_m: 0.0,
+            control_effort: 0.0,
+            optimal_length_m: None,
+            optimality: None,
+            min_clearance_m: 0.0,
+            trajectory: Trajectory::default(),
+        }
+    }
+}
+
 /// Flies `planner` through `scenario` over the rasterized `world`.
 pub fn fly(
     scenario: &Scenario,

@@ -49,7 +49,7 @@ pub use generator::{
     obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
-pub use params::{UavParams, require_positive};
+pub use params::{UavParams, require_in_range, require_positive};
 pub use planner::{Observation, Planner, SensorNeeds};
 pub use route::{MemoryRoute, RouteConfig};
 pub use scenario::{

@@ -103,6 +103,30 @@ impl UavParams {
     }
 }
 
+/// Checks that every named value is a finite number in `[0, hi]` (`hi` infinite: any
+/// non-negative number); the error names the first that is not.
+///
+/// ```
+/// use fuzzypilot_sim::require_in_range;
+/// assert_eq!(require_in_range("wind", &[("mean_mps", -1.0, f64::INFINITY)]).unwrap_err().to_string(),
+///            "wind: mean_mps must be a non-negative number, got -1");
+/// ```
+pub fn require_in_range(section: &str, named: &[(&str, f64, f64)]) -> Result<(), SimError> {
+    for &(name, v, hi) in named {
+        if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+            let range = if hi.is_finite() {
+                format!("between 0 and {hi}")
+            } else {
+                "a non-negative number".into()
+            };
+            return Err(SimError::Params(format!(
+                "{section}: {name} must be {range}, got {v}"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Checks that every named value is a finite positive number; the error names the first that
 /// is not, as `section: name must be a positive number, got v`.
 ///

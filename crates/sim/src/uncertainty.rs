@@ -63,22 +63,6 @@ pub struct Uncertainty {
     pub wind: Option<Wind>,
 }
 
-fn check(section: &str, named: &[(&str, f64, f64)]) -> Result<(), SimError> {
-    for &(name, v, hi) in named {
-        if !(v.is_finite() && (0.0..=hi).contains(&v)) {
-            let range = if hi.is_finite() {
-                format!("between 0 and {hi}")
-            } else {
-                "a non-negative number".into()
-            };
-            return Err(SimError::Params(format!(
-                "{section}: {name} must be {range}, got {v}"
-            )));
-        }
-    }
-    Ok(())
-}
-
 impl Uncertainty {
     /// Is any model on?
     pub fn any(&self) -> bool {
@@ -96,7 +80,7 @@ impl Uncertainty {
     pub fn validate(&self) -> Result<(), SimError> {
         let inf = f64::INFINITY;
         if let Some(s) = &self.sensor_noise {
-            check(
+            crate::params::require_in_range(
                 "sensor_noise",
                 &[
                     ("range_sigma_m", s.range_sigma_m, inf),
@@ -110,7 +94,7 @@ impl Uncertainty {
             }
         }
         if let Some(p) = &self.position_noise {
-            check(
+            crate::params::require_in_range(
                 "position_noise",
                 &[
                     ("sigma_m", p.sigma_m, inf),
@@ -119,7 +103,7 @@ impl Uncertainty {
             )?;
         }
         if let Some(w) = &self.wind {
-            check(
+            crate::params::require_in_range(
                 "wind",
                 &[
                     ("mean_mps", w.mean_mps, inf),
