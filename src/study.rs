@@ -407,28 +407,21 @@ pub fn run_environment(
             // On a wrong map the optimal plans on what it believes and is judged on the truth.
             (PlannerKind::Optimal, Some(o)) if cfg.map_error.is_some() => {
                 let me = cfg.map_error.expect("guarded");
-                let fly = |record| -> Result<Option<FlightResult>, StudyError> {
-                    match me.route(&g.scenario, seed) {
-                        Ok(route) => Ok(Some(planners.fly_route(
-                            &route,
-                            &g.scenario,
-                            &g.world,
-                            record,
-                            seed,
-                            true,
-                        )?)),
-                        Err(_) => Ok(None),
-                    }
+                // The believed route is planned once; a failed flight is flown on it again,
+                // recorded, to be classified.
+                let fly = |route: &OptimalPath, record| {
+                    planners.fly_route(route, &g.scenario, &g.world, record, seed, true)
                 };
-                match fly(false)? {
-                    Some(r) => {
+                match me.route(&g.scenario, seed).ok() {
+                    Some(route) => {
+                        let r = fly(&route, false)?;
                         let j = (r.outcome == Outcome::Reached).then(|| {
                             optimality(r.distance_m, o.length, cfg.flight.target_radius_m)
                         });
                         let mode = if r.outcome == Outcome::Reached {
                             None
                         } else {
-                            let rec = fly(true)?.expect("the same route again");
+                            let rec = fly(&route, true)?;
                             classify_failure(&g.scenario, &g.world, &rec, &cfg.flight)?
                         };
                         rows.push(row(&r, r.outcome, r.distance_m, j, mode));

@@ -123,16 +123,15 @@ def _frame(cols_list: List[Dict[str, list]]):
     for part in cols_list:
         for c in _COLUMNS:
             cols[c].extend(part[c])
-    df = pd.DataFrame({c: (np.asarray(cols[c], dtype=np.uint64) if c in _UNSIGNED else
-                           np.asarray(cols[c], dtype=float) if c not in
-                           ("density", "planner", "outcome", "failure_mode") else cols[c])
-                       for c in _COLUMNS})
-    if len(df):
-        order = sorted(range(len(df)), key=lambda i: (_DENSITY_RANK[df["density"][i]],
-                                                      int(df["env_index"][i]),
-                                                      _PLANNER_RANK[df["planner"][i]]))
-        df = df.iloc[order].reset_index(drop=True)
-    return df
+    # The order of runs.csv, sorted on the plain lists (not cell by cell in the frame).
+    order = sorted(range(len(cols["density"])),
+                   key=lambda i: (_DENSITY_RANK[cols["density"][i]], int(cols["env_index"][i]),
+                                  _PLANNER_RANK[cols["planner"][i]]))
+    cols = {c: [v[i] for i in order] for c, v in cols.items()}
+    text = ("density", "planner", "outcome", "failure_mode")
+    return pd.DataFrame({c: (np.asarray(cols[c], dtype=np.uint64) if c in _UNSIGNED else
+                             cols[c] if c in text else np.asarray(cols[c], dtype=float))
+                         for c in _COLUMNS})
 
 
 def _read_out(path: Path) -> List[Dict[str, list]]:

@@ -29,6 +29,7 @@ import json
 import math
 import os
 import sys
+import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -266,12 +267,14 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
                                    threads=threads, config=str(cfg_path)).runs
         return score(study_runs, weights)
 
-    def objective(trial):
-        params = {n: trial.suggest_float(n, *bounds[n]) for n in names}
-        s = evaluate(params, f"trial{trial.number}")
+    def record(trial, s: Dict[str, float]) -> float:
         for k, v in s.items():
             trial.set_user_attr(k, v)
         return s["objective"]
+
+    def objective(trial):
+        params = {n: trial.suggest_float(n, *bounds[n]) for n in names}
+        return record(trial, evaluate(params, f"trial{trial.number}"))
 
     done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
     if done == 0:
@@ -282,34 +285,34 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
 
         bar = tqdm(total=trials, initial=done, desc=f"tuning {target}", unit="trial")
     popsize = 4 + math.floor(3 * math.log(len(names)))
-    while done < trials:
-        # The baseline (trial 0) goes alone: the sampler learns the search space from it.
-        if client is None or done == 0:
-            study.sampler = sampler_for(len(study.trials))
-            study.optimize(objective, n_trials=1)
-        else:
-            from . import campaign
-
-            asked = []
-            for _ in range(min(batch or popsize, trials - done)):
+    try:
+        while done < trials:
+            # The baseline (trial 0) goes alone: the sampler learns the search space from it.
+            if client is None or done == 0:
                 study.sampler = sampler_for(len(study.trials))
-                t = study.ask()
-                asked.append((t, {n: t.suggest_float(n, *bounds[n]) for n in names}))
-            tables = campaign.run_many(client, [
-                dict(runs=runs, seed=seed, planners=[target], densities=densities,
-                     config=str(trial_config(p, f"trial{t.number}"))) for t, p in asked])
-            for (t, _), table in zip(asked, tables):
-                s = score(table, weights)
-                for k, v in s.items():
-                    t.set_user_attr(k, v)
-                study.tell(t, s["objective"])
-        done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
+                study.optimize(objective, n_trials=1)
+            else:
+                from . import campaign
+
+                asked = []
+                for _ in range(min(batch or popsize, trials - done)):
+                    study.sampler = sampler_for(len(study.trials))
+                    t = study.ask()
+                    asked.append((t, {n: t.suggest_float(n, *bounds[n]) for n in names}))
+                tables = campaign.run_many(client, [
+                    dict(runs=runs, seed=seed, planners=[target], densities=densities,
+                         config=str(trial_config(p, f"trial{t.number}"))) for t, p in asked])
+                for (t, _), table in zip(asked, tables):
+                    study.tell(t, record(t, score(table, weights)))
+            done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
+            if bar is not None:
+                bar.n = done
+                bar.set_postfix(best=f"{study.best_value:.4f}")
+                bar.refresh()
         if bar is not None:
-            bar.n = done
-            bar.set_postfix(best=f"{study.best_value:.4f}")
-            bar.refresh()
-    if bar is not None:
-        bar.close()
+            bar.close()
+    finally:
+        shutil.rmtree(work, ignore_errors=True)  # the trials' controller and config files
     complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     best = min(complete, key=lambda t: (t.value, t.number))
     _write_outputs(outdir, target, study, complete, best, specs, names, fis_json, base, meta,
