@@ -37,7 +37,7 @@ enum Cmd {
         /// Comma-separated densities.
         #[arg(long, default_value = "simple,moderate,complex")]
         densities: String,
-        /// Comma-separated planners.
+        /// Comma-separated planners: flc, apf, dwa, vfh, tangentbug, optimal.
         #[arg(long, default_value = "flc,apf,optimal")]
         planners: String,
         /// Master seed.
@@ -76,13 +76,13 @@ enum Cmd {
         /// Scenario JSON.
         #[arg(long)]
         scenario: PathBuf,
-        /// flc, apf or optimal.
+        /// flc, apf, dwa, vfh, tangentbug or optimal.
         #[arg(long, default_value = "flc")]
         planner: String,
         /// Output file (stdout when absent).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// TOML config (flight, apf, follower, controller).
+        /// TOML config (flight, apf, dwa, vfh, tangentbug, follower, controller).
         #[arg(long)]
         config: Option<PathBuf>,
     },

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use fuzzypilot_baselines::{
-    ApfConfig, ApfPlanner, MapError, OptimalPath, PathFollower, optimal_path,
+    ApfConfig, ApfPlanner, DwaConfig, DwaPlanner, MapError, OptimalPath, PathFollower,
+    TangentBugConfig, TangentBugPlanner, VfhConfig, VfhPlanner, optimal_path,
 };
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
@@ -18,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::StudyError;
 
-/// A planner of the study.
+/// A planner of the study. The order is the table's and `runs.csv`'s.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlannerKind {
@@ -28,11 +29,27 @@ pub enum PlannerKind {
     Flc,
     /// The artificial potential field planner.
     Apf,
+    /// The dynamic window approach (beyond the paper).
+    Dwa,
+    /// VFH+ (beyond the paper).
+    Vfh,
+    /// TangentBug (beyond the paper).
+    TangentBug,
 }
 
 impl PlannerKind {
     /// All, in table order.
-    pub const ALL: [PlannerKind; 3] = [PlannerKind::Optimal, PlannerKind::Flc, PlannerKind::Apf];
+    pub const ALL: [PlannerKind; 6] = [
+        PlannerKind::Optimal,
+        PlannerKind::Flc,
+        PlannerKind::Apf,
+        PlannerKind::Dwa,
+        PlannerKind::Vfh,
+        PlannerKind::TangentBug,
+    ];
+
+    /// The paper's three: the default of `montecarlo`.
+    pub const PAPER: [PlannerKind; 3] = [PlannerKind::Optimal, PlannerKind::Flc, PlannerKind::Apf];
 
     /// Lower-case name.
     pub fn as_str(self) -> &'static str {
@@ -40,19 +57,22 @@ impl PlannerKind {
             PlannerKind::Optimal => "optimal",
             PlannerKind::Flc => "flc",
             PlannerKind::Apf => "apf",
+            PlannerKind::Dwa => "dwa",
+            PlannerKind::Vfh => "vfh",
+            PlannerKind::TangentBug => "tangentbug",
         }
     }
 
     /// Parses a lower-case name.
     pub fn parse(s: &str) -> Result<PlannerKind, StudyError> {
-        match s {
-            "optimal" => Ok(PlannerKind::Optimal),
-            "flc" => Ok(PlannerKind::Flc),
-            "apf" => Ok(PlannerKind::Apf),
-            _ => Err(StudyError::Options(format!(
-                "unknown planner `{s}` (expected flc, apf or optimal)"
-            ))),
-        }
+        PlannerKind::ALL
+            .into_iter()
+            .find(|k| k.as_str() == s)
+            .ok_or_else(|| {
+                StudyError::Options(format!(
+                    "unknown planner `{s}` (expected flc, apf, dwa, vfh, tangentbug or optimal)"
+                ))
+            })
     }
 }
 
@@ -66,6 +86,12 @@ pub struct StudyConfig {
     pub flight: FlightConfig,
     /// APF gains.
     pub apf: ApfConfig,
+    /// DWA settings (beyond the paper).
+    pub dwa: DwaConfig,
+    /// VFH+ settings (beyond the paper).
+    pub vfh: VfhConfig,
+    /// TangentBug settings (beyond the paper).
+    pub tangentbug: TangentBugConfig,
     /// Environment generator.
     pub generator: GeneratorConfig,
     /// Path follower of the optimal reference.
@@ -128,6 +154,9 @@ impl StudyConfig {
         self.generator.validate()?;
         self.flight.validate()?;
         self.apf.validate()?;
+        self.dwa.validate()?;
+        self.vfh.validate()?;
+        self.tangentbug.validate()?;
         self.flc_route.validate()?;
         require_positive("follower", &[("lookahead_m", self.follower.lookahead_m)])?;
         self.uncertainty().validate()?;
@@ -182,7 +211,7 @@ impl Default for StudySpec {
         StudySpec {
             runs: 300,
             densities: Density::ALL.to_vec(),
-            planners: PlannerKind::ALL.to_vec(),
+            planners: PlannerKind::PAPER.to_vec(),
             seed: 0,
             first: 0,
         }
@@ -330,6 +359,18 @@ impl Planners {
                 let mut apf = ApfPlanner::new(self.cfg.apf)?;
                 fly_uncertain(s, world, &mut apf, &fc, &u, seed)?.0
             }
+            PlannerKind::Dwa => {
+                let mut dwa = DwaPlanner::new(self.cfg.dwa)?;
+                fly_uncertain(s, world, &mut dwa, &fc, &u, seed)?.0
+            }
+            PlannerKind::Vfh => {
+                let mut vfh = VfhPlanner::new(self.cfg.vfh)?;
+                fly_uncertain(s, world, &mut vfh, &fc, &u, seed)?.0
+            }
+            PlannerKind::TangentBug => {
+                let mut tb = TangentBugPlanner::new(self.cfg.tangentbug)?;
+                fly_uncertain(s, world, &mut tb, &fc, &u, seed)?.0
+            }
             PlannerKind::Optimal => {
                 let route = opt.ok_or_else(|| {
                     StudyError::Options("the optimal planner needs a route".into())
@@ -444,18 +485,26 @@ pub fn run_environment(
                 rows.push(row(&r, Outcome::Reached, o.length, Some(1.0), None));
             }
             _ => {
+                // Flights are deterministic: a failed one is flown again, recorded, to be
+                // classified. That is cheaper than recording every flight for the paper's
+                // planners; the local planners beyond it cost more per step than recording
+                // does, so they record the first time.
+                let record_first = matches!(
+                    kind,
+                    PlannerKind::Dwa | PlannerKind::Vfh | PlannerKind::TangentBug
+                );
                 let r = planners.fly_with_optimal(
                     kind,
                     &g.scenario,
                     &g.world,
                     opt.as_ref(),
-                    false,
+                    record_first,
                     seed,
                 )?;
-                // Flights are deterministic: a failed one is flown again, recorded, to be
-                // classified (cheaper than recording every flight).
                 let mode = if r.outcome == Outcome::Reached {
                     None
+                } else if record_first {
+                    classify_failure(&g.scenario, &g.world, &r, &cfg.flight)?
                 } else {
                     let rec = planners.fly_with_optimal(
                         kind,

@@ -196,13 +196,21 @@ fn pct(x: f64) -> String {
 /// Table 4 and the optimality table as text, ours beside the paper's.
 pub fn render_tables(s: &Summary) -> String {
     let mut o = String::new();
+    // The planner column fits the longest name present (8 for the paper's three).
+    let pw = s
+        .overall
+        .iter()
+        .map(|c| c.planner.as_str().len())
+        .max()
+        .unwrap_or(0)
+        .max(8);
     let _ = writeln!(
         o,
         "Table 4: failure rate per density (ours [95% CI] | paper) and mean control effort C ((rad/s)^2)"
     );
     let _ = writeln!(
         o,
-        "{:<8} {:>26} {:>26} {:>26} {:>18}",
+        "{:<pw$} {:>26} {:>26} {:>26} {:>18}",
         "planner", "simple", "moderate", "complex", "C ours | paper"
     );
     for p in PlannerKind::ALL {
@@ -221,7 +229,7 @@ pub fn render_tables(s: &Summary) -> String {
             .find(|(k, _)| *k == p)
             .map(|x| x.1)
             .unwrap_or(f64::NAN);
-        let mut line = format!("{:<8}", p.as_str());
+        let mut line = format!("{:<pw$}", p.as_str());
         for (k, d) in Density::ALL.iter().enumerate() {
             match s
                 .cells
@@ -229,12 +237,17 @@ pub fn render_tables(s: &Summary) -> String {
                 .find(|c| c.planner == p && c.density == d.as_str())
             {
                 Some(c) => {
+                    let paper = if paper_f[k].is_nan() {
+                        "-".to_string()
+                    } else {
+                        pct(paper_f[k])
+                    };
                     let cell = format!(
                         "{} [{}-{}] | {}",
                         pct(c.failure_rate),
                         pct(c.failure_ci95[0]),
                         pct(c.failure_ci95[1]),
-                        pct(paper_f[k])
+                        paper
                     );
                     let _ = write!(line, " {cell:>26}");
                 }
@@ -246,7 +259,11 @@ pub fn render_tables(s: &Summary) -> String {
         let _ = write!(
             line,
             " {:>18}",
-            format!("{:.4} | {:.4}", all.mean_control_effort, paper_c)
+            if paper_c.is_nan() {
+                format!("{:.4} | -", all.mean_control_effort)
+            } else {
+                format!("{:.4} | {:.4}", all.mean_control_effort, paper_c)
+            }
         );
         let _ = writeln!(o, "{line}");
     }
@@ -257,7 +274,7 @@ pub fn render_tables(s: &Summary) -> String {
     );
     let _ = writeln!(
         o,
-        "{:<8} {:<9} {:>7} {:>16} {:>8}  histogram of excess distance (bins <5,10,15,20,25,30,40,50,75,100,>100 %)",
+        "{:<pw$} {:<9} {:>7} {:>16} {:>8}  histogram of excess distance (bins <5,10,15,20,25,30,40,50,75,100,>100 %)",
         "planner", "density", "reached", "mean excess", "<=10%"
     );
     for c in s.cells.iter().chain(s.overall.iter()) {
@@ -282,7 +299,7 @@ pub fn render_tables(s: &Summary) -> String {
         let hist: Vec<String> = c.excess_histogram.iter().map(|h| h.to_string()).collect();
         let _ = writeln!(
             o,
-            "{:<8} {:<9} {:>7} {:>16} {:>8}  {}",
+            "{:<pw$} {:<9} {:>7} {:>16} {:>8}  {}",
             c.planner.as_str(),
             c.density,
             c.runs - c.failures,
@@ -296,7 +313,7 @@ pub fn render_tables(s: &Summary) -> String {
         o,
         "Failure modes (failed runs per mode; docs/reproduction.md has the rules)"
     );
-    let _ = write!(o, "{:<8} {:<9}", "planner", "density");
+    let _ = write!(o, "{:<pw$} {:<9}", "planner", "density");
     for m in FailureMode::ALL {
         let _ = write!(o, " {:>8}", m.as_str());
     }
@@ -305,7 +322,7 @@ pub fn render_tables(s: &Summary) -> String {
         if c.planner == PlannerKind::Optimal {
             continue;
         }
-        let _ = write!(o, "{:<8} {:<9}", c.planner.as_str(), c.density);
+        let _ = write!(o, "{:<pw$} {:<9}", c.planner.as_str(), c.density);
         for m in FailureMode::ALL {
             let _ = write!(o, " {:>8}", c.failure_modes.get(m.as_str()).unwrap_or(&0));
         }

@@ -42,7 +42,7 @@ fn config(text: &str) -> StudyConfig {
 
 #[test]
 fn zero_noise_changes_nothing_and_noise_is_deterministic_across_threads() {
-    let all = PlannerKind::ALL.to_vec();
+    let all = PlannerKind::PAPER.to_vec();
     let base = study(&StudyConfig::default(), 3, 2, &all);
     let zero = config(
         "[sensor_noise]\nrange_sigma_m = 0.0\n[position_noise]\nsigma_m = 0.0\n[wind]\nmean_mps = 0.0\n",

@@ -10,7 +10,7 @@ fn spec(runs: usize) -> StudySpec {
     StudySpec {
         runs,
         densities: Density::ALL.to_vec(),
-        planners: PlannerKind::ALL.to_vec(),
+        planners: PlannerKind::PAPER.to_vec(),
         seed: 42,
         first: 0,
     }

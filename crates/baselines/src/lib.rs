@@ -1,9 +1,12 @@
 //! # fuzzypilot-baselines
 //!
-//! The two references of the paper's comparison: an artificial potential field planner
+//! The references of the comparison. From the paper: an artificial potential field planner
 //! ([`ApfPlanner`]) flying the same vehicle with the same sensor as the FLC, and the optimal
 //! route over the visibility graph of the true obstacles ([`optimal_path`]), flown by a
-//! pure-pursuit [`PathFollower`] to measure its control effort.
+//! pure-pursuit [`PathFollower`] to measure its control effort. Beyond the paper, the local
+//! planners a robotics stack would offer instead, on the same vehicle and sensor: the dynamic
+//! window approach ([`DwaPlanner`]), VFH+ ([`VfhPlanner`]) and TangentBug
+//! ([`TangentBugPlanner`]).
 //!
 //! ```
 //! use fuzzypilot_baselines::{optimal_path, PathFollower};
@@ -17,13 +20,50 @@
 //! assert_eq!(r.outcome, Outcome::Reached);
 //! assert!(r.distance_m < opt.length + 5.0);
 //! ```
+//!
+//! The local planners fly like the FLC:
+//!
+//! ```
+//! use fuzzypilot_baselines::{TangentBugConfig, TangentBugPlanner};
+//! use fuzzypilot_sim::{fly, FlightConfig, Outcome, Scenario, World};
+//! let s = Scenario::from_json(r#"{"world": {"width_m": 600, "height_m": 600},
+//!   "obstacles": [{"vertices": [[250, 150], [300, 150], [300, 450], [250, 450]]}],
+//!   "start": {"x": 50, "y": 300}, "targets": [{"x": 550, "y": 300}]}"#).unwrap();
+//! let mut tb = TangentBugPlanner::new(TangentBugConfig::default()).unwrap();
+//! let r = fly(&s, &World::build(&s), &mut tb, &FlightConfig::default()).unwrap();
+//! assert_eq!(r.outcome, Outcome::Reached);
+//! ```
 
 mod apf;
+mod dwa;
 mod follower;
+mod local_map;
 mod map_error;
+mod tangentbug;
+mod vfh;
 mod visibility;
 
 pub use apf::{ApfConfig, ApfPlanner};
+pub use dwa::{DwaConfig, DwaPlanner};
 pub use follower::PathFollower;
 pub use map_error::MapError;
+pub use tangentbug::{TangentBugConfig, TangentBugPlanner};
+pub use vfh::{VfhConfig, VfhPlanner};
 pub use visibility::{FreeSpace, OptimalError, OptimalPath, optimal_path};
+
+/// Checks that a count setting lies in `[lo, hi]`; the error names the key.
+pub(crate) fn require_count(
+    section: &str,
+    name: &str,
+    v: usize,
+    lo: usize,
+    hi: usize,
+) -> Result<(), fuzzypilot_sim::SimError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(fuzzypilot_sim::SimError::Params(format!(
+            "{section}: {name} must be between {lo} and {hi}, got {v}"
+        )))
+    }
+}

@@ -594,7 +594,7 @@ fn montecarlo<'py>(
                 .map(|s| PlannerKind::parse(s))
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(study_err)?,
-            None => PlannerKind::ALL.to_vec(),
+            None => PlannerKind::PAPER.to_vec(),
         };
         let densities = match densities {
             Some(v) => v

@@ -84,7 +84,7 @@ class Result:
 
 def simulate(scenario: Scenario, planner: str = "flc", config: Optional[PathLike] = None,
              controller: Optional[PathLike] = None) -> Result:
-    """Flies ``planner`` ("flc", "apf" or "optimal") through ``scenario``.
+    """Flies ``planner`` ("flc", "apf", "dwa", "vfh", "tangentbug" or "optimal") through ``scenario``.
 
     ``config`` is a TOML study config (flight, apf, follower sections); ``controller`` a FIS
     file flown instead of the paper's controller.

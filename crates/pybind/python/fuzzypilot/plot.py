@@ -8,6 +8,10 @@ from typing import Any, Iterable, Optional, Sequence
 
 import numpy as np
 
+#: One colour per planner in every figure.
+PLANNER_COLORS = {"flc": "tab:blue", "apf": "tab:orange", "optimal": "tab:green", "dwa": "tab:red",
+                  "vfh": "tab:purple", "tangentbug": "tab:brown"}
+
 
 def _plt():
     import matplotlib
@@ -42,7 +46,7 @@ def trajectory(scenario, result=None, *, sensor_every: Optional[float] = None,
         ax.add_patch(MplPolygon(v, closed=True, facecolor="0.55", edgecolor="0.2", lw=0.6, alpha=0.8))
     if redefined is not None and len(redefined):
         ax.scatter(redefined[:, 0], redefined[:, 1], s=0.3, c="tab:red", label="redefined", zorder=3)
-    colors = {"flc": "tab:blue", "apf": "tab:orange", "optimal": "tab:green"}
+    colors = PLANNER_COLORS
     for r in _results(result):
         tr = r.trajectory
         ax.plot(tr["x"], tr["y"], lw=1.2, color=colors.get(r.planner), label=f"{r.planner} ({r.outcome})", zorder=4)

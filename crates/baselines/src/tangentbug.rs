@@ -1,0 +1,393 @@
+//! TangentBug (Kamon, Rivlin and Rimon 1998) with the vehicle's range sensor.
+//!
+//! The planner remembers the boundary cells it has seen (on its own grid of `cell_m`) and reads
+//! those within r_s as its range scan: our sensor sees only ±90°, while TangentBug assumes a
+//! full circle, so what was seen and is still within range stands in for the rear half. Every
+//! obstacle is grown by `radius_m` (the ray stops where it comes within `radius_m` of a cell),
+//! so that gaps narrower than twice that are closed as the FLC's redefinition closes them.
+//!
+//! - **Motion to goal**: when the ray to the target is free up to the target (or to r_s), fly
+//!   straight at it. Otherwise, of the scan's discontinuities (where the range jumps, or a
+//!   blocked ray meets a free one), fly to the one of least heuristic distance
+//!   `|x − O| + |O − target|`. When that heuristic rises more than `switch_m` above its least
+//!   value of this motion-to-goal phase, the vehicle is at a local minimum:
+//! - **Boundary following**: follow the grown boundary on the side of the last chosen
+//!   discontinuity, keeping the nearest cell at `follow_m`, while recording `d_followed`, the
+//!   least target distance of any boundary point seen while following. Leave when some point
+//!   of the visible free set is nearer the target than that: `d_reach < d_followed −
+//!   leave_m` (the method's leaving rule), and return to motion to goal.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use fuzzypilot_sim::math::{Point, Vec2, heading_vec, wrap_angle};
+use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
+use serde::{Deserialize, Serialize};
+
+use crate::local_map::PointMemory;
+
+/// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
+/// method itself has no gains, only these tolerances of a sampled sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TangentBugConfig {
+    /// Cell of the boundary memory (m).
+    pub cell_m: f64,
+    /// Angular resolution of the range scan (degrees).
+    pub bin_deg: f64,
+    /// Obstacles are grown by this radius (m).
+    pub radius_m: f64,
+    /// Distance kept from the nearest boundary cell while following (m), above `radius_m`.
+    pub follow_m: f64,
+    /// Heading correction per metre of distance error while following (rad/m).
+    pub follow_gain: f64,
+    /// Rise of the heuristic distance that starts boundary following (m).
+    pub switch_m: f64,
+    /// Margin of the leaving rule (m).
+    pub leave_m: f64,
+}
+
+impl Default for TangentBugConfig {
+    fn default() -> Self {
+        TangentBugConfig {
+            cell_m: 2.0,
+            bin_deg: 2.0,
+            radius_m: 12.5,
+            follow_m: 18.0,
+            follow_gain: 0.1,
+            switch_m: 5.0,
+            leave_m: 2.0,
+        }
+    }
+}
+
+impl TangentBugConfig {
+    /// Checks the settings; the error names the key.
+    ///
+    /// ```
+    /// use fuzzypilot_baselines::TangentBugConfig;
+    /// let bad = TangentBugConfig { follow_m: 10.0, ..TangentBugConfig::default() };
+    /// assert_eq!(bad.validate().unwrap_err().to_string(),
+    ///            "tangentbug: follow_m (10) must exceed radius_m (12.5)");
+    /// ```
+    pub fn validate(&self) -> Result<(), SimError> {
+        require_positive(
+            "tangentbug",
+            &[
+                ("cell_m", self.cell_m),
+                ("bin_deg", self.bin_deg),
+                ("radius_m", self.radius_m),
+                ("follow_m", self.follow_m),
+                ("follow_gain", self.follow_gain),
+                ("switch_m", self.switch_m),
+            ],
+        )?;
+        fuzzypilot_sim::require_in_range(
+            "tangentbug",
+            &[
+                ("leave_m", self.leave_m, f64::INFINITY),
+                ("bin_deg", self.bin_deg, 45.0),
+            ],
+        )?;
+        if self.follow_m <= self.radius_m {
+            return Err(SimError::Params(format!(
+                "tangentbug: follow_m ({}) must exceed radius_m ({})",
+                self.follow_m, self.radius_m
+            )));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mode {
+    ToGoal {
+        best: f64,
+    },
+    /// `side` +1: the boundary on the right (circling it counter-clockwise); −1: on the left.
+    Follow {
+        side: f64,
+        d_followed: f64,
+    },
+}
+
+/// The TangentBug planner.
+#[derive(Debug, Clone)]
+pub struct TangentBugPlanner {
+    cfg: TangentBugConfig,
+    memory: PointMemory,
+    range: Vec<f64>,
+    /// The unit vector of every ray of the scan.
+    rays: Vec<Vec2>,
+    mode: Mode,
+    /// Side (+1 left of the target line, −1 right) of the last chosen discontinuity.
+    last_side: f64,
+    target_index: usize,
+}
+
+/// The range scan of one step.
+struct Scan {
+    /// Range of the ray to the target (to the grown boundary, or r_s).
+    to_target: f64,
+    /// Nearest remembered cell within r_s.
+    nearest: Option<(f64, f64)>,
+}
+
+impl TangentBugPlanner {
+    /// A planner with the given settings.
+    pub fn new(cfg: TangentBugConfig) -> Result<Self, SimError> {
+        cfg.validate()?;
+        let n = ((360.0 / cfg.bin_deg).round() as usize).max(8);
+        Ok(TangentBugPlanner {
+            cfg,
+            memory: PointMemory::new(cfg.cell_m),
+            range: vec![0.0; n],
+            rays: (0..n)
+                .map(|k| heading_vec(k as f64 * TAU / n as f64))
+                .collect(),
+            mode: Mode::ToGoal {
+                best: f64::INFINITY,
+            },
+            last_side: 1.0,
+            target_index: 0,
+        })
+    }
+
+    /// Is the planner following a boundary (for tests and plots)?
+    pub fn following(&self) -> bool {
+        matches!(self.mode, Mode::Follow { .. })
+    }
+
+    fn scan(&mut self, pos: Point, target_dir: f64, r_s: f64) -> Scan {
+        let n = self.range.len();
+        let alpha = TAU / n as f64;
+        let rho = self.cfg.radius_m;
+        self.range.iter_mut().for_each(|r| *r = r_s);
+        let mut to_target = r_s;
+        let mut nearest: Option<(f64, f64)> = None;
+        let range = &mut self.range;
+        let rays = &self.rays;
+        // The distance along a ray until it comes within rho of a cell at `v` from the
+        // vehicle (0 when the vehicle is already that near): with `along = u·v` and
+        // `across = u×v`, the first root of |t u − v| = rho.
+        let hit = |d: f64, along: f64, across: f64| {
+            if d <= rho {
+                0.0
+            } else {
+                (along - (rho * rho - across * across).max(0.0).sqrt()).max(0.0)
+            }
+        };
+        let ut = heading_vec(target_dir);
+        // Cells up to rho beyond the range grow into it: without them a ray along a wall
+        // would end, free, inside the grown boundary of cells just out of range.
+        self.memory.for_each_within(pos, r_s + rho, |q, _| {
+            let v = q - pos;
+            let d = v.norm();
+            if d <= r_s && nearest.is_none_or(|(nd, _)| d < nd) {
+                nearest = Some((d, v.y.atan2(v.x)));
+            }
+            let beta = v.y.atan2(v.x);
+            let gamma = if d > rho { (rho / d).asin() } else { FRAC_PI_2 };
+            let k0 = ((beta - gamma) / alpha).ceil() as i64;
+            let k1 = ((beta + gamma) / alpha).floor() as i64;
+            for k in k0..=k1 {
+                let i = k.rem_euclid(n as i64) as usize;
+                let u = rays[i];
+                let r = hit(d, u.dot(&v), u.perp(&v));
+                if r < range[i] {
+                    range[i] = r;
+                }
+            }
+            let along = ut.dot(&v);
+            if along > 0.0 || d <= rho {
+                let across = ut.perp(&v);
+                if across.abs() <= rho {
+                    to_target = to_target.min(hit(d, along, across));
+                }
+            }
+        });
+        Scan { to_target, nearest }
+    }
+
+    /// The discontinuity of least heuristic distance, as (heuristic, direction).
+    fn best_discontinuity(&self, pos: Point, target: Point, r_s: f64) -> Option<(f64, f64)> {
+        let n = self.range.len();
+        let alpha = TAU / n as f64;
+        let jump = self.cfg.radius_m;
+        let mut best: Option<(f64, f64)> = None;
+        for k in 0..n {
+            let k2 = (k + 1) % n;
+            let (a, b) = (self.range[k], self.range[k2]);
+            let free = |r: f64| r >= r_s;
+            if free(a) == free(b) && (a - b).abs() <= jump {
+                continue;
+            }
+            // The endpoint: at the nearer range, in the direction of the farther ray.
+            let (near, far_dir) = if a < b {
+                (a, k2 as f64 * alpha)
+            } else {
+                (b, k as f64 * alpha)
+            };
+            if near <= 0.0 {
+                continue;
+            }
+            let o = pos + self.rays[if a < b { k2 } else { k }] * near;
+            let h = near + (target - o).norm();
+            if best.is_none_or(|(bh, _)| h < bh) {
+                best = Some((h, far_dir));
+            }
+        }
+        best
+    }
+
+    /// The least target distance of the grown boundary points in the scan.
+    fn boundary_min(&self, pos: Point, target: Point, r_s: f64) -> f64 {
+        self.range
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| **r < r_s)
+            .map(|(k, r)| (pos + self.rays[k] * *r - target).norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The least target distance of the visible free set's points (the ends of every ray).
+    fn reach_min(&self, pos: Point, target: Point) -> f64 {
+        self.range
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (pos + self.rays[k] * *r - target).norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl Planner for TangentBugPlanner {
+    fn name(&self) -> &str {
+        "tangentbug"
+    }
+
+    fn needs(&self) -> SensorNeeds {
+        SensorNeeds {
+            memory: false,
+            visible: true,
+        }
+    }
+
+    fn command(&mut self, obs: &Observation<'_>) -> Command {
+        let p = obs.params;
+        let s = obs.state;
+        let c = self.cfg;
+        self.memory.observe(obs.world, obs.visible, 1, 1);
+        if obs.target_index != self.target_index {
+            // A new target starts a new motion to goal.
+            self.target_index = obs.target_index;
+            self.mode = Mode::ToGoal {
+                best: f64::INFINITY,
+            };
+        }
+        let to_t: Vec2 = obs.target - s.pos;
+        let d_t = to_t.norm();
+        let target_dir = to_t.y.atan2(to_t.x);
+        let scan = self.scan(s.pos, target_dir, p.r_s);
+        let goal_free = scan.to_target >= d_t.min(p.r_s) - 1e-9;
+
+        if let Mode::Follow { side, d_followed } = self.mode {
+            let d_followed = d_followed.min(self.boundary_min(s.pos, obs.target, p.r_s));
+            let d_reach = if goal_free && d_t <= p.r_s {
+                0.0
+            } else {
+                self.reach_min(s.pos, obs.target)
+            };
+            if d_reach < d_followed - c.leave_m {
+                self.mode = Mode::ToGoal {
+                    best: f64::INFINITY,
+                };
+            } else {
+                self.mode = Mode::Follow { side, d_followed };
+                let heading = match scan.nearest {
+                    Some((d, beta)) => {
+                        let tangent = beta + side * FRAC_PI_2;
+                        let e = (c.follow_gain * (d - c.follow_m)).clamp(-PI / 3.0, PI / 3.0);
+                        tangent - side * e
+                    }
+                    // Lost the boundary (nothing within r_s): turn towards where it was.
+                    None => s.heading - side * p.theta_max_deg.to_radians(),
+                };
+                return Command {
+                    speed: speed_for(p, self.range_at(heading), p.r_s),
+                    heading,
+                };
+            }
+        }
+
+        // Motion to goal.
+        let Mode::ToGoal { best } = self.mode else {
+            unreachable!("follow handled above")
+        };
+        let (heur, dir) = if goal_free {
+            (d_t, target_dir)
+        } else {
+            match self.best_discontinuity(s.pos, obs.target, p.r_s) {
+                Some(x) => x,
+                None => (f64::INFINITY, s.heading),
+            }
+        };
+        if !goal_free {
+            self.last_side = if wrap_angle(dir - target_dir) >= 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+        }
+        // The heuristic is tracked only while the target's ray is blocked: a boundary coming
+        // into view raises it once, and only a rise while flying to a discontinuity is a
+        // local minimum.
+        let best = if goal_free { f64::INFINITY } else { best };
+        if !goal_free && (heur > best + c.switch_m || heur.is_infinite()) {
+            // A local minimum: follow the boundary, circling it on the side of the last
+            // discontinuity flown to (left of the target line: the boundary on the right).
+            self.mode = Mode::Follow {
+                side: self.last_side,
+                d_followed: self.boundary_min(s.pos, obs.target, p.r_s),
+            };
+            return self.command_follow_first(obs, &scan);
+        }
+        self.mode = Mode::ToGoal {
+            best: if goal_free {
+                f64::INFINITY
+            } else {
+                best.min(heur)
+            },
+        };
+        Command {
+            speed: speed_for(p, self.range_at(dir), p.r_s),
+            heading: dir,
+        }
+    }
+}
+
+impl TangentBugPlanner {
+    fn range_at(&self, heading: f64) -> f64 {
+        let n = self.range.len();
+        let k = ((heading.rem_euclid(TAU) / (TAU / n as f64)).round() as usize) % n;
+        self.range[k]
+    }
+
+    fn command_follow_first(&self, obs: &Observation<'_>, scan: &Scan) -> Command {
+        let p = obs.params;
+        let Mode::Follow { side, .. } = self.mode else {
+            unreachable!("called on entering follow")
+        };
+        let heading = match scan.nearest {
+            Some((_, beta)) => beta + side * FRAC_PI_2,
+            None => obs.state.heading,
+        };
+        Command {
+            speed: speed_for(p, self.range_at(heading), p.r_s),
+            heading,
+        }
+    }
+}
+
+/// v_max with the way ahead free to r_s, down to v_min with the grown boundary at hand.
+fn speed_for(p: &fuzzypilot_sim::UavParams, ahead: f64, r_s: f64) -> f64 {
+    p.v_min + (p.v_max - p.v_min) * (ahead / r_s).clamp(0.0, 1.0)
+}

@@ -1,0 +1,336 @@
+//! VFH+ (Ulrich and Borenstein 1998): the vector field histogram with enlarged obstacles,
+//! hysteresis and the vehicle's turning circles.
+//!
+//! The planner keeps its own histogram grid: every cell in view raises the certainty of its
+//! grid cell by one, up to `certainty_max` (the method's memory; nothing is redefined). Every
+//! step, the cells within r_s (the active window) build the polar histogram: a cell of
+//! certainty `c` at distance `d` adds `(c / c_max)² (a − b d²)` (with `a − b r_s² = 1`) to
+//! every sector within `asin(radius_m / d)` of its direction (the enlargement by the
+//! vehicle's radius plus the safety distance). Then:
+//! 1. binary histogram with hysteresis: blocked above `threshold_high`, free below
+//!    `threshold_low`, else as the step before;
+//! 2. masked histogram: the turning circles of radius `v / ω_lim` on either side block every
+//!    direction beyond the first obstacle cell that lies within `radius_m` of them;
+//! 3. valleys (runs of free sectors): a narrow one (at most `wide_valley_sectors`) offers its
+//!    middle, a wide one its two edges moved in by half that width, and the target's
+//!    direction when it lies inside;
+//! 4. the candidate of least `mu_target·Δ(target) + mu_heading·Δ(heading) +
+//!    mu_previous·Δ(previous choice)` (sector distances) is flown, at a speed that falls
+//!    from v_max to v_min as the polar density in that direction reaches `threshold_high`.
+//!
+//! With every sector blocked it holds its previous direction at v_min.
+
+use std::f64::consts::{PI, TAU};
+
+use fuzzypilot_sim::math::wrap_angle;
+use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
+use serde::{Deserialize, Serialize};
+
+use crate::local_map::PointMemory;
+use crate::require_count;
+
+/// VFH+ settings (`[vfh]`). The sector width, the wide-valley width and the cost weights
+/// (μ1 = 5, μ2 = 2, μ3 = 2) are Ulrich and Borenstein's; `radius_m` is r_f / 2 as for the
+/// other planners; the thresholds are in units of one fully certain cell at the window's edge.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VfhConfig {
+    /// Cell of the histogram grid (m).
+    pub cell_m: f64,
+    /// Sector width of the polar histogram (degrees).
+    pub sector_deg: f64,
+    /// Enlargement radius r_{r+s} (m).
+    pub radius_m: f64,
+    /// Certainty at which a grid cell saturates.
+    pub certainty_max: u8,
+    /// Weight `a` of a cell at distance 0 (a cell at the window's edge weighs 1).
+    pub a: f64,
+    /// Hysteresis: a sector below this is free.
+    pub threshold_low: f64,
+    /// Hysteresis: a sector above this is blocked.
+    pub threshold_high: f64,
+    /// Sectors of a valley above which it is wide (s_max).
+    pub wide_valley_sectors: usize,
+    /// Weight of the distance to the target's direction.
+    pub mu_target: f64,
+    /// Weight of the distance to the current heading.
+    pub mu_heading: f64,
+    /// Weight of the distance to the previous choice.
+    pub mu_previous: f64,
+}
+
+impl Default for VfhConfig {
+    fn default() -> Self {
+        VfhConfig {
+            cell_m: 2.0,
+            sector_deg: 5.0,
+            radius_m: 12.5,
+            certainty_max: 15,
+            a: 2.0,
+            threshold_low: 1.0,
+            threshold_high: 3.0,
+            wide_valley_sectors: 16,
+            mu_target: 5.0,
+            mu_heading: 2.0,
+            mu_previous: 2.0,
+        }
+    }
+}
+
+impl VfhConfig {
+    /// Checks the settings; the error names the key.
+    ///
+    /// ```
+    /// use fuzzypilot_baselines::VfhConfig;
+    /// let bad = VfhConfig { mu_target: -5.0, ..VfhConfig::default() };
+    /// assert_eq!(bad.validate().unwrap_err().to_string(),
+    ///            "vfh: mu_target must be a non-negative number, got -5");
+    /// ```
+    pub fn validate(&self) -> Result<(), SimError> {
+        require_positive(
+            "vfh",
+            &[
+                ("cell_m", self.cell_m),
+                ("sector_deg", self.sector_deg),
+                ("radius_m", self.radius_m),
+                ("threshold_low", self.threshold_low),
+                ("threshold_high", self.threshold_high),
+            ],
+        )?;
+        fuzzypilot_sim::require_in_range(
+            "vfh",
+            &[
+                ("mu_target", self.mu_target, f64::INFINITY),
+                ("mu_heading", self.mu_heading, f64::INFINITY),
+                ("mu_previous", self.mu_previous, f64::INFINITY),
+                ("sector_deg", self.sector_deg, 90.0),
+            ],
+        )?;
+        if !(self.a.is_finite() && self.a >= 1.0) {
+            return Err(SimError::Params(format!(
+                "vfh: a must be a number of at least 1, got {}",
+                self.a
+            )));
+        }
+        if self.threshold_low > self.threshold_high {
+            return Err(SimError::Params(format!(
+                "vfh: threshold_low ({}) must not exceed threshold_high ({})",
+                self.threshold_low, self.threshold_high
+            )));
+        }
+        require_count("vfh", "certainty_max", self.certainty_max as usize, 1, 255)?;
+        require_count(
+            "vfh",
+            "wide_valley_sectors",
+            self.wide_valley_sectors,
+            1,
+            360,
+        )?;
+        Ok(())
+    }
+
+    fn sectors(&self) -> usize {
+        ((360.0 / self.sector_deg).round() as usize).max(4)
+    }
+}
+
+/// The VFH+ planner.
+#[derive(Debug, Clone)]
+pub struct VfhPlanner {
+    cfg: VfhConfig,
+    grid: PointMemory,
+    polar: Vec<f64>,
+    binary: Vec<bool>,
+    /// The previous chosen direction (absolute, rad).
+    previous: Option<f64>,
+}
+
+impl VfhPlanner {
+    /// A planner with the given settings.
+    pub fn new(cfg: VfhConfig) -> Result<Self, SimError> {
+        cfg.validate()?;
+        let n = cfg.sectors();
+        Ok(VfhPlanner {
+            cfg,
+            grid: PointMemory::new(cfg.cell_m),
+            polar: vec![0.0; n],
+            binary: vec![false; n],
+            previous: None,
+        })
+    }
+
+    fn sector_of(&self, angle: f64) -> usize {
+        let n = self.polar.len();
+        let alpha = TAU / n as f64;
+        ((angle.rem_euclid(TAU) / alpha).round() as usize) % n
+    }
+
+    /// Builds the polar and binary histograms and the masked free set; returns the chosen
+    /// direction and speed.
+    fn decide(&mut self, obs: &Observation<'_>) -> (f64, f64) {
+        let c = self.cfg;
+        let p = obs.params;
+        let s = obs.state;
+        let n = self.polar.len();
+        let alpha = TAU / n as f64;
+        let d_max = p.r_s;
+        let b = (c.a - 1.0) / (d_max * d_max);
+        let cmax2 = (c.certainty_max as f64).powi(2);
+        // Turning circles at the current speed, for the mask.
+        let w_lim = p.omega_max.min(p.theta_max_deg.to_radians() / p.tau_theta);
+        let r_turn = s.speed / w_lim;
+        let (sin, cos) = s.heading.sin_cos();
+        let c_right = s.pos + fuzzypilot_sim::math::Vec2::new(r_turn * sin, -r_turn * cos);
+        let c_left = s.pos + fuzzypilot_sim::math::Vec2::new(-r_turn * sin, r_turn * cos);
+        let (mut phi_r, mut phi_l) = (-PI, PI);
+        self.polar.iter_mut().for_each(|h| *h = 0.0);
+        let polar = &mut self.polar;
+        let reach = r_turn + c.radius_m;
+        self.grid.for_each_within(s.pos, d_max, |q, cert| {
+            let v = q - s.pos;
+            let d = v.norm();
+            let beta = v.y.atan2(v.x);
+            let m = (cert as f64).powi(2) / cmax2 * (c.a - b * d * d);
+            let gamma = if d > c.radius_m {
+                (c.radius_m / d).asin()
+            } else {
+                PI / 2.0
+            };
+            let k0 = ((beta - gamma) / alpha).ceil() as i64;
+            let k1 = ((beta + gamma) / alpha).floor() as i64;
+            for k in k0..=k1 {
+                polar[k.rem_euclid(n as i64) as usize] += m;
+            }
+            let rel = wrap_angle(beta - s.heading);
+            if rel < 0.0 && (q - c_right).norm() < reach {
+                phi_r = phi_r.max(rel);
+            } else if rel > 0.0 && (q - c_left).norm() < reach {
+                phi_l = phi_l.min(rel);
+            }
+        });
+        for k in 0..n {
+            if self.polar[k] > c.threshold_high {
+                self.binary[k] = true;
+            } else if self.polar[k] < c.threshold_low {
+                self.binary[k] = false;
+            }
+        }
+        let free: Vec<bool> = (0..n)
+            .map(|k| {
+                let rel = wrap_angle(k as f64 * alpha - s.heading);
+                !self.binary[k] && rel >= phi_r && rel <= phi_l
+            })
+            .collect();
+        let to_t = obs.target - s.pos;
+        let target_dir = to_t.y.atan2(to_t.x);
+        let k_t = self.sector_of(target_dir);
+        let k_h = self.sector_of(s.heading);
+        let k_p = self.previous.map(|a| self.sector_of(a)).unwrap_or(k_h);
+        let dist = |a: usize, b: usize| {
+            let d = a.abs_diff(b);
+            d.min(n - d) as f64
+        };
+        let cost = |k: usize| {
+            c.mu_target * dist(k, k_t) + c.mu_heading * dist(k, k_h) + c.mu_previous * dist(k, k_p)
+        };
+        // Candidates as (sector, exact direction).
+        let mut cands: Vec<(usize, f64)> = Vec::new();
+        if free.iter().all(|f| *f) {
+            cands.push((k_t, target_dir));
+        } else if let Some(start) = (0..n).find(|&k| !free[k]) {
+            // Walk the circle from a blocked sector so that no valley wraps around the start.
+            let mut k = 0;
+            while k < n {
+                let i = (start + k) % n;
+                if !free[i] {
+                    k += 1;
+                    continue;
+                }
+                let mut len = 0;
+                while k + len < n && free[(start + k + len) % n] {
+                    len += 1;
+                }
+                let first = start + k; // unwrapped right edge
+                let last = first + len - 1; // unwrapped left edge
+                let at = |u: usize| (u % n, (u % n) as f64 * alpha);
+                if len <= c.wide_valley_sectors {
+                    cands.push(at((first + last) / 2));
+                } else {
+                    let half = c.wide_valley_sectors / 2;
+                    cands.push(at(first + half));
+                    cands.push(at(last - half));
+                    let off = (k_t + n - first % n) % n;
+                    if off < len {
+                        cands.push((k_t, target_dir));
+                    }
+                }
+                k += len;
+            }
+        }
+        let chosen = cands
+            .iter()
+            .map(|&(k, a)| (cost(k), k, a))
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        match chosen {
+            Some((_, k, dir)) => {
+                let h = self.polar[k].min(c.threshold_high);
+                let speed = p.v_max - (p.v_max - p.v_min) * h / c.threshold_high;
+                self.previous = Some(dir);
+                (dir, speed)
+            }
+            None => (self.previous.unwrap_or(s.heading), p.v_min),
+        }
+    }
+}
+
+impl Planner for VfhPlanner {
+    fn name(&self) -> &str {
+        "vfh"
+    }
+
+    fn needs(&self) -> SensorNeeds {
+        SensorNeeds {
+            memory: false,
+            visible: true,
+        }
+    }
+
+    fn command(&mut self, obs: &Observation<'_>) -> Command {
+        let c = self.cfg;
+        self.grid
+            .observe(obs.world, obs.visible, 1, c.certainty_max);
+        let (heading, speed) = self.decide(obs);
+        Command { speed, heading }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_settings_name_the_key() {
+        let e = |c: VfhConfig| c.validate().unwrap_err().to_string();
+        assert_eq!(
+            e(VfhConfig {
+                threshold_low: 4.0,
+                ..Default::default()
+            }),
+            "vfh: threshold_low (4) must not exceed threshold_high (3)"
+        );
+        assert_eq!(
+            e(VfhConfig {
+                wide_valley_sectors: 0,
+                ..Default::default()
+            }),
+            "vfh: wide_valley_sectors must be between 1 and 360, got 0"
+        );
+        assert_eq!(
+            e(VfhConfig {
+                sector_deg: 120.0,
+                ..Default::default()
+            }),
+            "vfh: sector_deg must be between 0 and 90, got 120"
+        );
+    }
+}
