@@ -152,9 +152,31 @@ fn bad_options_and_configs_are_named() {
             p.display()
         )
     );
+    for (text, msg) in [
+        (
+            "[dwa]\nhorizon_s = 0\n",
+            "dwa: horizon_s must be a positive number, got 0",
+        ),
+        (
+            "[dwa]\nspeed_weight = -1\n",
+            "dwa: speed_weight must be a non-negative number, got -1",
+        ),
+        (
+            "[vfh]\nmu_previous = -2\n",
+            "vfh: mu_previous must be a non-negative number, got -2",
+        ),
+        (
+            "[tangentbug]\nradius_m = 0\n",
+            "tangentbug: radius_m must be a positive number, got 0",
+        ),
+    ] {
+        std::fs::write(&p, text).unwrap();
+        let e = StudyConfig::load(&p).unwrap_err().to_string();
+        assert_eq!(e, format!("{}: {msg}", p.display()));
+    }
     assert_eq!(
         PlannerKind::parse("rrt").unwrap_err().to_string(),
-        "unknown planner `rrt` (expected flc, apf or optimal)"
+        "unknown planner `rrt` (expected flc, apf, dwa, vfh, tangentbug or optimal)"
     );
 }
 

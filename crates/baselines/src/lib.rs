@@ -37,6 +37,7 @@
 mod apf;
 mod dwa;
 mod follower;
+mod grid_route;
 mod local_map;
 mod map_error;
 mod tangentbug;
@@ -46,6 +47,7 @@ mod visibility;
 pub use apf::{ApfConfig, ApfPlanner};
 pub use dwa::{DwaConfig, DwaPlanner};
 pub use follower::PathFollower;
+pub use grid_route::{GridRoute, any_angle_path, line_of_sight, octile_length};
 pub use map_error::MapError;
 pub use tangentbug::{TangentBugConfig, TangentBugPlanner};
 pub use vfh::{VfhConfig, VfhPlanner};

@@ -16,6 +16,9 @@ pub enum SimError {
     /// The generator could not find an environment within its attempts.
     #[error("{0}")]
     Generator(String),
+    /// A map or problem file is malformed (file, line and column named in the message).
+    #[error("{0}")]
+    Map(String),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

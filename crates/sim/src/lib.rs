@@ -28,6 +28,7 @@ mod flc;
 mod flight;
 mod generator;
 mod grid;
+pub mod maps;
 pub mod math;
 mod params;
 mod planner;

@@ -1,8 +1,10 @@
-"""Tuning of the FLC's membership functions (or the APF's gains) by CMA-ES, the instrument the
-paper names ("tuned based on the distance travelled ... until the quality reached a plateau").
+"""Tuning of the FLC's membership functions (or a reactive planner's gains: apf, dwa, vfh,
+tangentbug) by CMA-ES, the instrument the paper names ("tuned based on the distance travelled
+... until the quality reached a plateau").
 
     python -m fuzzypilot.tune --trials 120 --runs 30 --seed 1000 --out tune_flc
     python -m fuzzypilot.tune --target apf --trials 120 --runs 30 --seed 1000 --out tune_apf
+    python -m fuzzypilot.tune --target dwa --trials 200 --runs 50 --seed 1000 --out tune_dwa
 
 The optimiser is optuna's CMA-ES sampler (the ``cmaes`` package behind it) with an SQLite study
 file as its storage: a killed run keeps every finished trial and resumes where it stopped, and
@@ -43,6 +45,18 @@ import fuzzypilot as fp
 HELD_OUT_SEEDS = (0, 2000)
 DEFAULT_VARIABLES = ("obstacle_distance", "obstacle_angle", "heading_change")
 APF_GAINS = (("k_att", 0.1, 10.0), ("k_rep", 10.0, 1000.0), ("rho0_m", 10.0, 50.0))
+#: The tuned gains of every planner target, as (name, low, high, default); the search is in
+#: their logarithms. Safety radii stay at r_f / 2 (the 20 m gap ruling) and are not tuned.
+GAINS = {
+    "apf": tuple((g, lo, hi, d) for (g, lo, hi), d in zip(APF_GAINS, (1.0, 100.0, 30.0))),
+    "dwa": (("heading_weight", 0.01, 2.0, 0.15), ("speed_weight", 0.05, 10.0, 1.0),
+            ("clearance_weight", 0.05, 10.0, 1.0), ("horizon_s", 1.0, 8.0, 3.0)),
+    "vfh": (("mu_target", 0.5, 50.0, 5.0), ("mu_heading", 0.2, 20.0, 2.0),
+            ("mu_previous", 0.2, 20.0, 2.0), ("threshold_high", 1.5, 20.0, 3.0)),
+    "tangentbug": (("follow_m", 13.0, 40.0, 18.0), ("follow_gain", 0.01, 1.0, 0.1),
+                   ("switch_m", 0.5, 50.0, 5.0), ("leave_m", 0.5, 20.0, 2.0)),
+}
+TARGETS = ("flc", *GAINS)
 
 
 class TuneError(ValueError):
@@ -125,12 +139,13 @@ def _toml_value(v) -> str:
     return json.dumps(str(v))
 
 
-def _write_config(base: dict, path: Path, controller: Optional[Path], apf: Optional[dict]) -> None:
+def _write_config(base: dict, path: Path, controller: Optional[Path],
+                  gains: Optional[dict] = None, section: str = "apf") -> None:
     cfg = json.loads(json.dumps(base))
     if controller is not None:
         cfg["controller"] = str(controller)
-    if apf is not None:
-        cfg.setdefault("apf", {}).update(apf)
+    if gains is not None:
+        cfg.setdefault(section, {}).update(gains)
     import tomli_w
 
     path.write_text(tomli_w.dumps(cfg))
@@ -158,7 +173,7 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
          threads: Optional[int] = None, sigma: float = 0.3, progress: bool = True,
          client=None, batch: Optional[int] = None) -> dict:
     """Runs (or resumes) a tuning study; returns the best trial's scores and writes into
-    ``out``: ``best.fll`` (FLC) or ``best_apf.toml`` (APF), ``trials.csv``, ``objective.png``
+    ``out``: ``best.fll`` (FLC) or ``best_<target>.toml`` (a planner's gains), ``trials.csv``, ``objective.png``
     and, for the FLC, ``membership.png`` (tuned against original).
 
     With a dask ``client`` (``fuzzypilot.campaign.connect()``), ``batch`` trials at a time
@@ -167,8 +182,8 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
     draws the same trials as the one-at-a-time loop."""
     import optuna
 
-    if target not in ("flc", "apf"):
-        raise TuneError(f"unknown target `{target}` (expected flc or apf)")
+    if target not in TARGETS:
+        raise TuneError(f"unknown target `{target}` (expected {', '.join(TARGETS)})")
     if trials < 1 or runs < 1:
         raise TuneError(f"the budget is empty: trials={trials}, runs={runs} (both must be at least 1)")
     if seed in HELD_OUT_SEEDS:
@@ -202,11 +217,11 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
             [np.log(s.gaps() / s.gaps().mean()) for s in specs]))}
         bounds = {n: (v - math.log(4.0), v + math.log(4.0)) for n, v in x0.items()}
     else:
-        apf0 = {"k_att": 1.0, "k_rep": 100.0, "rho0_m": 30.0}
-        apf0.update(base.get("apf", {}))
-        names = [g for g, _, _ in APF_GAINS]
-        x0 = {g: math.log(apf0[g]) for g in names}
-        bounds = {g: (math.log(lo), math.log(hi)) for g, lo, hi in APF_GAINS}
+        g0 = {g: d for g, _, _, d in GAINS[target]}
+        g0.update({k: v for k, v in base.get(target, {}).items() if k in g0})
+        names = [g for g, _, _, _ in GAINS[target]]
+        x0 = {g: math.log(g0[g]) for g in names}
+        bounds = {g: (math.log(lo), math.log(hi)) for g, lo, hi, _ in GAINS[target]}
         for g in names:
             lo, hi = bounds[g]
             x0[g] = min(max(x0[g], lo), hi)
@@ -258,7 +273,7 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
             fll.write_text(fp.Fis.from_string(json.dumps(_apply(fis_json, specs, zs)), "json").to_string("fll"))
             _write_config(base, cfg_path, fll, None)
         else:
-            _write_config(base, cfg_path, None, {g: math.exp(params[g]) for g in names})
+            _write_config(base, cfg_path, None, {g: math.exp(params[g]) for g in names}, target)
         return cfg_path
 
     def evaluate(params: Dict[str, float], tag: str) -> Dict[str, float]:
@@ -336,9 +351,10 @@ def _write_outputs(outdir, target, study, complete, best, specs, names, fis_json
               f"{meta['weights'][1]} * mean excess distance + {meta['weights'][2]} * control "
               f"effort; best trial {best.number}: failure rate {best.user_attrs['failure_rate']:.4f}, "
               f"excess {best.user_attrs['mean_excess']:.4f}, effort {best.user_attrs['control_effort']:.5f}.\n"
-              f"# Variables tuned: {', '.join(meta['variables']) if target == 'flc' else 'k_att, k_rep, rho0_m'}"
+              f"# Variables tuned: {', '.join(meta['variables']) if target == 'flc' else ', '.join(names)}"
               + (f" (mirror {meta['mirror']}); started from {controller or 'the paper controller'}.\n"
-                 if target == "flc" else "; started from the base config's [apf] gains.\n"))
+                 if target == "flc" else f"; started from the base config's [{target}] settings "
+                 f"({', '.join(f'{math.exp(complete[0].params[n]):g}' for n in names) if complete and complete[0].number == 0 else 'defaults'}).\n"))
     if target == "flc":
         zs, k = [], 0
         for s in specs:
@@ -349,8 +365,8 @@ def _write_outputs(outdir, target, study, complete, best, specs, names, fis_json
         (outdir / "best.fll").write_text(header + tuned.to_string("fll"))
     else:
         gains = {g: math.exp(best.params[g]) for g in names}
-        (outdir / "best_apf.toml").write_text(
-            header + "[apf]\n" + "".join(f"{g} = {v!r}\n" for g, v in gains.items()))
+        (outdir / f"best_{target}.toml").write_text(
+            header + f"[{target}]\n" + "".join(f"{g} = {v!r}\n" for g, v in gains.items()))
     try:
         _plots(outdir, target, complete, specs, fis_json)
     except ImportError:
@@ -395,7 +411,8 @@ def _plots(outdir, target, complete, specs, fis_json):
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     p = argparse.ArgumentParser(prog="python -m fuzzypilot.tune", description=__doc__.split("\n\n")[0])
-    p.add_argument("--target", default="flc", help="flc (membership functions) or apf (gains)")
+    p.add_argument("--target", default="flc",
+                   help="flc (membership functions) or a planner's gains: apf, dwa, vfh, tangentbug")
     p.add_argument("--controller", help="FIS file to start from (default: the paper's controller)")
     p.add_argument("--variables", default=",".join(DEFAULT_VARIABLES),
                    help="variables whose terms are tuned (comma-separated)")
@@ -433,7 +450,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
               f"{b['failure_rate']:.4f}, excess {b['mean_excess']:.4f}, effort {b['control_effort']:.5f}")
     print(f"best (trial {r['best_trial']} of {r['trials']}): objective {r['objective']:.4f}, failure rate "
           f"{r['failure_rate']:.4f}, excess {r['mean_excess']:.4f}, effort {r['control_effort']:.5f}")
-    print(f"wrote {a.out}/{'best.fll' if a.target == 'flc' else 'best_apf.toml'}, trials.csv, objective.png")
+    print(f"wrote {a.out}/{'best.fll' if a.target == 'flc' else f'best_{a.target}.toml'}, trials.csv, objective.png")
     return 0
 
 
