@@ -121,8 +121,8 @@ pub fn line_of_sight(map: &GridMap, a: (i64, i64), b: (i64, i64)) -> bool {
     let (dx, dy) = ((b.0 - a.0).abs(), (b.1 - a.1).abs());
     match (dx, dy) {
         (0, 0) => true,
-        (_, 0) => along_axis(ax, ay, dx, |u, v| cell(u, v)),
-        (0, _) => along_axis(ay, ax, dy, |u, v| cell(v, u)),
+        (_, 0) => along_axis(ax, ay, dx, &cell),
+        (0, _) => along_axis(ay, ax, dy, &|u, v| cell(v, u)),
         _ => {
             let (mut ci, mut cj) = (ax.div_euclid(2), ay.div_euclid(2));
             if cell(ci, cj) {
@@ -166,7 +166,7 @@ pub fn line_of_sight(map: &GridMap, a: (i64, i64), b: (i64, i64)) -> bool {
 
 /// A segment from `u0` to `u0 + du` (du > 0) along the axis `u`, at `v` across it;
 /// `cell(cu, cv)`.
-fn along_axis(u0: i64, v: i64, du: i64, cell: impl Fn(i64, i64) -> bool) -> bool {
+fn along_axis(u0: i64, v: i64, du: i64, cell: &impl Fn(i64, i64) -> bool) -> bool {
     let (c0, c1) = (u0.div_euclid(2), (u0 + du + 1).div_euclid(2) - 1);
     if v.rem_euclid(2) == 1 {
         // Through the cells of one row.
@@ -389,9 +389,8 @@ mod tests {
             ((0, 2), (9, 2)),
         ] {
             let r = any_angle_path(&m, s, g).unwrap();
-            let straight = (((g.0 as f64 - s.0 as f64).powi(2) + (g.1 as f64 - s.1 as f64).powi(2))
-                as f64)
-                .sqrt();
+            let straight =
+                ((g.0 as f64 - s.0 as f64).powi(2) + (g.1 as f64 - s.1 as f64).powi(2)).sqrt();
             assert!(
                 r.length <= r.octile + 1e-9,
                 "{s:?} {g:?}: {} > {}",

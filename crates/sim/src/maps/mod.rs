@@ -147,9 +147,9 @@ impl GridMap {
             },
         };
         let mut filled = 0;
-        for c in 0..w * h {
-            if !self.blocked[c] && label[c] != keep as u32 {
-                self.blocked[c] = true;
+        for (b, l) in self.blocked.iter_mut().zip(&label) {
+            if !*b && *l != keep as u32 {
+                *b = true;
                 filled += 1;
             }
         }
