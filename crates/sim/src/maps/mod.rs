@@ -353,7 +353,7 @@ mod tests {
         let mut m = map(&[
             "........", ".@@@@...", ".@..@...", ".@..@...", ".@@@.@..", "........",
         ]);
-        assert_eq!(m.fill_enclosed(Some((2, 2))), 48 - 11 - 4);
+        assert_eq!(m.fill_enclosed(Some((2, 2))), 48 - 12 - 4);
         assert!(!m.is_blocked(2, 2) && m.is_blocked(0, 0));
     }
 }
