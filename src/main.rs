@@ -56,6 +56,37 @@ enum Cmd {
         #[arg(long)]
         resume: bool,
     },
+    /// Every chosen planner over a real map's problems (Moving AI .map + .scen, ROS map.yaml
+    /// + MRPB config.txt, or a PNG/PGM occupancy image with --scen).
+    Maps {
+        /// The map: .map, map.yaml, .png or .pgm.
+        #[arg(long)]
+        map: PathBuf,
+        /// The problems: a .scen or MRPB config.txt (default: MAP.scen or config.txt beside it).
+        #[arg(long)]
+        scen: Option<PathBuf>,
+        /// Which problems: all, buckets=A-B, every=K, or a comma-separated mix.
+        #[arg(long, default_value = "all")]
+        problems: String,
+        /// Metres per map cell (the scale of the world; docs/maps.md gives street widths).
+        #[arg(long, default_value_t = 5.0)]
+        cell_m: f64,
+        /// Comma-separated planners: flc, apf, dwa, vfh, tangentbug, optimal.
+        #[arg(long, default_value = "flc,apf,optimal")]
+        planners: String,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output folder for runs.csv.
+        #[arg(long, default_value = "results-maps")]
+        out: PathBuf,
+        /// TOML config of the vehicle and the planners.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Keep the problems in OUT/runs.csv and fly only what is missing.
+        #[arg(long)]
+        resume: bool,
+    },
     /// One random environment as scenario JSON.
     Generate {
         /// simple, moderate or complex.
@@ -257,6 +288,108 @@ fn montecarlo(
     Ok(())
 }
 
+#[allow(clippy::too_many_arguments)]
+fn maps(
+    map: &Path,
+    scen: &Option<PathBuf>,
+    problems: &str,
+    cell_m: f64,
+    planners: &str,
+    threads: Option<usize>,
+    out: &Path,
+    config: &Option<PathBuf>,
+    resume: bool,
+) -> Result<()> {
+    use fuzzypilot::maps_study::{
+        MapRow, MapRunSpec, ProblemSelect, render_map_table, run_map, sort_map_rows,
+    };
+    let spec = MapRunSpec {
+        map: map.to_path_buf(),
+        problems_file: scen.clone(),
+        select: ProblemSelect::parse(problems)?,
+        cell_m,
+        planners: list(planners, "planners", |s| {
+            PlannerKind::parse(s).map_err(|e| e.to_string())
+        })?,
+    };
+    if threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    let cfg = load_config(config)?;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let csv_path = out.join("runs.csv");
+    let mut previous: Vec<MapRow> = Vec::new();
+    if resume && csv_path.exists() {
+        let text = std::fs::read_to_string(&csv_path)
+            .with_context(|| format!("{}: cannot read", csv_path.display()))?;
+        let complete = &text[..text.rfind('\n').map_or(0, |k| k + 1)];
+        let mut rdr = csv::Reader::from_reader(complete.as_bytes());
+        for (i, r) in rdr.deserialize::<MapRow>().enumerate() {
+            previous.push(r.with_context(|| format!("{}: row {}", csv_path.display(), i + 2))?);
+        }
+    } else if csv_path.exists() {
+        std::fs::remove_file(&csv_path)
+            .with_context(|| format!("{}: cannot replace", csv_path.display()))?;
+    }
+    // A problem is done when every planner's row is there.
+    let mut seen: std::collections::BTreeMap<usize, std::collections::BTreeSet<PlannerKind>> =
+        Default::default();
+    for r in &previous {
+        seen.entry(r.problem).or_default().insert(r.planner);
+    }
+    let done: std::collections::BTreeSet<usize> = seen
+        .into_iter()
+        .filter(|(_, p)| spec.planners.iter().all(|k| p.contains(k)))
+        .map(|(k, _)| k)
+        .collect();
+    previous.retain(|r| done.contains(&r.problem) && spec.planners.contains(&r.planner));
+    write_rows(&csv_path, &previous)?;
+    let mut appender = RowAppender::open(&csv_path)?;
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {pos} problems flown [{elapsed}]")
+            .expect("valid template"),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    let used_threads = pool.current_num_threads();
+    let t0 = Instant::now();
+    let (grid, new_rows) = pool.install(|| {
+        run_map(&spec, &cfg, &done, |rows| {
+            appender.append(rows)?;
+            bar.inc(1);
+            Ok(())
+        })
+    })?;
+    bar.finish_and_clear();
+    let mut rows = previous;
+    rows.extend(new_rows);
+    sort_map_rows(&mut rows);
+    write_rows(&csv_path, &rows)?;
+    let n: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.problem).collect();
+    println!(
+        "{} at {} m per cell: {} x {} cells = {:.0} x {:.0} m, {:.1}% blocked",
+        grid.name(),
+        cell_m,
+        grid.width,
+        grid.height,
+        grid.width as f64 * cell_m,
+        grid.height as f64 * cell_m,
+        100.0 * grid.blocked_fraction()
+    );
+    print!("{}", render_map_table(&rows));
+    println!(
+        "\n{} problems x {} planners in {:.1} s on {used_threads} threads; rows in {}",
+        n.len(),
+        spec.planners.len(),
+        t0.elapsed().as_secs_f64(),
+        csv_path.display()
+    );
+    Ok(())
+}
+
 fn fis_eval(file: &Path, input: &Option<PathBuf>, mode: &str) -> Result<()> {
     let mode = fuzzypilot_fuzzy::Mode::parse(mode).map_err(|e| anyhow!("--mode: {e}"))?;
     let fis = fuzzypilot_fuzzy::load(file)?;
@@ -293,6 +426,19 @@ fn real_main() -> Result<()> {
             resume,
         } => montecarlo(
             runs, &densities, &planners, seed, threads, &out, &config, resume,
+        ),
+        Cmd::Maps {
+            map,
+            scen,
+            problems,
+            cell_m,
+            planners,
+            threads,
+            out,
+            config,
+            resume,
+        } => maps(
+            &map, &scen, &problems, cell_m, &planners, threads, &out, &config, resume,
         ),
         Cmd::Generate {
             density,

@@ -62,8 +62,8 @@ impl RowAppender {
         })
     }
 
-    /// Appends and flushes.
-    pub fn append(&mut self, rows: &[RunRow]) -> Result<(), StudyError> {
+    /// Appends and flushes (any row type: the study's and the map runner's).
+    pub fn append<R: serde::Serialize>(&mut self, rows: &[R]) -> Result<(), StudyError> {
         let mut w = csv::WriterBuilder::new()
             .has_headers(self.header)
             .from_writer(Vec::new());
@@ -80,7 +80,7 @@ impl RowAppender {
 }
 
 /// Writes all rows (header first) to `path`, replacing it atomically.
-pub fn write_rows(path: &Path, rows: &[RunRow]) -> Result<(), StudyError> {
+pub fn write_rows<R: serde::Serialize>(path: &Path, rows: &[R]) -> Result<(), StudyError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r).map_err(|e| StudyError::Io(e.to_string()))?;

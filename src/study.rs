@@ -313,6 +313,20 @@ impl Planners {
         self.fly_with_optimal(kind, s, world, opt.as_ref(), record, 0)
     }
 
+    /// Flies one planner on a scenario whose optimal route is already known (`None`: there is
+    /// none; the `optimal` planner then cannot fly). Used for maps, whose routes come from
+    /// the grid search instead of [`optimal_path`].
+    pub fn fly_known_route(
+        &self,
+        kind: PlannerKind,
+        s: &Scenario,
+        world: &World,
+        route: Option<&OptimalPath>,
+        record: bool,
+    ) -> Result<FlightResult, StudyError> {
+        self.fly_with_optimal(kind, s, world, route, record, 0)
+    }
+
     /// The path follower on `route`, judged for collisions when `judged`.
     fn fly_route(
         &self,

@@ -342,6 +342,9 @@ impl Fis {
 #[pyclass(module = "fuzzypilot._core", frozen)]
 struct Scenario {
     inner: ScenarioModel,
+    /// The optimal route when it is known beforehand (a map problem's exact any-angle route;
+    /// the visibility graph of thousands of map rectangles is not built).
+    route: Option<fuzzypilot_baselines::OptimalPath>,
 }
 
 #[pymethods]
@@ -352,6 +355,7 @@ impl Scenario {
         guard(|| {
             Ok(Scenario {
                 inner: ScenarioModel::load(&path).map_err(sim_err)?,
+                route: None,
             })
         })
     }
@@ -362,6 +366,7 @@ impl Scenario {
         guard(|| {
             Ok(Scenario {
                 inner: ScenarioModel::from_json(text).map_err(sim_err)?,
+                route: None,
             })
         })
     }
@@ -432,6 +437,136 @@ impl Scenario {
     }
 }
 
+/// A real map (Moving AI `.map`, ROS `map.yaml`, PNG/PGM image) with its problems, at a
+/// scale of `cell_m` metres per cell.
+#[pyclass(module = "fuzzypilot._core", frozen, name = "Map")]
+struct MapPy {
+    map: fuzzypilot_sim::maps::GridMap,
+    problems: Vec<fuzzypilot_sim::maps::Problem>,
+    cell_m: f64,
+}
+
+#[pymethods]
+impl MapPy {
+    /// The map's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.map.name()
+    }
+
+    /// `(width, height)` in cells.
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        (self.map.width, self.map.height)
+    }
+
+    /// Metres per cell.
+    #[getter]
+    fn cell_m(&self) -> f64 {
+        self.cell_m
+    }
+
+    /// Blocked cells as a `(height, width)` bool array, row 0 at the bottom (y up).
+    #[getter]
+    fn blocked<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<bool>> {
+        let m = &self.map;
+        numpy::ndarray::Array2::from_shape_fn((m.height, m.width), |(j, i)| {
+            m.is_blocked(i as i64, j as i64)
+        })
+        .into_pyarray(py)
+    }
+
+    /// The problems as dicts: index, bucket, start and goal cells `(i, j)` (j from the
+    /// bottom), heading (radians or None), octile_cells (the file's optimum or None).
+    #[getter]
+    fn problems<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.problems
+            .iter()
+            .map(|p| {
+                let d = PyDict::new(py);
+                d.set_item("index", p.index)?;
+                d.set_item("bucket", p.bucket)?;
+                d.set_item("start", p.start)?;
+                d.set_item("goal", p.goal)?;
+                d.set_item("heading", p.heading)?;
+                d.set_item("octile_cells", p.octile_cells)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.problems.len()
+    }
+
+    /// Problem `k` as a scenario (enclosed regions filled, start heading along the route),
+    /// carrying its exact any-angle route for `simulate` and `optimal`.
+    #[pyo3(signature = (k, config=None))]
+    fn scenario(&self, py: Python<'_>, k: usize, config: Option<PathBuf>) -> PyResult<Scenario> {
+        guard(|| {
+            let p = self.problems.get(k).ok_or_else(|| {
+                ParameterError::new_err(format!(
+                    "problem {k} does not exist ({} has {})",
+                    self.map.name(),
+                    self.problems.len()
+                ))
+            })?;
+            let cfg = load_config(config)?;
+            let (map, cell_m) = (&self.map, self.cell_m);
+            let (s, route) = py
+                .detach(|| -> Result<_, StudyError> {
+                    let route = fuzzypilot::maps_study::map_route(map, p, cell_m);
+                    let s =
+                        fuzzypilot::maps_study::map_scenario(map, p, cell_m, &cfg, route.as_ref())?;
+                    Ok((s, route))
+                })
+                .map_err(study_err)?;
+            Ok(Scenario { inner: s, route })
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Map({}: {}x{} cells at {} m, {} problems)",
+            self.map.name(),
+            self.map.width,
+            self.map.height,
+            self.cell_m,
+            self.problems.len()
+        )
+    }
+}
+
+/// Reads a map and its problems (`scen`: a `.scen` or MRPB `config.txt`; default the file
+/// beside the map, or none).
+#[pyfunction]
+#[pyo3(signature = (path, cell_m=5.0, scen=None))]
+fn load_map(py: Python<'_>, path: PathBuf, cell_m: f64, scen: Option<PathBuf>) -> PyResult<MapPy> {
+    guard(|| {
+        if !(cell_m.is_finite() && cell_m > 0.0 && cell_m <= 1000.0) {
+            return Err(ParameterError::new_err(format!(
+                "cell_m must be a positive number of metres up to 1000, got {cell_m}"
+            )));
+        }
+        let (map, problems) = py
+            .detach(|| -> Result<_, SimError> {
+                let map = fuzzypilot_sim::maps::load_map(&path)?;
+                let file = scen.or_else(|| fuzzypilot::maps_study::default_problems_file(&path));
+                let problems = match file {
+                    Some(f) => fuzzypilot_sim::maps::load_problems(&f, &map)?,
+                    None => Vec::new(),
+                };
+                Ok((map, problems))
+            })
+            .map_err(sim_err)?;
+        Ok(MapPy {
+            map,
+            problems,
+            cell_m,
+        })
+    })
+}
+
 /// One random environment of a density (`simple`, `moderate`, `complex`) from its seed.
 #[pyfunction]
 #[pyo3(signature = (density, seed, config=None))]
@@ -447,7 +582,10 @@ fn generate(
         let g = py
             .detach(move || sim_generate(d, seed, &cfg.generator, &cfg.uav))
             .map_err(sim_err)?;
-        Ok(Scenario { inner: g.scenario })
+        Ok(Scenario {
+            inner: g.scenario,
+            route: None,
+        })
     })
 }
 
@@ -457,7 +595,10 @@ fn c_pocket(mouth: f64, depth: f64) -> PyResult<Scenario> {
     guard(|| {
         let s = fuzzypilot_sim::c_pocket(mouth, depth);
         s.validate().map_err(sim_err)?;
-        Ok(Scenario { inner: s })
+        Ok(Scenario {
+            inner: s,
+            route: None,
+        })
     })
 }
 
@@ -485,10 +626,15 @@ fn simulate<'py>(
             cfg.controller = controller;
         }
         let s = scenario.inner.clone();
+        let route = scenario.route.clone();
         let r = py
             .detach(move || -> Result<_, StudyError> {
                 let world = World::build(&s);
-                Planners::new(&cfg)?.fly(kind, &s, &world, true)
+                let planners = Planners::new(&cfg)?;
+                match &route {
+                    Some(o) => planners.fly_known_route(kind, &s, &world, Some(o), true),
+                    None => planners.fly(kind, &s, &world, true),
+                }
             })
             .map_err(study_err)?;
         let d = PyDict::new(py);
@@ -529,9 +675,12 @@ fn optimal<'py>(
 ) -> PyResult<(f64, Bound<'py, PyArray2<f64>>)> {
     guard(|| {
         let s = scenario.inner.clone();
-        let p = py
-            .detach(move || fuzzypilot_baselines::optimal_path(&s))
-            .map_err(|e| ScenarioError::new_err(e.to_string()))?;
+        let p = match &scenario.route {
+            Some(r) => r.clone(),
+            None => py
+                .detach(move || fuzzypilot_baselines::optimal_path(&s))
+                .map_err(|e| ScenarioError::new_err(e.to_string()))?,
+        };
         let n = p.path.len();
         Ok((
             p.length,
@@ -710,6 +859,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<Fis>()?;
     m.add_class::<Scenario>()?;
+    m.add_class::<MapPy>()?;
+    m.add_function(wrap_pyfunction!(load_map, m)?)?;
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     m.add_function(wrap_pyfunction!(c_pocket, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

@@ -42,8 +42,14 @@ def trajectory(scenario, result=None, *, sensor_every: Optional[float] = None,
 
     fig = ax.figure if ax is not None else plt.figure(figsize=(7, 7))
     ax = ax or fig.add_subplot(1, 1, 1)
-    for v in scenario.obstacles:
-        ax.add_patch(MplPolygon(v, closed=True, facecolor="0.55", edgecolor="0.2", lw=0.6, alpha=0.8))
+    from matplotlib.collections import PatchCollection
+
+    # One collection: a map scenario holds thousands of rectangles.
+    obstacles = scenario.obstacles
+    many = len(obstacles) > 200
+    ax.add_collection(PatchCollection(
+        [MplPolygon(v, closed=True) for v in obstacles], facecolor="0.55",
+        edgecolor="none" if many else "0.2", lw=0 if many else 0.6, alpha=0.8))
     if redefined is not None and len(redefined):
         ax.scatter(redefined[:, 0], redefined[:, 1], s=0.3, c="tab:red", label="redefined", zorder=3)
     colors = PLANNER_COLORS
