@@ -326,7 +326,7 @@ pub fn run_map(
 
 /// Sorts by problem, then planner.
 pub fn sort_map_rows(rows: &mut [MapRow]) {
-    rows.sort_by(|a, b| (a.problem, a.planner).cmp(&(b.problem, b.planner)));
+    rows.sort_by_key(|r| (r.problem, r.planner));
 }
 
 /// Per bucket and planner: failure rate and mean excess distance of the reached flights.
