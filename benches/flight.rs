@@ -1,7 +1,11 @@
 //! One sensor pass, one whole FLC flight, one environment generation.
 use criterion::{Criterion, criterion_group, criterion_main};
+use fuzzypilot_baselines::{
+    ApfConfig, ApfPlanner, DwaConfig, DwaPlanner, TangentBugConfig, TangentBugPlanner, VfhConfig,
+    VfhPlanner,
+};
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, GeneratorConfig, RouteConfig, SensePass, UavParams,
+    Density, FlcPlanner, FlightConfig, GeneratorConfig, Planner, RouteConfig, SensePass, UavParams,
     env_seed, fly, generate, sense,
 };
 use std::hint::black_box;
@@ -44,6 +48,33 @@ fn bench(c: &mut Criterion) {
     c.bench_function("flight/flc_route_moderate_0", |b| {
         b.iter(|| fly(&g.scenario, &g.world, &mut routed(), &fc).unwrap())
     });
+    // Every reactive planner on the same environment: time per flight / steps = per-step
+    // cost (docs/performance.md).
+    type Make = fn() -> Box<dyn Planner>;
+    let makers: [(&str, Make); 4] = [
+        ("apf", || {
+            Box::new(ApfPlanner::new(ApfConfig::default()).unwrap())
+        }),
+        ("dwa", || {
+            Box::new(DwaPlanner::new(DwaConfig::default()).unwrap())
+        }),
+        ("vfh", || {
+            Box::new(VfhPlanner::new(VfhConfig::default()).unwrap())
+        }),
+        ("tangentbug", || {
+            Box::new(TangentBugPlanner::new(TangentBugConfig::default()).unwrap())
+        }),
+    ];
+    for (name, make) in makers {
+        let r = fly(&g.scenario, &g.world, make().as_mut(), &fc).unwrap();
+        eprintln!(
+            "benchmark {name} flight: {} steps, outcome {:?}",
+            r.steps, r.outcome
+        );
+        c.bench_function(&format!("flight/{name}_moderate_0"), |b| {
+            b.iter(|| fly(&g.scenario, &g.world, make().as_mut(), &fc).unwrap())
+        });
+    }
     let pass = SensePass {
         r_s: 50.0,
         r_f: 25.0,
