@@ -17,19 +17,21 @@ venv: $(PY)
 # fuzzylite's example systems are read in place (GPL: never copied here); without them the
 # dataset checks say so and pass.
 EXAMPLES ?= $(or $(FUZZYLITE_EXAMPLES),../shared/fuzzylite-examples)
+# The shared city and indoor maps (read in place, never copied); without them their checks skip.
+MAPS ?= $(or $(FUZZYPILOT_MAPS),../shared/maps)
 
 rust-checks:
 	@test -d "$(EXAMPLES)" || echo "note: $(EXAMPLES) not found: fuzzylite's 39 dataset checks are skipped (set FUZZYLITE_EXAMPLES)"
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	FUZZYLITE_EXAMPLES="$(abspath $(EXAMPLES))" cargo test --workspace
+	FUZZYLITE_EXAMPLES="$(abspath $(EXAMPLES))" FUZZYPILOT_MAPS="$(abspath $(MAPS))" cargo test --workspace
 	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
 wheel: venv
 	$(PY) -m pip install --quiet --no-build-isolation --force-reinstall --no-deps ./crates/pybind
 
 pytest: wheel
-	FUZZYLITE_EXAMPLES="$(abspath $(EXAMPLES))" MPLBACKEND=Agg MPLCONFIGDIR=$$(mktemp -d) $(PY) -m pytest -q -rs crates/pybind/tests
+	FUZZYLITE_EXAMPLES="$(abspath $(EXAMPLES))" FUZZYPILOT_MAPS="$(abspath $(MAPS))" MPLBACKEND=Agg MPLCONFIGDIR=$$(mktemp -d) $(PY) -m pytest -q -rs crates/pybind/tests
 
 # Criterion benchmarks (rule evaluation latency, one step, one flight); see docs/performance.md.
 bench:
