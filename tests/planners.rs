@@ -153,7 +153,12 @@ fn deep_pocket() -> Scenario {
 fn dwa_without_memory_is_trapped_in_a_deep_c_pocket() {
     let s = deep_pocket();
     let r = fly_rec(&s, &mut DwaPlanner::new(DwaConfig::default()).unwrap());
-    assert_eq!(r.outcome, Outcome::Stuck);
+    // Trapped: it patrols the pocket until the stuck rule or the time limit ends the flight.
+    assert!(
+        matches!(r.outcome, Outcome::Stuck | Outcome::Timeout),
+        "{:?}",
+        r.outcome
+    );
     // It went in to the back wall and never got behind the pocket (x > 1350 m).
     let t = &r.trajectory;
     assert!(t.x.iter().any(|x| *x > 1200.0), "never went deep");

@@ -20,9 +20,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::require_count;
 
-/// DWA settings (`[dwa]`). The weights are PythonRobotics' (`to_goal_cost_gain` 0.15,
-/// `speed_cost_gain` 1, `obstacle_cost_gain` 1, with its speed term normalised by v_max and
-/// its obstacle term by the radius); `radius_m` is r_f / 2, so that a gap narrower than r_f is
+/// DWA settings (`[dwa]`). The defaults of the four tuned settings come from CMA-ES on the
+/// tuning seed (`python -m fuzzypilot.tune --target dwa --trials 200 --runs 50 --seed 1000`,
+/// the APF's procedure and budget; docs/baselines.md), started from PythonRobotics' gains
+/// (`to_goal_cost_gain` 0.15, `speed_cost_gain` 1, `obstacle_cost_gain` 1, `predict_time`
+/// 3 s, with its speed term normalised by v_max and its obstacle term by the radius;
+/// `examples/local_anchors.toml`). `radius_m` is r_f / 2, so that a gap narrower than r_f is
 /// closed as the FLC's redefinition closes it; the 0.25 s period is Fox et al.'s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -50,14 +53,14 @@ pub struct DwaConfig {
 impl Default for DwaConfig {
     fn default() -> Self {
         DwaConfig {
-            horizon_s: 3.0,
+            horizon_s: 1.94,
             rollout_step_s: 0.25,
             period_s: 0.25,
             speed_samples: 5,
             turn_samples: 15,
-            heading_weight: 0.15,
-            speed_weight: 1.0,
-            clearance_weight: 1.0,
+            heading_weight: 0.0302,
+            speed_weight: 0.962,
+            clearance_weight: 0.527,
             radius_m: 12.5,
         }
     }

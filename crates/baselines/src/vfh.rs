@@ -29,9 +29,12 @@ use serde::{Deserialize, Serialize};
 use crate::local_map::PointMemory;
 use crate::require_count;
 
-/// VFH+ settings (`[vfh]`). The sector width, the wide-valley width and the cost weights
-/// (μ1 = 5, μ2 = 2, μ3 = 2) are Ulrich and Borenstein's; `radius_m` is r_f / 2 as for the
-/// other planners; the thresholds are in units of one fully certain cell at the window's edge.
+/// VFH+ settings (`[vfh]`). The sector width and the wide-valley width are Ulrich and
+/// Borenstein's; the three cost weights and `threshold_high` come from CMA-ES on the tuning
+/// seed (`python -m fuzzypilot.tune --target vfh`, the APF's procedure and budget), started
+/// from their μ1 = 5, μ2 = 2, μ3 = 2 and our threshold 3 (`examples/local_anchors.toml`).
+/// `radius_m` is r_f / 2 as for the other planners; the thresholds are in units of one fully
+/// certain cell at the window's edge.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VfhConfig {
@@ -68,11 +71,11 @@ impl Default for VfhConfig {
             certainty_max: 15,
             a: 2.0,
             threshold_low: 1.0,
-            threshold_high: 3.0,
+            threshold_high: 1.56,
             wide_valley_sectors: 16,
-            mu_target: 5.0,
-            mu_heading: 2.0,
-            mu_previous: 2.0,
+            mu_target: 1.23,
+            mu_heading: 1.05,
+            mu_previous: 0.315,
         }
     }
 }
@@ -316,7 +319,7 @@ mod tests {
                 threshold_low: 4.0,
                 ..Default::default()
             }),
-            "vfh: threshold_low (4) must not exceed threshold_high (3)"
+            "vfh: threshold_low (4) must not exceed threshold_high (1.56)"
         );
         assert_eq!(
             e(VfhConfig {
