@@ -112,7 +112,8 @@ pub struct DwaPlanner {
     /// The held (speed, turn rate) and the time of the next decision.
     held: Option<(f64, f64)>,
     next_t: f64,
-    cells: Vec<Point>,
+    /// The thinned cells in view with their distance from the vehicle, nearest first.
+    cells: Vec<(f64, Point)>,
 }
 
 impl DwaPlanner {
@@ -144,8 +145,13 @@ impl DwaPlanner {
             .collect();
         keys.sort_unstable();
         keys.dedup_by(|a, b| (a.0, a.1) == (b.0, b.1));
-        self.cells
-            .extend(keys.iter().map(|&(_, _, k)| obs.visible[k]));
+        self.cells.extend(keys.iter().map(|&(_, _, k)| {
+            let q = obs.visible[k];
+            ((q - s.pos).norm(), q)
+        }));
+        // Nearest first: a rollout point at distance e from the vehicle is at least
+        // `d − e` from a cell at distance d, so the scan of cells stops early (exact minimum).
+        self.cells.sort_by(|a, b| a.0.total_cmp(&b.0));
 
         let w_lim = p.omega_max.min(p.theta_max_deg.to_radians() / p.tau_theta);
         let dv = p.a_max * c.period_s;
@@ -182,7 +188,12 @@ impl DwaPlanner {
                         pos.y -= r * (c2 - cs);
                         (cs, sn) = (c2, s2);
                     }
-                    for cell in &self.cells {
+                    let e = (pos - s.pos).norm();
+                    for (d, cell) in &self.cells {
+                        let lb = d - e;
+                        if lb > 0.0 && lb * lb >= min2 {
+                            break;
+                        }
                         min2 = min2.min((cell - pos).norm_squared());
                     }
                     if min2 <= r2 {

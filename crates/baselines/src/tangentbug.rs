@@ -26,7 +26,10 @@ use serde::{Deserialize, Serialize};
 use crate::local_map::PointMemory;
 
 /// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
-/// method itself has no gains, only these tolerances of a sampled sensor.
+/// method itself has no gains, only these tolerances of a sampled sensor. The four
+/// following and switching settings come from CMA-ES on the tuning seed (`python -m
+/// fuzzypilot.tune --target tangentbug`, the APF's procedure and budget), started from our
+/// first values 18 m, 0.1, 5 m, 2 m (`examples/local_anchors.toml`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TangentBugConfig {
@@ -52,10 +55,10 @@ impl Default for TangentBugConfig {
             cell_m: 2.0,
             bin_deg: 2.0,
             radius_m: 12.5,
-            follow_m: 18.0,
-            follow_gain: 0.1,
-            switch_m: 5.0,
-            leave_m: 2.0,
+            follow_m: 20.6,
+            follow_gain: 0.0569,
+            switch_m: 13.1,
+            leave_m: 0.676,
         }
     }
 }
@@ -118,6 +121,8 @@ pub struct TangentBugPlanner {
     range: Vec<f64>,
     /// The unit vector of every ray of the scan.
     rays: Vec<Vec2>,
+    /// Scratch: the remembered cells in range, as (distance, offset).
+    cells: Vec<(f64, Vec2)>,
     mode: Mode,
     /// Side (+1 left of the target line, −1 right) of the last chosen discontinuity.
     last_side: f64,
@@ -144,6 +149,7 @@ impl TangentBugPlanner {
             rays: (0..n)
                 .map(|k| heading_vec(k as f64 * TAU / n as f64))
                 .collect(),
+            cells: Vec::new(),
             mode: Mode::ToGoal {
                 best: f64::INFINITY,
             },
@@ -179,18 +185,34 @@ impl TangentBugPlanner {
         let ut = heading_vec(target_dir);
         // Cells up to rho beyond the range grow into it: without them a ray along a wall
         // would end, free, inside the grown boundary of cells just out of range.
+        let cells = &mut self.cells;
+        cells.clear();
         self.memory.for_each_within(pos, r_s + rho, |q, _| {
-            let v = q - pos;
-            let d = v.norm();
-            if d <= r_s && nearest.is_none_or(|(nd, _)| d < nd) {
-                nearest = Some((d, v.y.atan2(v.x)));
-            }
+            cells.push(((q - pos).norm(), q - pos))
+        });
+        // Nearest first (stable: equal distances keep the memory's order), so that a cell
+        // whose every ray is already shorter than its nearest possible hit is skipped.
+        cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some(&(d, v)) = cells.first()
+            && d <= r_s
+        {
+            nearest = Some((d, v.y.atan2(v.x)));
+        }
+        for &(d, v) in cells.iter() {
             let beta = v.y.atan2(v.x);
             let gamma = if d > rho { (rho / d).asin() } else { FRAC_PI_2 };
             let k0 = ((beta - gamma) / alpha).ceil() as i64;
             let k1 = ((beta + gamma) / alpha).floor() as i64;
+            let lower = (d - rho).max(0.0);
+            let idx = |k: i64| k.rem_euclid(n as i64) as usize;
+            if lower >= to_target && (k0..=k1).all(|k| range[idx(k)] <= lower) {
+                continue;
+            }
             for k in k0..=k1 {
-                let i = k.rem_euclid(n as i64) as usize;
+                let i = idx(k);
+                if range[i] <= lower {
+                    continue;
+                }
                 let u = rays[i];
                 let r = hit(d, u.dot(&v), u.perp(&v));
                 if r < range[i] {
@@ -204,16 +226,20 @@ impl TangentBugPlanner {
                     to_target = to_target.min(hit(d, along, across));
                 }
             }
-        });
+        }
         Scan { to_target, nearest }
     }
 
-    /// The discontinuity of least heuristic distance, as (heuristic, direction).
+    /// The discontinuity of least heuristic distance, as (heuristic, direction). One on the
+    /// other side of the target line than the last choice must be better by a memory cell:
+    /// with a symmetric obstacle ahead the two ends tie, and alternating between them flies
+    /// the vehicle straight at the middle.
     fn best_discontinuity(&self, pos: Point, target: Point, r_s: f64) -> Option<(f64, f64)> {
+        let target_dir = (target - pos).y.atan2((target - pos).x);
         let n = self.range.len();
         let alpha = TAU / n as f64;
         let jump = self.cfg.radius_m;
-        let mut best: Option<(f64, f64)> = None;
+        let mut best: Option<(f64, f64, f64)> = None;
         for k in 0..n {
             let k2 = (k + 1) % n;
             let (a, b) = (self.range[k], self.range[k2]);
@@ -232,11 +258,21 @@ impl TangentBugPlanner {
             }
             let o = pos + self.rays[if a < b { k2 } else { k }] * near;
             let h = near + (target - o).norm();
-            if best.is_none_or(|(bh, _)| h < bh) {
-                best = Some((h, far_dir));
+            let side = if wrap_angle(far_dir - target_dir) >= 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+            let rank = if side == self.last_side {
+                h
+            } else {
+                h + self.cfg.cell_m
+            };
+            if best.is_none_or(|(_, br, _)| rank < br) {
+                best = Some((h, rank, far_dir));
             }
         }
-        best
+        best.map(|(h, _, dir)| (h, dir))
     }
 
     /// The least target distance of the grown boundary points in the scan.
@@ -311,6 +347,7 @@ impl Planner for TangentBugPlanner {
                     // Lost the boundary (nothing within r_s): turn towards where it was.
                     None => s.heading - side * p.theta_max_deg.to_radians(),
                 };
+                let heading = self.clear_heading(heading, side);
                 return Command {
                     speed: speed_for(p, self.range_at(heading), p.r_s),
                     heading,
@@ -365,6 +402,19 @@ impl Planner for TangentBugPlanner {
 }
 
 impl TangentBugPlanner {
+    /// `heading`, or the first direction turning away from the followed boundary (towards
+    /// `side`) whose ray is free of the grown boundary for `radius_m`: following never steers
+    /// into the grown obstacles, so it cannot cut through a gap they close.
+    fn clear_heading(&self, heading: f64, side: f64) -> f64 {
+        let n = self.range.len();
+        let alpha = TAU / n as f64;
+        let need = self.cfg.radius_m;
+        (0..n / 2)
+            .map(|k| heading + side * k as f64 * alpha)
+            .find(|h| self.range_at(*h) >= need)
+            .unwrap_or(heading)
+    }
+
     fn range_at(&self, heading: f64) -> f64 {
         let n = self.range.len();
         let k = ((heading.rem_euclid(TAU) / (TAU / n as f64)).round() as usize) % n;
@@ -380,6 +430,7 @@ impl TangentBugPlanner {
             Some((_, beta)) => beta + side * FRAC_PI_2,
             None => obs.state.heading,
         };
+        let heading = self.clear_heading(heading, side);
         Command {
             speed: speed_for(p, self.range_at(heading), p.r_s),
             heading,
