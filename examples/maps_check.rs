@@ -11,15 +11,26 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let path = std::path::Path::new(&args[1]);
     let every: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    // An optional third argument: only that problem (for profiling).
+    let only: Option<usize> = args.get(3).and_then(|s| s.parse().ok());
     let map = load_map(path).unwrap();
     let scen = path.with_extension("map.scen");
     let problems = load_problems(&scen, &map).unwrap();
     let (mut worst, mut max_t, mut sum_ratio, mut n) = (0.0f64, 0.0f64, 0.0, 0);
+    let mut slowest = 0;
     let t0 = Instant::now();
-    for p in problems.iter().step_by(every) {
+    for p in problems
+        .iter()
+        .step_by(every)
+        .filter(|p| only.is_none_or(|k| k == p.index))
+    {
         let t = Instant::now();
         let r = any_angle_path(&map, p.start, p.goal).expect("a path");
-        max_t = max_t.max(t.elapsed().as_secs_f64());
+        let dt = t.elapsed().as_secs_f64();
+        if dt > max_t {
+            max_t = dt;
+            slowest = p.index;
+        }
         let want = p.octile_cells.unwrap();
         worst = worst.max((r.octile - want).abs());
         assert!(r.length <= r.octile + 1e-9);
@@ -27,7 +38,7 @@ fn main() {
         n += 1;
     }
     println!(
-        "{}: {n} problems, max |octile - scen| {worst:.2e}, mean any-angle / octile {:.4}, slowest {:.3} s, total {:.2} s",
+        "{}: {n} problems, max |octile - scen| {worst:.2e}, mean any-angle / octile {:.4}, slowest {:.3} s (problem {slowest}), total {:.2} s",
         map.name(),
         sum_ratio / n as f64,
         max_t,

@@ -6,9 +6,10 @@
 //! them. A shortest path among polygons bends only at convex vertices, so the path is a
 //! shortest path in the visibility graph of the start, the goal and those corners. The graph
 //! is searched by A* with the Euclidean heuristic, and only over the sparse visibility graph:
-//! an edge is used only if it is tangent to the corner's blocked cell at both ends (a path
-//! that bends at a corner wraps it). The octile optimum bounds the search from above, so a
-//! corner whose `g + |uv| + h(v)` exceeds it is never tried.
+//! an edge is used only if it is tangent to the corner's blocked cell at both ends, and it
+//! leaves a corner only on the side its blocked cell lies (a path that bends at a corner
+//! wraps it). The octile path pulled taut bounds the search from above, so a corner whose
+//! `g + |uv| + h(v)` exceeds it is never tried.
 //!
 //! Geometry is exact: points are kept in doubled integer cell coordinates (corners even,
 //! cell centres odd) and line of sight walks the cells a segment crosses with integer
@@ -52,6 +53,15 @@ impl PartialOrd for Entry {
 /// √2, a diagonal move only when both cells beside it are free (Moving AI's rule). None when
 /// the goal cannot be reached.
 pub fn octile_length(map: &GridMap, start: (usize, usize), goal: (usize, usize)) -> Option<f64> {
+    octile_path(map, start, goal).map(|(len, _)| len)
+}
+
+/// [`octile_length`] with the path's cells, start first.
+fn octile_path(
+    map: &GridMap,
+    start: (usize, usize),
+    goal: (usize, usize),
+) -> Option<(f64, Vec<(usize, usize)>)> {
     let (w, h) = (map.width, map.height);
     if map.is_blocked(start.0 as i64, start.1 as i64)
         || map.is_blocked(goal.0 as i64, goal.1 as i64)
@@ -64,6 +74,7 @@ pub fn octile_length(map: &GridMap, start: (usize, usize), goal: (usize, usize))
         dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
     };
     let mut g = vec![f64::INFINITY; w * h];
+    let mut from = vec![u32::MAX; w * h];
     let mut heap = BinaryHeap::new();
     g[idx(start.0, start.1)] = 0.0;
     heap.push(Entry(oct(start.0, start.1), idx(start.0, start.1) as u32));
@@ -71,7 +82,14 @@ pub fn octile_length(map: &GridMap, start: (usize, usize), goal: (usize, usize))
         let c = c as usize;
         let (i, j) = (c % w, c / w);
         if (i, j) == goal {
-            return Some(g[c]);
+            let mut cells = vec![(i, j)];
+            let mut k = c;
+            while from[k] != u32::MAX {
+                k = from[k] as usize;
+                cells.push((k % w, k / w));
+            }
+            cells.reverse();
+            return Some((g[c], cells));
         }
         if f > g[c] + oct(i, j) + 1e-9 {
             continue; // a stale entry
@@ -101,6 +119,7 @@ pub fn octile_length(map: &GridMap, start: (usize, usize), goal: (usize, usize))
             let ng = g[c] + if diag { std::f64::consts::SQRT_2 } else { 1.0 };
             if ng < g[n] {
                 g[n] = ng;
+                from[n] = c as u32;
                 heap.push(Entry(ng + oct(ni as usize, nj as usize), n as u32));
             }
         }
@@ -206,7 +225,7 @@ pub fn any_angle_path(
     start: (usize, usize),
     goal: (usize, usize),
 ) -> Option<GridRoute> {
-    let octile = octile_length(map, start, goal)?;
+    let (octile, cells) = octile_path(map, start, goal)?;
     let s = (2 * start.0 as i64 + 1, 2 * start.1 as i64 + 1);
     let t = (2 * goal.0 as i64 + 1, 2 * goal.1 as i64 + 1);
     let half = |p: (i64, i64)| [p.0 as f64 / 2.0, p.1 as f64 / 2.0];
@@ -219,8 +238,24 @@ pub fn any_angle_path(
             octile,
         });
     }
-    // Doubled bound with a little slack for rounding.
-    let ub = 2.0 * octile * (1.0 + 1e-12) + 1e-9;
+    // The bound: the octile path pulled taut (each point joined to the farthest later one in
+    // sight, walking forward) is a free any-angle path no longer than the octile one, and
+    // much tighter; it shrinks the ellipse of candidate corners. Doubled, with slack for
+    // rounding.
+    let centre = |(i, j): (usize, usize)| (2 * i as i64 + 1, 2 * j as i64 + 1);
+    let mut pulled = 0.0;
+    let mut anchor = centre(cells[0]);
+    let mut last = anchor;
+    for &c in &cells[1..] {
+        let p = centre(c);
+        if !line_of_sight(map, anchor, p) {
+            pulled += dist(anchor, last);
+            anchor = last;
+        }
+        last = p;
+    }
+    pulled += dist(anchor, last);
+    let ub = pulled.min(2.0 * octile) * (1.0 + 1e-12) + 1e-9;
     // Nodes: start, goal, then the convex corners inside the ellipse the bound allows, with
     // the quadrant (sx, sy) of their one blocked cell.
     let mut pos: Vec<(i64, i64)> = vec![s, t];
@@ -271,6 +306,18 @@ pub fn any_angle_path(
         if u == 1 {
             break;
         }
+        // A shortest path that bends at a corner turns around the corner's blocked cell:
+        // the turn parent -> u -> v goes the way the cell lies (taut paths; straight is
+        // allowed).
+        let turn = if parent[u] != u32::MAX && u >= 2 {
+            let pp = pos[parent[u] as usize];
+            let a = (pos[u].0 - pp.0, pos[u].1 - pp.1);
+            let cell = (pos[u].0 + quad[u].0 as i64, pos[u].1 + quad[u].1 as i64);
+            let side = a.0 * (cell.1 - pos[u].1) - a.1 * (cell.0 - pos[u].0);
+            Some((a, side.signum()))
+        } else {
+            None
+        };
         for v in 1..n {
             if closed[v] {
                 continue;
@@ -278,6 +325,12 @@ pub fn any_angle_path(
             let d = (pos[v].0 - pos[u].0, pos[v].1 - pos[u].1);
             if !(tangent(u, d) && tangent(v, d)) {
                 continue;
+            }
+            if let Some((a, side)) = turn {
+                let c = (a.0 * d.1 - a.1 * d.0).signum();
+                if c != 0 && c != side {
+                    continue;
+                }
             }
             let ng = g[u] + dist(pos[u], pos[v]);
             if ng >= g[v] || ng + h[v] > ub {
