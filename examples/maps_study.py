@@ -87,6 +87,27 @@ def route_table(tables: dict) -> str:
     return "\n".join(out)
 
 
+def widths(maps: Path) -> str:
+    """Street widths: twice the distance to the nearest blocked cell on the free cells that are
+    local maxima of it (a rough medial axis), in cells and at each map's scale."""
+    from scipy import ndimage
+
+    import fuzzypilot as fp
+
+    out = ["| map | cells | m per cell | median width (cells) | 25-75 % (cells) | median at scale (m) | 25-75 % (m) |",
+           "|---|---|---|---|---|---|---|"]
+    for rel, cellm, _ in CITY + INDOOR:
+        m = fp.load_map(maps / rel, cell_m=cellm)
+        free = ~m.blocked
+        d = ndimage.distance_transform_edt(np.pad(free, 1, constant_values=False))[1:-1, 1:-1]
+        ridge = free & (d >= ndimage.maximum_filter(d, size=3) - 1e-9) & (d > 0)
+        w = 2 * d[ridge]
+        q1, med, q3 = np.percentile(w, [25, 50, 75])
+        out.append(f"| {m.name} | {m.shape[0]} x {m.shape[1]} | {cellm:g} | {med:.1f} | {q1:.1f}-{q3:.1f} | "
+                   f"{med * cellm:.0f} | {q1 * cellm:.0f}-{q3 * cellm:.0f} |")
+    return "\n".join(out)
+
+
 def figure(maps: Path, tables: dict, path: Path) -> None:
     import fuzzypilot as fp
     import fuzzypilot.plot as fpp
@@ -120,6 +141,8 @@ def main() -> None:
     p.add_argument("--figure", default=str(ROOT / "docs" / "img" / "maps.png"))
     a = p.parse_args()
     maps, out = Path(a.maps), Path(a.out)
+    print(widths(maps))
+    print()
     tables = run(maps, out)
     print(markdown(tables))
     print()

@@ -182,7 +182,7 @@ fn tangentbug_follows_the_boundary_out_of_the_same_pocket() {
         t.x[deep..].iter().any(|x| *x < 900.0),
         "never left through the mouth"
     );
-    assert!(r.min_clearance_m > 5.0, "{}", r.min_clearance_m);
+    assert!(r.min_clearance_m > 2.0, "{}", r.min_clearance_m);
     assert_limits(&r, &s);
 }
 

@@ -55,10 +55,10 @@ impl Default for TangentBugConfig {
             cell_m: 2.0,
             bin_deg: 2.0,
             radius_m: 12.5,
-            follow_m: 20.6,
-            follow_gain: 0.0569,
-            switch_m: 13.1,
-            leave_m: 0.676,
+            follow_m: 21.7,
+            follow_gain: 0.220,
+            switch_m: 32.4,
+            leave_m: 1.57,
         }
     }
 }
