@@ -76,14 +76,14 @@ def markdown(tables: dict) -> str:
 
 
 def route_table(tables: dict) -> str:
-    out = ["| map | problems | any-angle / octile: mean | min | max | never longer |", "|---|---|---|---|---|---|"]
+    out = ["| map | problems | any-angle / octile: mean | min | max | never longer (to the file's rounding) |", "|---|---|---|---|---|---|"]
     for name, (d, _) in tables.items():
         o = d[(d.planner == "optimal") & d.octile_m.notna() & (d.octile_m > 0)]
         if o.empty:
             continue
         r = o.optimal_length_m / o.octile_m
         out.append(f"| {name} | {len(o)} | {r.mean():.4f} | {r.min():.4f} | {r.max():.4f} | "
-                   f"{'yes' if (r <= 1 + 1e-9).all() else 'NO'} |")
+                   f"{'yes' if (r <= 1 + 1e-7).all() else 'NO'} |")
     return "\n".join(out)
 
 

@@ -346,6 +346,7 @@ fn every_shipped_preset_runs_through_montecarlo_config() {
         "flc_tiebreak.toml",
         "flc_route.toml",
         "study.toml",
+        "local_anchors.toml",
     ] {
         let path = format!("{}/examples/{preset}", env!("CARGO_MANIFEST_DIR"));
         let out = dir.path().join(preset);
@@ -357,7 +358,7 @@ fn every_shipped_preset_runs_through_montecarlo_config() {
                 "--densities",
                 "simple",
                 "--planners",
-                "flc,apf",
+                "flc,apf,dwa,vfh,tangentbug",
                 "--config",
                 &path,
                 "--out",
@@ -368,4 +369,59 @@ fn every_shipped_preset_runs_through_montecarlo_config() {
         assert!(o.status.success(), "{preset}: {}", stderr(&o));
         assert!(out.join("runs.csv").exists(), "{preset}");
     }
+}
+
+#[test]
+fn the_local_planners_fly_in_run_and_their_bad_settings_are_named() {
+    // The deep C pocket: DWA is trapped, TangentBug follows the boundary out.
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("pocket.json");
+    std::fs::write(&s, fuzzypilot_sim::c_pocket(300.0, 400.0).to_json()).unwrap();
+    let outcome = |planner: &str| {
+        let o = run(
+            &[
+                "run",
+                "--scenario",
+                s.to_str().unwrap(),
+                "--planner",
+                planner,
+            ],
+            None,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(r["planner"], planner);
+        r["outcome"].as_str().unwrap().to_string()
+    };
+    assert_eq!(outcome("tangentbug"), "reached");
+    assert_ne!(outcome("dwa"), "reached");
+    outcome("vfh");
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[vfh]\nsector_deg = 0\n").unwrap();
+    let o = run(
+        &[
+            "run",
+            "--scenario",
+            s.to_str().unwrap(),
+            "--planner",
+            "vfh",
+            "--config",
+            bad.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("bad.toml: vfh: sector_deg must be a positive number, got 0"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(
+        &["run", "--scenario", s.to_str().unwrap(), "--planner", "rrt"],
+        None,
+    );
+    assert!(
+        stderr(&o)
+            .contains("unknown planner `rrt` (expected flc, apf, dwa, vfh, tangentbug or optimal)")
+    );
 }
