@@ -64,12 +64,22 @@ def test_the_apf_gains_are_tuned_by_the_same_tuner(tmp_path):
     assert "[apf]" in text and "k_rep = " in text and r["trials"] == 2
 
 
+def test_a_local_planners_settings_are_tuned_and_the_preset_flies(tmp_path):
+    r = ft.tune(target="vfh", trials=2, runs=1, seed=1004, out=str(tmp_path / "vfh"), progress=False)
+    preset = tmp_path / "vfh" / "best_vfh.toml"
+    text = preset.read_text()
+    assert "[vfh]" in text and "mu_target = " in text and r["trials"] == 2
+    assert "started from the base config's [vfh] settings (5, 2, 2, 3)" in text
+    st = fp.montecarlo(runs=1, densities=["simple"], planners=["vfh"], config=str(preset))
+    assert len(st.runs) == 1
+
+
 @pytest.mark.parametrize("kwargs, message", [
     (dict(variables=["wind_speed"]), "unknown variable `wind_speed`"),
     (dict(trials=0), "the budget is empty"),
     (dict(seed=0), "seed 0 is held out"),
     (dict(seed=2000), "seed 2000 is held out"),
-    (dict(target="dwa"), "unknown target `dwa`"),
+    (dict(target="rrt"), "unknown target `rrt` \\(expected flc, apf, dwa, vfh, tangentbug\\)"),
     (dict(weights=[1, -1, 0]), "weights must be three non-negative numbers"),
 ])
 def test_bad_tuning_input_is_named(tmp_path, kwargs, message):
