@@ -6,7 +6,7 @@ seven MRPB indoor worlds, each at the scale that makes its median street about 6
 
 It runs `fuzzypilot maps` once per map (rows in OUT/<map>/runs.csv; `--resume` keeps what a
 killed run finished), then prints the markdown tables of docs/maps.md and draws
-docs/img/maps.png (one problem per map, every planner's track).
+docs/img/maps.png (one problem per map, every planner's track, all twelve maps).
 """
 from __future__ import annotations
 
@@ -113,8 +113,9 @@ def figure(maps: Path, tables: dict, path: Path) -> None:
     import fuzzypilot.plot as fpp
 
     plt = fpp._plt()
-    items = list(tables.items())[:6]
-    fig, axes = plt.subplots(2, 3, figsize=(18, 12))
+    items = list(tables.items())
+    rows = (len(items) + 2) // 3
+    fig, axes = plt.subplots(rows, 3, figsize=(18, 6 * rows))
     for ax, (name, (d, cellm)) in zip(axes.ravel(), items):
         rel = next(r for r, c, _ in CITY + INDOOR if name in r)
         m = fp.load_map(maps / rel, cell_m=cellm)
@@ -130,8 +131,10 @@ def figure(maps: Path, tables: dict, path: Path) -> None:
         ax.set_xlim(max(0, xs.min() - pad), xs.max() + pad)
         ax.set_ylim(max(0, ys.min() - pad), ys.max() + pad)
         ax.legend(fontsize=7, loc="best")
+    for ax in axes.ravel()[len(items):]:
+        ax.set_visible(False)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, dpi=60)
 
 
 def main() -> None:
