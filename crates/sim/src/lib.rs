@@ -7,6 +7,8 @@
 //! Planners plug in through [`Planner`]; the paper's fuzzy controller is [`FlcPlanner`]. Beyond
 //! the paper, [`FlcPlanner::with_route`] lets it steer for a route planned on its own memory map
 //! ([`RouteConfig`], off by default), which escapes C pockets of any width ([`c_pocket`]).
+//! Beyond generated environments, [`maps`] reads real maps (Moving AI, ROS map_server, images)
+//! as scenarios at an explicit scale.
 //!
 //! ```
 //! use fuzzypilot_sim::{fly, FlcPlanner, FlightConfig, Outcome, Scenario, World};
