@@ -25,7 +25,7 @@ pub mod summary;
 pub use error::StudyError;
 pub use fis_csv::eval_csv;
 pub use study::{
-    FollowerConfig, PlannerKind, Planners, RunRow, StudyConfig, StudySpec, completed, optimality,
-    run_environment, run_study, sort_rows,
+    FollowerConfig, PlannerKind, Planners, RunRow, StudyConfig, StudySpec, complete_keys,
+    completed, optimality, run_environment, run_study, sort_rows,
 };
 pub use summary::{Summary, render_tables, summarize};

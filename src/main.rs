@@ -9,8 +9,8 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand};
 use fuzzypilot::output::{RowAppender, read_rows, write_rows};
 use fuzzypilot::{
-    PlannerKind, Planners, StudyConfig, StudySpec, completed, render_tables, run_study, sort_rows,
-    summarize,
+    PlannerKind, Planners, StudyConfig, StudySpec, complete_keys, completed, render_tables,
+    run_study, sort_rows, summarize,
 };
 use fuzzypilot_fuzzy::{Engine, Format};
 use fuzzypilot_sim::{Density, Scenario, World, generate};
@@ -219,7 +219,7 @@ fn montecarlo(
     let csv_path = out.join("runs.csv");
     let mut previous = Vec::new();
     if resume && csv_path.exists() {
-        previous = read_rows(&csv_path)?;
+        previous = read_rows::<fuzzypilot::RunRow>(&csv_path)?;
         previous.retain(|r| {
             spec.densities.contains(&r.density)
                 && spec.planners.contains(&r.planner)
@@ -321,28 +321,13 @@ fn maps(
     let csv_path = out.join("runs.csv");
     let mut previous: Vec<MapRow> = Vec::new();
     if resume && csv_path.exists() {
-        let text = std::fs::read_to_string(&csv_path)
-            .with_context(|| format!("{}: cannot read", csv_path.display()))?;
-        let complete = &text[..text.rfind('\n').map_or(0, |k| k + 1)];
-        let mut rdr = csv::Reader::from_reader(complete.as_bytes());
-        for (i, r) in rdr.deserialize::<MapRow>().enumerate() {
-            previous.push(r.with_context(|| format!("{}: row {}", csv_path.display(), i + 2))?);
-        }
+        previous = read_rows(&csv_path)?;
     } else if csv_path.exists() {
         std::fs::remove_file(&csv_path)
             .with_context(|| format!("{}: cannot replace", csv_path.display()))?;
     }
     // A problem is done when every planner's row is there.
-    let mut seen: std::collections::BTreeMap<usize, std::collections::BTreeSet<PlannerKind>> =
-        Default::default();
-    for r in &previous {
-        seen.entry(r.problem).or_default().insert(r.planner);
-    }
-    let done: std::collections::BTreeSet<usize> = seen
-        .into_iter()
-        .filter(|(_, p)| spec.planners.iter().all(|k| p.contains(k)))
-        .map(|(k, _)| k)
-        .collect();
+    let done = complete_keys(&previous, |r| r.problem, |r| r.planner, &spec.planners);
     previous.retain(|r| done.contains(&r.problem) && spec.planners.contains(&r.planner));
     write_rows(&csv_path, &previous)?;
     let mut appender = RowAppender::open(&csv_path)?;

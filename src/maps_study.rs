@@ -9,11 +9,10 @@ use std::path::{Path, PathBuf};
 use fuzzypilot_baselines::{OptimalPath, any_angle_path};
 use fuzzypilot_sim::maps::{GridMap, Problem, load_map, load_problems};
 use fuzzypilot_sim::{FailureMode, FlightResult, Outcome, Scenario, World, classify_failure};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::StudyError;
-use crate::study::{PlannerKind, Planners, StudyConfig};
+use crate::study::{PlannerKind, Planners, StudyConfig, run_parallel};
 
 /// Which problems of a file to fly: `all`, `buckets=A-B` (or `buckets=A`), `every=K`, or a
 /// comma-separated mix (`buckets=10-20,every=5`: every fifth problem of buckets 10 to 20).
@@ -208,6 +207,7 @@ pub fn run_problem(
     let world = World::build(&s);
     let d_o = route.as_ref().map(|r| r.length);
     let name = map.name();
+    let blocked = map.blocked_fraction();
     let row = |kind, r: &FlightResult, outcome, distance, j, mode| MapRow {
         map: name.clone(),
         problem: p.index,
@@ -219,7 +219,7 @@ pub fn run_problem(
         optimal_length_m: d_o,
         optimality: j,
         octile_m: p.octile_cells.map(|o| o * spec.cell_m),
-        obstacle_area_frac: map.blocked_fraction(),
+        obstacle_area_frac: blocked,
         steps: r.steps,
         time_s: r.time_s,
         min_clearance_m: r.min_clearance_m,
@@ -266,7 +266,7 @@ pub fn run_map(
     spec: &MapRunSpec,
     cfg: &StudyConfig,
     skip: &BTreeSet<usize>,
-    mut on_problem: impl FnMut(&[MapRow]) -> Result<(), StudyError> + Send,
+    on_problem: impl FnMut(&[MapRow]) -> Result<(), StudyError> + Send,
 ) -> Result<(GridMap, Vec<MapRow>), StudyError> {
     if spec.planners.is_empty() {
         return Err(StudyError::Options(
@@ -291,35 +291,11 @@ pub fn run_map(
         .filter(|p| !skip.contains(&p.index))
         .collect();
     let planners = Planners::new(cfg)?;
-    let (tx, rx) = std::sync::mpsc::channel::<Result<Vec<MapRow>, StudyError>>();
-    let mut all = Vec::new();
-    let mut first_err = None;
-    std::thread::scope(|scope| {
-        let collector = scope.spawn(|| {
-            for res in rx {
-                match res {
-                    Ok(rows) => {
-                        if first_err.is_none()
-                            && let Err(e) = on_problem(&rows)
-                        {
-                            first_err = Some(e);
-                        }
-                        all.extend(rows);
-                    }
-                    Err(e) => {
-                        first_err.get_or_insert(e);
-                    }
-                }
-            }
-        });
-        chosen.par_iter().for_each_with(tx, |tx, p| {
-            let _ = tx.send(run_problem(&map, p, spec, &planners, cfg));
-        });
-        collector.join().expect("the collector does not panic");
-    });
-    if let Some(e) = first_err {
-        return Err(e);
-    }
+    let mut all = run_parallel(
+        &chosen,
+        |p| run_problem(&map, p, spec, &planners, cfg),
+        on_problem,
+    )?;
     sort_map_rows(&mut all);
     Ok((map, all))
 }

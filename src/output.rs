@@ -6,26 +6,29 @@ use std::io::Write;
 use std::path::Path;
 
 use crate::error::StudyError;
-use crate::study::RunRow;
 
 /// `text` up to and including its last newline: what a killed writer left complete.
 fn complete_lines(text: &str) -> &str {
     text.rfind('\n').map_or("", |k| &text[..=k])
 }
 
-/// Reads the rows of a runs file (a truncated last line from a killed run is dropped).
-pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, StudyError> {
+/// Reads the rows of a runs file (a truncated last line from a killed run is dropped): the
+/// study's [`RunRow`](crate::RunRow)s or the map runner's rows.
+pub fn read_rows<R: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<R>, StudyError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| StudyError::Io(format!("{}: {e}", path.display())))?;
     parse_rows(&text, &path.display().to_string())
 }
 
 /// The rows of runs.csv text from `source` (named in errors); a truncated last line is dropped.
-pub fn parse_rows(text: &str, source: &str) -> Result<Vec<RunRow>, StudyError> {
+pub fn parse_rows<R: serde::de::DeserializeOwned>(
+    text: &str,
+    source: &str,
+) -> Result<Vec<R>, StudyError> {
     let complete = complete_lines(text);
     let mut rdr = csv::Reader::from_reader(complete.as_bytes());
     let mut rows = Vec::new();
-    for (i, r) in rdr.deserialize::<RunRow>().enumerate() {
+    for (i, r) in rdr.deserialize::<R>().enumerate() {
         rows.push(r.map_err(|e| StudyError::Io(format!("{source}: row {}: {e}", i + 2)))?);
     }
     Ok(rows)

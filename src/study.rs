@@ -544,7 +544,7 @@ pub fn run_study(
     spec: &StudySpec,
     cfg: &StudyConfig,
     skip: &BTreeSet<(Density, u64)>,
-    mut on_env: impl FnMut(&[RunRow]) -> Result<(), StudyError> + Send,
+    on_env: impl FnMut(&[RunRow]) -> Result<(), StudyError> + Send,
 ) -> Result<Vec<RunRow>, StudyError> {
     spec.validate()?;
     let planners = Planners::new(cfg)?;
@@ -554,41 +554,53 @@ pub fn run_study(
         .flat_map(|&d| (spec.first..spec.first + spec.runs as u64).map(move |i| (d, i)))
         .filter(|k| !skip.contains(k))
         .collect();
-    let (tx, rx) = std::sync::mpsc::channel::<Result<Vec<RunRow>, StudyError>>();
+    let mut all = run_parallel(
+        &jobs,
+        |&(d, i)| run_environment(spec, &planners, d, i),
+        on_env,
+    )?;
+    sort_rows(&mut all);
+    Ok(all)
+}
+
+/// Runs `work` on every job on the caller's rayon pool (so `--threads` holds) while a plain
+/// thread hands each finished job's rows to `on_done`, in completion order. Returns every
+/// row, in completion order; the first error (of a job or of `on_done`) stops the result.
+pub(crate) fn run_parallel<J: Sync, R: Send>(
+    jobs: &[J],
+    work: impl Fn(&J) -> Result<Vec<R>, StudyError> + Sync,
+    mut on_done: impl FnMut(&[R]) -> Result<(), StudyError> + Send,
+) -> Result<Vec<R>, StudyError> {
+    let (tx, rx) = std::sync::mpsc::channel::<Result<Vec<R>, StudyError>>();
     let mut all = Vec::new();
     let mut first_err = None;
-    // The flights run on the caller's rayon pool (so `--threads` holds); a plain thread
-    // receives the finished environments and hands them to `on_env` in completion order.
     std::thread::scope(|scope| {
         let collector = scope.spawn(|| {
             for res in rx {
                 match res {
                     Ok(rows) => {
                         if first_err.is_none()
-                            && let Err(e) = on_env(&rows)
+                            && let Err(e) = on_done(&rows)
                         {
                             first_err = Some(e);
                         }
                         all.extend(rows);
                     }
                     Err(e) => {
-                        if first_err.is_none() {
-                            first_err = Some(e);
-                        }
+                        first_err.get_or_insert(e);
                     }
                 }
             }
         });
-        jobs.par_iter().for_each_with(tx, |tx, &(d, i)| {
-            let _ = tx.send(run_environment(spec, &planners, d, i));
+        jobs.par_iter().for_each_with(tx, |tx, job| {
+            let _ = tx.send(work(job));
         });
         collector.join().expect("the collector does not panic");
     });
-    if let Some(e) = first_err {
-        return Err(e);
+    match first_err {
+        Some(e) => Err(e),
+        None => Ok(all),
     }
-    sort_rows(&mut all);
-    Ok(all)
 }
 
 /// Sorts rows by density, environment, planner (the order of `runs.csv`).
@@ -600,14 +612,27 @@ pub fn sort_rows(rows: &mut [RunRow]) {
 
 /// Environments whose rows for every planner of `spec` are present.
 pub fn completed(rows: &[RunRow], spec: &StudySpec) -> BTreeSet<(Density, u64)> {
-    let mut seen: BTreeMap<(Density, u64), BTreeSet<PlannerKind>> = BTreeMap::new();
+    complete_keys(
+        rows,
+        |r| (r.density, r.env_index),
+        |r| r.planner,
+        &spec.planners,
+    )
+}
+
+/// The keys (environments, map problems) whose rows hold every one of `planners`.
+pub fn complete_keys<R, K: Ord>(
+    rows: &[R],
+    key: impl Fn(&R) -> K,
+    planner: impl Fn(&R) -> PlannerKind,
+    planners: &[PlannerKind],
+) -> BTreeSet<K> {
+    let mut seen: BTreeMap<K, BTreeSet<PlannerKind>> = BTreeMap::new();
     for r in rows {
-        seen.entry((r.density, r.env_index))
-            .or_default()
-            .insert(r.planner);
+        seen.entry(key(r)).or_default().insert(planner(r));
     }
     seen.into_iter()
-        .filter(|(_, p)| spec.planners.iter().all(|k| p.contains(k)))
+        .filter(|(_, p)| planners.iter().all(|k| p.contains(k)))
         .map(|(k, _)| k)
         .collect()
 }

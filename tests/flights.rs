@@ -6,16 +6,8 @@ use fuzzypilot_sim::{
     fly, fly_with_memory,
 };
 
-fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
-    Scenario::from_json(&format!(
-        r#"{{"world": {{"width_m": 1500, "height_m": 1500}}, "obstacles": [{obstacles}], "start": {start}, "targets": [{targets}]}}"#
-    ))
-    .unwrap()
-}
-
-fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> String {
-    format!(r#"{{"vertices": [[{x0},{y0}],[{x1},{y0}],[{x1},{y1}],[{x0},{y1}]]}}"#)
-}
+mod common;
+use common::{assert_limits, rect, scenario};
 
 fn flc(s: &Scenario) -> fuzzypilot_sim::FlightResult {
     fly(
@@ -39,23 +31,6 @@ fn routed() -> FlcPlanner {
 
 fn flc_routed(s: &Scenario) -> fuzzypilot_sim::FlightResult {
     fly(s, &World::build(s), &mut routed(), &FlightConfig::default()).unwrap()
-}
-
-fn assert_limits(r: &fuzzypilot_sim::FlightResult, s: &Scenario) {
-    let p = s.uav;
-    let t = &r.trajectory;
-    for k in 0..t.len() {
-        assert!(t.turn_rate_rad_s[k].abs() <= p.omega_max + 1e-12);
-        assert!(t.speed_mps[k] >= p.v_min - 1e-12 && t.speed_mps[k] <= p.v_max + 1e-12);
-        let dh = (t.heading_cmd_deg[k] - t.heading_deg[k] + 540.0).rem_euclid(360.0) - 180.0;
-        assert!(
-            dh.abs() <= p.theta_max_deg + 1e-9,
-            "heading change {dh} at {k}"
-        );
-        if k + 1 < t.len() {
-            assert!(((t.speed_mps[k + 1] - t.speed_mps[k]) / p.dt).abs() <= p.a_max + 1e-9);
-        }
-    }
 }
 
 #[test]

@@ -9,6 +9,9 @@ use fuzzypilot_sim::{
     FlightConfig, FlightResult, Outcome, Planner, Scenario, World, c_pocket, fly,
 };
 
+mod common;
+use common::{assert_limits, rect, scenario};
+
 fn planners() -> Vec<Box<dyn Planner>> {
     vec![
         Box::new(DwaPlanner::new(DwaConfig::default()).unwrap()),
@@ -17,43 +20,8 @@ fn planners() -> Vec<Box<dyn Planner>> {
     ]
 }
 
-fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
-    Scenario::from_json(&format!(
-        r#"{{"world": {{"width_m": 1500, "height_m": 1500}}, "obstacles": [{obstacles}], "start": {start}, "targets": [{targets}]}}"#
-    ))
-    .unwrap()
-}
-
-fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> String {
-    format!(r#"{{"vertices": [[{x0},{y0}],[{x1},{y0}],[{x1},{y1}],[{x0},{y1}]]}}"#)
-}
-
 fn fly_rec(s: &Scenario, p: &mut dyn Planner) -> FlightResult {
     fly(s, &World::build(s), p, &FlightConfig::default()).unwrap()
-}
-
-/// Every step within the vehicle's limits (turn rate, speed, heading change, acceleration).
-fn assert_limits(r: &FlightResult, s: &Scenario) {
-    let p = s.uav;
-    let t = &r.trajectory;
-    assert!(t.len() > 10);
-    for k in 0..t.len() {
-        assert!(
-            t.turn_rate_rad_s[k].abs() <= p.omega_max + 1e-12,
-            "{}",
-            r.planner
-        );
-        assert!(t.speed_mps[k] >= p.v_min - 1e-12 && t.speed_mps[k] <= p.v_max + 1e-12);
-        let dh = (t.heading_cmd_deg[k] - t.heading_deg[k] + 540.0).rem_euclid(360.0) - 180.0;
-        assert!(
-            dh.abs() <= p.theta_max_deg + 1e-9,
-            "{}: heading change {dh} at {k}",
-            r.planner
-        );
-        if k + 1 < t.len() {
-            assert!(((t.speed_mps[k + 1] - t.speed_mps[k]) / p.dt).abs() <= p.a_max + 1e-9);
-        }
-    }
 }
 
 #[test]
@@ -94,20 +62,25 @@ fn each_flies_around_a_wall_within_its_limits() {
     }
 }
 
+/// Two 40 m thick walls across the direct line with a gap from `lo` to `hi` (y).
+fn gap_scene(lo: f64, hi: f64) -> Scenario {
+    let obs = format!(
+        "{}, {}",
+        rect(600.0, 400.0, 640.0, lo),
+        rect(600.0, hi, 640.0, 1100.0)
+    );
+    scenario(
+        &obs,
+        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1300, "y": 750}"#,
+    )
+}
+
 #[test]
 fn none_flies_through_a_20m_gap() {
     // Two 40 m thick walls across the direct line, 20 m apart: each planner's safety radius
     // (r_f / 2 = 12.5 m) closes the gap as the FLC's redefinition does.
-    let obs = format!(
-        "{}, {}",
-        rect(600.0, 400.0, 640.0, 740.0),
-        rect(600.0, 760.0, 640.0, 1100.0)
-    );
-    let s = scenario(
-        &obs,
-        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
-        r#"{"x": 1300, "y": 750}"#,
-    );
+    let s = gap_scene(740.0, 760.0);
     for mut p in planners() {
         let r = fly_rec(&s, p.as_mut());
         let t = &r.trajectory;
@@ -127,16 +100,7 @@ fn none_flies_through_a_20m_gap() {
 #[test]
 fn a_40m_gap_is_flown_through() {
     // 40 m leaves 15 m beyond both safety radii: the gap is the shortest way, and taken.
-    let obs = format!(
-        "{}, {}",
-        rect(600.0, 400.0, 640.0, 730.0),
-        rect(600.0, 770.0, 640.0, 1100.0)
-    );
-    let s = scenario(
-        &obs,
-        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
-        r#"{"x": 1300, "y": 750}"#,
-    );
+    let s = gap_scene(730.0, 770.0);
     for mut p in planners() {
         let r = fly_rec(&s, p.as_mut());
         assert_eq!(r.outcome, Outcome::Reached, "{}", p.name());

@@ -159,6 +159,7 @@ impl DwaPlanner {
         let n_pts = (c.horizon_s / c.rollout_step_s).ceil() as usize;
         let dt_pt = c.horizon_s / n_pts as f64;
         let r2 = c.radius_m * c.radius_m;
+        let d_target = (obs.target - s.pos).norm();
         let mut best: Option<(f64, f64, f64)> = None; // (cost, v, w)
         let mut fallback: Option<(f64, f64, f64)> = None; // (-min_r, v, w)
         let lerp = |lo: f64, hi: f64, k: usize, n: usize| {
@@ -211,7 +212,7 @@ impl DwaPlanner {
                 // The bearing is judged where the arc has run as far as the target is away
                 // (or at the horizon): a full-horizon arc past a near target would make
                 // every arc but a circle around it look wrong.
-                let t_h = c.horizon_s.min((obs.target - s.pos).norm() / v);
+                let t_h = c.horizon_s.min(d_target / v);
                 let (pos_h, th_h) = arc(s.pos, s.heading, v, w, t_h);
                 let to_target = obs.target - pos_h;
                 let bearing = if to_target.norm() < 1e-6 {

@@ -158,11 +158,6 @@ impl TangentBugPlanner {
         })
     }
 
-    /// Is the planner following a boundary (for tests and plots)?
-    pub fn following(&self) -> bool {
-        matches!(self.mode, Mode::Follow { .. })
-    }
-
     fn scan(&mut self, pos: Point, target_dir: f64, r_s: f64) -> Scan {
         let n = self.range.len();
         let alpha = TAU / n as f64;

@@ -831,7 +831,8 @@ fn montecarlo<'py>(
 #[pyfunction]
 fn summarize_csv(text: &str, seed: u64, runs: usize) -> PyResult<(String, String)> {
     guard(|| {
-        let rows = fuzzypilot::output::parse_rows(text, "runs.csv").map_err(study_err)?;
+        let rows: Vec<fuzzypilot::RunRow> =
+            fuzzypilot::output::parse_rows(text, "runs.csv").map_err(study_err)?;
         let summary = summarize(&rows, seed, runs);
         let json =
             serde_json::to_string(&summary).map_err(|e| FuzzyPilotError::new_err(e.to_string()))?;

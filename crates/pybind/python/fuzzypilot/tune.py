@@ -44,11 +44,10 @@ import fuzzypilot as fp
 #: Master seeds whose results the docs report: never tuned on.
 HELD_OUT_SEEDS = (0, 2000)
 DEFAULT_VARIABLES = ("obstacle_distance", "obstacle_angle", "heading_change")
-APF_GAINS = (("k_att", 0.1, 10.0), ("k_rep", 10.0, 1000.0), ("rho0_m", 10.0, 50.0))
 #: The tuned gains of every planner target, as (name, low, high, default); the search is in
 #: their logarithms. Safety radii stay at r_f / 2 (the 20 m gap ruling) and are not tuned.
 GAINS = {
-    "apf": tuple((g, lo, hi, d) for (g, lo, hi), d in zip(APF_GAINS, (1.0, 100.0, 30.0))),
+    "apf": (("k_att", 0.1, 10.0, 1.0), ("k_rep", 10.0, 1000.0, 100.0), ("rho0_m", 10.0, 50.0, 30.0)),
     "dwa": (("heading_weight", 0.01, 2.0, 0.15), ("speed_weight", 0.05, 10.0, 1.0),
             ("clearance_weight", 0.05, 10.0, 1.0), ("horizon_s", 1.0, 8.0, 3.0)),
     "vfh": (("mu_target", 0.5, 50.0, 5.0), ("mu_heading", 0.2, 20.0, 2.0),

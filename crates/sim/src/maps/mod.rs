@@ -32,8 +32,6 @@ pub struct GridMap {
     pub resolution_m: Option<f64>,
     /// The map frame's coordinates of the lower-left corner (ROS `origin`; zero otherwise).
     pub origin: [f64; 2],
-    /// Free cells filled because the main free region cannot reach them.
-    pub filled: usize,
 }
 
 /// One start/goal problem of a map.
@@ -64,7 +62,6 @@ impl GridMap {
             blocked,
             resolution_m: None,
             origin: [0.0, 0.0],
-            filled: 0,
         }
     }
 
@@ -153,7 +150,6 @@ impl GridMap {
                 filled += 1;
             }
         }
-        self.filled += filled;
         filled
     }
 
