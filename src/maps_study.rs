@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use fuzzypilot_baselines::{OptimalPath, any_angle_path};
 use fuzzypilot_sim::maps::{GridMap, Problem, load_map, load_problems};
-use fuzzypilot_sim::{FailureMode, FlightResult, Outcome, Scenario, World, classify_failure};
+use fuzzypilot_sim::{FailureMode, FlightResult, Outcome, Scenario, World};
 use serde::{Deserialize, Serialize};
 
 use crate::error::StudyError;
@@ -245,14 +245,9 @@ pub fn run_problem(
                 rows.push(row(kind, &r, Outcome::Reached, o.length, Some(1.0), None));
             }
             _ => {
-                // Few long flights: record each, to classify a failure without a second one.
-                let r = planners.fly_known_route(kind, &s, &world, route.as_ref(), true)?;
-                let mode = if r.outcome == Outcome::Reached {
-                    None
-                } else {
-                    classify_failure(&s, &world, &r, &cfg.flight)?
-                };
-                rows.push(row(kind, &r, r.outcome, r.distance_m, r.optimality, mode));
+                // The flight classifies its own failure from its last poses.
+                let r = planners.fly_known_route(kind, &s, &world, route.as_ref(), false)?;
+                rows.push(row(kind, &r, r.outcome, r.distance_m, r.optimality, r.failure_mode));
             }
         }
     }

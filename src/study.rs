@@ -12,7 +12,7 @@ use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
     Density, FailureMode, FlcPlanner, FlightConfig, FlightResult, GeneratorConfig, Outcome,
     PositionNoise, RouteConfig, Scenario, SensorNoise, UavParams, Uncertainty, Wind, World,
-    classify_failure, env_seed, fly_uncertain, generate, require_positive,
+    env_seed, fly_uncertain, generate, require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -265,7 +265,7 @@ pub struct RunRow {
     /// Targets reached.
     pub targets_reached: usize,
     /// Why a failed flight failed (empty for reached flights and the optimal reference);
-    /// the rules are in `fuzzypilot_sim::classify_failure`.
+    /// the rules are in `fuzzypilot_sim::classify_failure`, applied by the flight itself.
     pub failure_mode: Option<FailureMode>,
 }
 
@@ -462,24 +462,14 @@ pub fn run_environment(
             // On a wrong map the optimal plans on what it believes and is judged on the truth.
             (PlannerKind::Optimal, Some(o)) if cfg.map_error.is_some() => {
                 let me = cfg.map_error.expect("guarded");
-                // The believed route is planned once; a failed flight is flown on it again,
-                // recorded, to be classified.
-                let fly = |route: &OptimalPath, record| {
-                    planners.fly_route(route, &g.scenario, &g.world, record, seed, true)
-                };
                 match me.route(&g.scenario, seed).ok() {
                     Some(route) => {
-                        let r = fly(&route, false)?;
+                        let r =
+                            planners.fly_route(&route, &g.scenario, &g.world, false, seed, true)?;
                         let j = (r.outcome == Outcome::Reached).then(|| {
                             optimality(r.distance_m, o.length, cfg.flight.target_radius_m)
                         });
-                        let mode = if r.outcome == Outcome::Reached {
-                            None
-                        } else {
-                            let rec = fly(&route, true)?;
-                            classify_failure(&g.scenario, &g.world, &rec, &cfg.flight)?
-                        };
-                        rows.push(row(&r, r.outcome, r.distance_m, j, mode));
+                        rows.push(row(&r, r.outcome, r.distance_m, j, r.failure_mode));
                     }
                     None => {
                         let none = FlightResult::not_flown("optimal");
@@ -499,38 +489,16 @@ pub fn run_environment(
                 rows.push(row(&r, Outcome::Reached, o.length, Some(1.0), None));
             }
             _ => {
-                // Flights are deterministic: a failed one is flown again, recorded, to be
-                // classified. That is cheaper than recording every flight for the paper's
-                // planners; the local planners beyond it cost more per step than recording
-                // does, so they record the first time.
-                let record_first = matches!(
-                    kind,
-                    PlannerKind::Dwa | PlannerKind::Vfh | PlannerKind::TangentBug
-                );
+                // A flight classifies its own failure from its last poses (no second flight).
                 let r = planners.fly_with_optimal(
                     kind,
                     &g.scenario,
                     &g.world,
                     opt.as_ref(),
-                    record_first,
+                    false,
                     seed,
                 )?;
-                let mode = if r.outcome == Outcome::Reached {
-                    None
-                } else if record_first {
-                    classify_failure(&g.scenario, &g.world, &r, &cfg.flight)?
-                } else {
-                    let rec = planners.fly_with_optimal(
-                        kind,
-                        &g.scenario,
-                        &g.world,
-                        opt.as_ref(),
-                        true,
-                        seed,
-                    )?;
-                    classify_failure(&g.scenario, &g.world, &rec, &cfg.flight)?
-                };
-                rows.push(row(&r, r.outcome, r.distance_m, r.optimality, mode));
+                rows.push(row(&r, r.outcome, r.distance_m, r.optimality, r.failure_mode));
             }
         }
     }

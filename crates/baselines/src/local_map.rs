@@ -3,7 +3,7 @@
 //! TangentBug's record of the boundary it follows). It is filled only from
 //! `Observation::visible`, never from the true world.
 
-use fuzzypilot_sim::World;
+use fuzzypilot_sim::WorldSpec;
 use fuzzypilot_sim::math::Point;
 
 /// Cells per bucket side: queries visit the buckets that overlap their disc.
@@ -37,9 +37,9 @@ impl PointMemory {
         }
     }
 
-    fn size_to(&mut self, world: &World) {
-        let w = (world.spec.width_m / self.cell_m).ceil().max(1.0) as usize;
-        let h = (world.spec.height_m / self.cell_m).ceil().max(1.0) as usize;
+    fn size_to(&mut self, map: &WorldSpec) {
+        let w = (map.width_m / self.cell_m).ceil().max(1.0) as usize;
+        let h = (map.height_m / self.cell_m).ceil().max(1.0) as usize;
         if (w, h) != (self.w, self.h) {
             self.w = w;
             self.h = h;
@@ -51,11 +51,11 @@ impl PointMemory {
     }
 
     /// Adds `inc` (saturating at `cap`) to every distinct cell holding one of `points`.
-    pub(crate) fn observe(&mut self, world: &World, points: &[Point], inc: u8, cap: u8) {
+    pub(crate) fn observe(&mut self, map: &WorldSpec, points: &[Point], inc: u8, cap: u8) {
         if points.is_empty() {
             return;
         }
-        self.size_to(world);
+        self.size_to(map);
         self.scratch.clear();
         for p in points {
             let (i, j) = ((p.x / self.cell_m).floor(), (p.y / self.cell_m).floor());
@@ -121,7 +121,7 @@ mod tests {
                 "start": {"x": 1, "y": 1}, "targets": [{"x": 90, "y": 90}]}"#,
         )
         .unwrap();
-        let world = World::build(&s);
+        let world = s.world;
         let mut m = PointMemory::new(2.0);
         // Two points in one 2 m cell count once per observation.
         let pts = [

@@ -306,7 +306,7 @@ impl Planner for TangentBugPlanner {
         let p = obs.params;
         let s = obs.state;
         let c = self.cfg;
-        self.memory.observe(obs.world, obs.visible, 1, 1);
+        self.memory.observe(&obs.bounds, obs.visible, 1, 1);
         if obs.target_index != self.target_index {
             // A new target starts a new motion to goal.
             self.target_index = obs.target_index;

@@ -301,7 +301,7 @@ impl Planner for VfhPlanner {
     fn command(&mut self, obs: &Observation<'_>) -> Command {
         let c = self.cfg;
         self.grid
-            .observe(obs.world, obs.visible, 1, c.certainty_max);
+            .observe(&obs.bounds, obs.visible, 1, c.certainty_max);
         let (heading, speed) = self.decide(obs);
         Command { speed, heading }
     }

@@ -21,7 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-use crate::flight::{FlightConfig, FlightResult, Outcome};
+use crate::flight::{FlightConfig, FlightResult, Outcome, Trajectory};
 use crate::grid::World;
 use crate::math::Point;
 use crate::scenario::Scenario;
@@ -97,8 +97,90 @@ fn ray(world: &World, p: Point, angle: f64, max: f64) -> f64 {
     max
 }
 
+/// Poses of a flight by step index, as the failure rules read them: `(x, y, heading_deg)`.
+/// A recorded [`Trajectory`] holds them all; a [`PoseTail`] holds the last ones.
+pub trait Poses {
+    /// Number of poses flown (steps + 1).
+    fn len(&self) -> usize;
+    /// Pose `k` (only the last [`PoseTail::capacity`] of a tail are held).
+    fn pose(&self, k: usize) -> (f64, f64, f64);
+    /// True when nothing was recorded.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+impl Poses for Trajectory {
+    fn len(&self) -> usize {
+        self.t.len()
+    }
+    fn pose(&self, k: usize) -> (f64, f64, f64) {
+        (self.x[k], self.y[k], self.heading_deg[k])
+    }
+}
+
+/// The last poses of a flight, as many as the failure rules read (the stuck window, or the
+/// look-back before an impact, whichever is longer), so that a failure is classified from the
+/// flight that failed instead of flying it again recorded.
+#[derive(Debug, Clone)]
+pub struct PoseTail {
+    buf: Vec<(f64, f64, f64)>,
+    cap: usize,
+    n: usize,
+}
+
+impl PoseTail {
+    /// A tail long enough for `cfg`'s stuck window at step `dt`.
+    pub fn new(cfg: &FlightConfig, dt: f64) -> PoseTail {
+        let cap = stuck_steps(cfg, dt).max(look_back_steps(dt)) + 1;
+        PoseTail {
+            buf: Vec::new(),
+            cap,
+            n: 0,
+        }
+    }
+
+    /// Poses held at most.
+    pub fn capacity(&self) -> usize {
+        self.cap
+    }
+
+    /// Appends the pose of the next step (heading in degrees, as the trajectory stores it).
+    #[inline]
+    pub fn push(&mut self, x: f64, y: f64, heading_deg: f64) {
+        if self.buf.len() < self.cap {
+            self.buf.push((x, y, heading_deg));
+        } else {
+            self.buf[self.n % self.cap] = (x, y, heading_deg);
+        }
+        self.n += 1;
+    }
+}
+
+impl Poses for PoseTail {
+    fn len(&self) -> usize {
+        self.n
+    }
+    fn pose(&self, k: usize) -> (f64, f64, f64) {
+        assert!(
+            k < self.n && k + self.cap >= self.n,
+            "pose {k} is not in the tail"
+        );
+        self.buf[k % self.cap]
+    }
+}
+
+fn look_back_steps(dt: f64) -> usize {
+    (LOOK_BACK_S / dt).round() as usize
+}
+
+fn stuck_steps(cfg: &FlightConfig, dt: f64) -> usize {
+    (cfg.stuck_window_s / dt).round() as usize
+}
+
 /// Classifies a failed flight; `None` for one that reached its targets. The flight must have
-/// been recorded (`FlightConfig::record`).
+/// been recorded (`FlightConfig::record`); every flight also classifies itself into
+/// [`FlightResult::failure_mode`] by the same rules.
 ///
 /// ```
 /// use fuzzypilot_sim::{c_pocket, classify_failure, fly, FailureMode, FlcPlanner, FlightConfig, World};
@@ -107,6 +189,7 @@ fn ray(world: &World, p: Point, angle: f64, max: f64) -> f64 {
 /// let (world, cfg) = (World::build(&s), FlightConfig::default());
 /// let r = fly(&s, &world, &mut FlcPlanner::paper(), &cfg).unwrap();
 /// assert_eq!(classify_failure(&s, &world, &r, &cfg).unwrap(), Some(FailureMode::Pocket));
+/// assert_eq!(r.failure_mode, Some(FailureMode::Pocket));
 /// ```
 pub fn classify_failure(
     s: &Scenario,
@@ -114,21 +197,35 @@ pub fn classify_failure(
     r: &FlightResult,
     cfg: &FlightConfig,
 ) -> Result<Option<FailureMode>, SimError> {
-    let tr = &r.trajectory;
-    match r.outcome {
-        Outcome::Reached => return Ok(None),
-        Outcome::Timeout => return Ok(Some(FailureMode::Timeout)),
-        _ if tr.is_empty() => {
-            return Err(SimError::Params(
-                "failure classification needs a recorded trajectory".into(),
-            ));
-        }
+    if r.trajectory.is_empty() && matches!(r.outcome, Outcome::Collision | Outcome::Stuck) {
+        return Err(SimError::Params(
+            "failure classification needs a recorded trajectory".into(),
+        ));
+    }
+    Ok(classify_poses(s, world, r.outcome, &r.trajectory, cfg))
+}
+
+/// The failure rules on the poses of a flight that ended with `outcome`.
+pub(crate) fn classify_poses(
+    s: &Scenario,
+    world: &World,
+    outcome: Outcome,
+    tr: &dyn Poses,
+    cfg: &FlightConfig,
+) -> Option<FailureMode> {
+    match outcome {
+        Outcome::Reached => return None,
+        Outcome::Timeout => return Some(FailureMode::Timeout),
+        _ if tr.is_empty() => return None,
         _ => {}
     }
     let n = tr.len();
-    let pos = |k: usize| Point::new(tr.x[k], tr.y[k]);
+    let pos = |k: usize| {
+        let (x, y, _) = tr.pose(k);
+        Point::new(x, y)
+    };
     let dt = s.uav.dt;
-    if r.outcome == Outcome::Collision {
+    if outcome == Outcome::Collision {
         let end = pos(n - 1);
         let edge = 2.0 * world.spec.cell_m;
         if end.x < edge
@@ -136,29 +233,11 @@ pub fn classify_failure(
             || end.x > world.spec.width_m - edge
             || end.y > world.spec.height_m - edge
         {
-            return Ok(Some(FailureMode::Border));
+            return Some(FailureMode::Border);
         }
-        let k = (n - 1).saturating_sub((LOOK_BACK_S / dt).round() as usize);
-        let (p, heading) = (pos(k), tr.heading_deg[k].to_radians());
-        let (r_s, r_f) = (s.uav.r_s, s.uav.r_f);
-        let (mut nearest, mut nearest_bearing) = (f64::INFINITY, 0.0f64);
-        let (mut left, mut right) = (false, false);
-        for b in (-45..=45).map(|i| f64::from(i * 2)) {
-            let d = ray(world, p, heading + b.to_radians(), r_s);
-            if d < nearest {
-                (nearest, nearest_bearing) = (d, b);
-            }
-            left |= b >= 20.0 && d < r_f;
-            right |= b <= -20.0 && d < r_f;
-        }
-        let mode = if nearest_bearing.abs() <= 10.0 {
-            FailureMode::HeadOn
-        } else if left && right {
-            FailureMode::Wedge
-        } else {
-            FailureMode::Side
-        };
-        return Ok(Some(mode));
+        let k = (n - 1).saturating_sub(look_back_steps(dt));
+        let (p, heading) = (pos(k), tr.pose(k).2.to_radians());
+        return Some(collision_mode(world, p, heading, s.uav.r_s, s.uav.r_f));
     }
     // Stuck: the final position's enclosure, then the window's revisits.
     let end = pos(n - 1);
@@ -170,10 +249,10 @@ pub fn classify_failure(
         })
         .count();
     if blocked * 4 >= 72 * 3 {
-        return Ok(Some(FailureMode::Pocket));
+        return Some(FailureMode::Pocket);
     }
     let every = (1.0 / dt).round().max(1.0) as usize;
-    let first = (n - 1).saturating_sub((cfg.stuck_window_s / dt).round() as usize);
+    let first = (n - 1).saturating_sub(stuck_steps(cfg, dt));
     let samples: Vec<Point> = (first..n).step_by(every).map(pos).collect();
     let gap = 30;
     let r_f2 = s.uav.r_f * s.uav.r_f;
@@ -184,17 +263,37 @@ pub fn classify_failure(
                 .any(|q| (samples[i] - q).norm_squared() <= r_f2)
         })
         .count();
-    Ok(Some(if revisits * 2 >= samples.len() {
+    Some(if revisits * 2 >= samples.len() {
         FailureMode::Patrol
     } else {
         FailureMode::Detour
-    }))
+    })
+}
+
+/// A collision's mode from the pose `p`, `heading` the look-back before it.
+fn collision_mode(world: &World, p: Point, heading: f64, r_s: f64, r_f: f64) -> FailureMode {
+    let (mut nearest, mut nearest_bearing) = (f64::INFINITY, 0.0f64);
+    let (mut left, mut right) = (false, false);
+    for b in (-45..=45).map(|i| f64::from(i * 2)) {
+        let d = ray(world, p, heading + b.to_radians(), r_s);
+        if d < nearest {
+            (nearest, nearest_bearing) = (d, b);
+        }
+        left |= b >= 20.0 && d < r_f;
+        right |= b <= -20.0 && d < r_f;
+    }
+    if nearest_bearing.abs() <= 10.0 {
+        FailureMode::HeadOn
+    } else if left && right {
+        FailureMode::Wedge
+    } else {
+        FailureMode::Side
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::Trajectory;
     use crate::scenario::{Start, Target, WorldSpec};
     use crate::{FlcPlanner, c_pocket, fly};
 
@@ -249,6 +348,7 @@ mod tests {
             optimal_length_m: None,
             optimality: None,
             min_clearance_m: 0.0,
+            failure_mode: None,
             trajectory: tr,
         }
     }

@@ -5,12 +5,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::{Command, State, limit_command, step};
 use crate::error::SimError;
+use crate::failure::{FailureMode, PoseTail, classify_poses};
 use crate::grid::World;
 use crate::math::Point;
 use crate::params::require_positive;
 use crate::planner::{Observation, Planner};
-use crate::scenario::{Scenario, Target};
-use crate::sensor::{MemoryMap, SensePass, sense};
+use crate::scenario::Scenario;
+use crate::sensor::MemoryMap;
+use crate::stages::{Metrics, Mission, Sensing};
 use crate::uncertainty::{NoiseState, Uncertainty};
 
 /// How a flight ends.
@@ -161,6 +163,10 @@ pub struct FlightResult {
     pub optimality: Option<f64>,
     /// Smallest distance from the vehicle to a true obstacle cell centre (m), capped at r_s.
     pub min_clearance_m: f64,
+    /// Why a failed flight failed (`classify_failure`'s rules, judged on the flight's last
+    /// poses); absent for reached flights and for planners not judged for collisions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure_mode: Option<FailureMode>,
     /// The trajectory (empty when not recorded).
     pub trajectory: Trajectory,
 }
@@ -179,6 +185,7 @@ impl FlightResult {
             optimal_length_m: None,
             optimality: None,
             min_clearance_m: 0.0,
+            failure_mode: None,
             trajectory: Trajectory::default(),
         }
     }
@@ -243,13 +250,12 @@ fn fly_inner(
     cfg.validate()?;
     let p = scenario.uav;
     p.validate()?;
-    let needs = planner.needs();
     let judged = planner.judged_for_collisions();
-    let mut memory = if needs.memory {
-        MemoryMap::new(world)
-    } else {
-        MemoryMap::empty()
-    };
+    let noisy = noise
+        .as_deref()
+        .is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
+    let mut sensing = Sensing::new(scenario, world, planner.needs(), noisy);
+    let mut mission = Mission::new(scenario, cfg);
     let mut state = State {
         pos: Point::new(scenario.start.x, scenario.start.y),
         heading: scenario.start.heading_deg.to_radians(),
@@ -257,146 +263,23 @@ fn fly_inner(
         turn_rate: 0.0,
         accel: 0.0,
     };
-    let limit = cfg.time_limit(scenario);
-    let mut targets: &[Target] = &scenario.targets;
-    let mut retask = scenario.retask.iter().peekable();
-    let (mut idx, mut t, mut steps) = (0usize, 0.0f64, 0u64);
-    let (mut distance, mut effort_sum) = (0.0, 0.0);
-    let mut min_clear = p.r_s;
+    let mut metrics = Metrics::default();
     let mut traj = Trajectory::default();
-    let mut visible: Vec<Point> = Vec::new();
-    let mut scratch = Vec::new();
-    let pass = SensePass {
-        r_s: p.r_s,
-        r_f: p.r_f,
-        fov_half: p.fov_half_deg.to_radians(),
-        learn: needs.memory,
-    };
-    // Sensing is skipped while no obstacle can be within r_s (plus r_f/2 for redefined cells).
-    let margin = if needs.memory { 0.5 * p.r_f } else { 0.0 };
-    let (mut budget, mut travelled) = (0.0f64, 0.0f64);
-    let mut best = f64::INFINITY;
-    let mut last_progress = 0.0;
-    // Under sensor or position noise the sensor reports into the believed frame on every
-    // update (false detections defeat the skipping of far-from-obstacle passes).
-    let noisy_sensing = noise
-        .as_deref()
-        .is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
-    let mut seen: Vec<Point> = Vec::new();
+    let mut tail = PoseTail::new(cfg, p.dt);
+    let mut t = 0.0f64;
     let outcome = loop {
-        while let Some(r) = retask.peek() {
-            if r.t_s <= t {
-                targets = &r.targets;
-                idx = 0;
-                best = f64::INFINITY;
-                last_progress = t;
-                retask.next();
-            } else {
-                break;
-            }
-        }
-        let target = targets[idx].position(t);
-        let d = (target - state.pos).norm();
-        if d <= cfg.target_radius_m {
-            idx += 1;
-            best = f64::INFINITY;
-            last_progress = t;
-            if idx == targets.len() {
-                break Outcome::Reached;
-            }
-            continue;
-        }
-        if d < best - cfg.progress_m || best.is_infinite() {
-            best = d;
-            last_progress = t;
-        } else if t - last_progress > cfg.stuck_window_s {
-            break Outcome::Stuck;
-        }
-        if t >= limit {
-            break Outcome::Timeout;
-        }
+        // Judge: the target to steer for, or the end of the flight.
+        let target = match mission.judge(t, state.pos) {
+            Ok(target) => target,
+            Err(outcome) => break outcome,
+        };
+        // Sense: from the true pose, into the believed frame.
         let believed = match noise.as_deref_mut() {
             Some(n) => n.believed(state.pos, p.dt),
             None => state.pos,
         };
-        let mut nearest = None;
-        if noisy_sensing {
-            let n = noise.as_deref_mut().expect("noisy sensing implies noise");
-            if steps % n.sense_every == 0 {
-                let s = sense(
-                    world,
-                    None,
-                    state.pos,
-                    state.heading,
-                    SensePass {
-                        learn: false,
-                        ..pass
-                    },
-                    Some(&mut seen),
-                    &mut scratch,
-                );
-                if let Some(c) = s.clearance {
-                    min_clear = min_clear.min(c);
-                }
-                let heading = state.heading;
-                let cell = world.spec.cell_m;
-                let mut reported = std::mem::take(&mut visible);
-                n.report(
-                    &seen,
-                    state.pos,
-                    believed,
-                    heading,
-                    p.r_s,
-                    pass.fov_half,
-                    cell,
-                    &mut reported,
-                );
-                if needs.memory {
-                    for &q in &reported {
-                        memory.learn_point(world, q, believed, p.r_s, p.r_f);
-                    }
-                }
-                visible = reported;
-                if !needs.visible {
-                    visible.clear();
-                }
-            }
-            if needs.memory {
-                nearest =
-                    memory.nearest_in_view(world, believed, state.heading, p.r_s, pass.fov_half);
-            }
-        } else if travelled >= budget {
-            let vis = if needs.visible {
-                Some(&mut visible)
-            } else {
-                None
-            };
-            let mem = if needs.memory {
-                Some(&mut memory)
-            } else {
-                None
-            };
-            let s = sense(
-                world,
-                mem,
-                state.pos,
-                state.heading,
-                pass,
-                vis,
-                &mut scratch,
-            );
-            if let Some(c) = s.clearance {
-                min_clear = min_clear.min(c);
-            }
-            budget = (s.lower_bound - p.r_s - margin).max(0.0);
-            travelled = 0.0;
-            if needs.memory {
-                nearest =
-                    memory.nearest_in_view(world, state.pos, state.heading, p.r_s, pass.fov_half);
-            }
-        } else {
-            visible.clear();
-        }
+        let nearest = sensing.sense(world, &state, believed, metrics.steps, noise.as_deref_mut());
+        // Decide: the planner sees what the vehicle knows, never the true map.
         let seen_state = State {
             pos: believed,
             ..state
@@ -405,61 +288,59 @@ fn fly_inner(
             t,
             state: &seen_state,
             target,
-            target_index: idx,
+            target_index: mission.idx,
             params: &p,
             nearest,
-            visible: &visible,
-            memory: &memory,
-            world,
+            visible: &sensing.visible,
+            memory: &sensing.memory,
+            bounds: world.spec,
         };
         let cmd = limit_command(&p, &state, planner.command(&obs));
+        // Act: one step of the vehicle; wind drifts the ground track (the limits held for
+        // the motion through the air).
         let mut next = step(&p, &state, cmd);
         if let Some(n) = noise.as_deref_mut() {
-            // Wind drifts the ground track; the limits held for the motion through the air.
             next.pos += n.wind(p.dt) * p.dt;
         }
+        // Record, then judge the new pose for a collision.
         if cfg.record {
             traj.push(t, &state, next.turn_rate, cmd);
         }
+        tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());
         let ds = (next.pos - state.pos).norm();
-        distance += ds;
-        travelled += ds;
-        effort_sum += next.turn_rate * next.turn_rate;
-        steps += 1;
-        t = steps as f64 * p.dt;
+        sensing.moved(ds);
+        metrics.add(ds, next.turn_rate);
+        t = metrics.steps as f64 * p.dt;
         state = next;
         if judged && world.blocked(state.pos) {
-            min_clear = 0.0;
+            sensing.min_clear = 0.0;
             break Outcome::Collision;
         }
     };
+    let hold = Command {
+        speed: state.speed,
+        heading: state.heading,
+    };
     if cfg.record {
-        traj.push(
-            t,
-            &state,
-            0.0,
-            Command {
-                speed: state.speed,
-                heading: state.heading,
-            },
-        );
+        traj.push(t, &state, 0.0, hold);
     }
+    tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());
+    let failure_mode = judged
+        .then(|| classify_poses(scenario, world, outcome, &tail, cfg))
+        .flatten();
     let result = FlightResult {
         planner: planner.name().to_string(),
         outcome,
-        targets_reached: idx,
-        steps,
+        targets_reached: mission.idx,
+        steps: metrics.steps,
         time_s: t,
-        distance_m: distance,
-        control_effort: if steps > 0 {
-            effort_sum / steps as f64
-        } else {
-            0.0
-        },
+        distance_m: metrics.distance,
+        control_effort: metrics.effort(),
         optimal_length_m: None,
         optimality: None,
-        min_clearance_m: min_clear,
+        min_clearance_m: sensing.min_clear,
+        failure_mode,
         trajectory: traj,
     };
-    Ok((result, memory))
+    Ok((result, sensing.memory))
 }

@@ -229,8 +229,7 @@ impl World {
         spec: WorldSpec,
         polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
     ) -> World {
-        let w = (spec.width_m / spec.cell_m).ceil() as usize;
-        let h = (spec.height_m / spec.cell_m).ceil() as usize;
+        let (w, h) = spec.cells();
         let mut occ = BitGrid::new(w, h);
         for p in polys {
             rasterize_polygon(&mut occ, p, spec.cell_m);

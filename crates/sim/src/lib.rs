@@ -38,11 +38,12 @@ mod route;
 mod scenario;
 mod scenes;
 mod sensor;
+mod stages;
 mod uncertainty;
 
 pub use dynamics::{Command, State, limit_command, step};
 pub use error::SimError;
-pub use failure::{FailureMode, LOOK_BACK_S, classify_failure};
+pub use failure::{FailureMode, LOOK_BACK_S, PoseTail, Poses, classify_failure};
 pub use flc::{FlcPlanner, PAPER_FLL, paper_engine, paper_fis};
 pub use flight::{
     FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_uncertain, fly_with_memory,

@@ -1,9 +1,9 @@
 //! The planner interface: what the vehicle knows in, a command out.
 
 use crate::dynamics::{Command, State};
-use crate::grid::World;
 use crate::math::Point;
 use crate::params::UavParams;
+use crate::scenario::WorldSpec;
 use crate::sensor::{MemoryMap, Nearest};
 
 /// What a planner is given every step.
@@ -25,9 +25,10 @@ pub struct Observation<'a> {
     pub visible: &'a [Point],
     /// The memory map (empty for planners that do not learn).
     pub memory: &'a MemoryMap,
-    /// The true world. Only a reference planner that is allowed to know the map (the optimal
-    /// path follower) may read it.
-    pub world: &'a World,
+    /// The map's bounds and cell size, which a real vehicle has from its mission. The true
+    /// obstacles are never part of an observation: a planner allowed to know the map (the
+    /// optimal path follower) is given it when it is built.
+    pub bounds: WorldSpec,
 }
 
 /// What a planner needs from the sensor.

@@ -398,10 +398,11 @@ impl MemoryRoute {
     /// distance when no route exists in memory).
     pub fn subgoal(&mut self, obs: &Observation<'_>) -> (Point, f64) {
         let cfg = self.cfg;
-        let world = obs.world;
-        let grid = self
-            .grid
-            .get_or_insert_with(|| Coarse::new(&cfg, world.w(), world.h(), world.spec.cell_m));
+        let map = obs.bounds;
+        let grid = self.grid.get_or_insert_with(|| {
+            let (w, h) = map.cells();
+            Coarse::new(&cfg, w, h, map.cell_m)
+        });
         let pos = obs.state.pos;
         let mut replan = grid.absorb(obs.memory.obstacle_cells());
         let target_key = (obs.target_index, grid.cell_of(obs.target));

@@ -26,6 +26,14 @@ fn one() -> f64 {
 }
 
 impl WorldSpec {
+    /// The grid's size in cells (columns, rows): a partial cell at an edge counts whole.
+    pub fn cells(&self) -> (usize, usize) {
+        (
+            (self.width_m / self.cell_m).ceil() as usize,
+            (self.height_m / self.cell_m).ceil() as usize,
+        )
+    }
+
     /// Most cells a world may have (a 1 m grid of 31.6 km x 31.6 km).
     pub const MAX_CELLS: f64 = 1e9;
 

@@ -1,0 +1,260 @@
+//! The stages of one flight (see [`crate::fly`]): the mission judge (targets, retasking,
+//! progress, time), the sensing stage (what the vehicle senses and remembers) and the
+//! metrics. Each stage owns its state, so the loop in `flight.rs` reads as the sequence
+//! judge, sense, decide, act, record.
+
+use crate::dynamics::State;
+use crate::flight::{FlightConfig, Outcome};
+use crate::grid::World;
+use crate::math::Point;
+use crate::planner::SensorNeeds;
+use crate::scenario::{Retask, Scenario, Target};
+use crate::sensor::{MemoryMap, Nearest, SensePass, sense};
+use crate::uncertainty::NoiseState;
+
+/// The mission: the active target list, retasking, and the progress and time rules.
+pub(crate) struct Mission<'a> {
+    targets: &'a [Target],
+    retask: std::iter::Peekable<std::slice::Iter<'a, Retask>>,
+    /// Index of the current target.
+    pub idx: usize,
+    best: f64,
+    last_progress: f64,
+    limit: f64,
+    cfg: FlightConfig,
+}
+
+impl<'a> Mission<'a> {
+    pub fn new(s: &'a Scenario, cfg: &FlightConfig) -> Mission<'a> {
+        Mission {
+            targets: &s.targets,
+            retask: s.retask.iter().peekable(),
+            idx: 0,
+            best: f64::INFINITY,
+            last_progress: 0.0,
+            limit: cfg.time_limit(s),
+            cfg: *cfg,
+        }
+    }
+
+    fn restart_progress(&mut self, t: f64) {
+        self.best = f64::INFINITY;
+        self.last_progress = t;
+    }
+
+    /// The target to steer for at time `t` from `pos`, or how the flight ends: the last target
+    /// reached, no progress for the stuck window, or the time limit.
+    pub fn judge(&mut self, t: f64, pos: Point) -> Result<Point, Outcome> {
+        loop {
+            while let Some(r) = self.retask.next_if(|r| r.t_s <= t) {
+                self.targets = &r.targets;
+                self.idx = 0;
+                self.restart_progress(t);
+            }
+            let target = self.targets[self.idx].position(t);
+            let d = (target - pos).norm();
+            if d <= self.cfg.target_radius_m {
+                self.idx += 1;
+                self.restart_progress(t);
+                if self.idx == self.targets.len() {
+                    return Err(Outcome::Reached);
+                }
+                continue;
+            }
+            if d < self.best - self.cfg.progress_m || self.best.is_infinite() {
+                self.best = d;
+                self.last_progress = t;
+            } else if t - self.last_progress > self.cfg.stuck_window_s {
+                return Err(Outcome::Stuck);
+            }
+            if t >= self.limit {
+                return Err(Outcome::Timeout);
+            }
+            return Ok(target);
+        }
+    }
+}
+
+/// How the sensor reaches the vehicle's memory.
+enum SensorPath {
+    /// The exact sensor, skipped while no obstacle can be in range: `budget` metres may be
+    /// flown before the next pass, `travelled` have been.
+    Exact { budget: f64, travelled: f64 },
+    /// A noisy sensor or position estimate: every update reports into the believed frame
+    /// (false detections defeat skipping far-from-obstacle passes).
+    Noisy { seen: Vec<Point> },
+}
+
+/// The sensing stage: one pass of the sensor over the world, what the vehicle remembers, and
+/// the nearest remembered obstacle in view.
+pub(crate) struct Sensing {
+    pass: SensePass,
+    needs: SensorNeeds,
+    /// Sensing may be skipped while no obstacle is within r_s (plus r_f/2 for redefined cells).
+    margin: f64,
+    path: SensorPath,
+    /// What the vehicle remembers (empty for planners that read no memory).
+    pub memory: MemoryMap,
+    /// Boundary cells in view this step (filled only for planners that ask).
+    pub visible: Vec<Point>,
+    scratch: Vec<u32>,
+    /// Smallest true clearance seen (m), capped at r_s.
+    pub min_clear: f64,
+}
+
+impl Sensing {
+    pub fn new(s: &Scenario, world: &World, needs: SensorNeeds, noisy: bool) -> Sensing {
+        let p = s.uav;
+        Sensing {
+            pass: SensePass {
+                r_s: p.r_s,
+                r_f: p.r_f,
+                fov_half: p.fov_half_deg.to_radians(),
+                learn: needs.memory,
+            },
+            needs,
+            margin: if needs.memory { 0.5 * p.r_f } else { 0.0 },
+            path: if noisy {
+                SensorPath::Noisy { seen: Vec::new() }
+            } else {
+                SensorPath::Exact {
+                    budget: 0.0,
+                    travelled: 0.0,
+                }
+            },
+            memory: if needs.memory {
+                MemoryMap::new(world)
+            } else {
+                MemoryMap::empty()
+            },
+            visible: Vec::new(),
+            scratch: Vec::new(),
+            min_clear: p.r_s,
+        }
+    }
+
+    /// Senses from the true `state` at step `steps` and returns the nearest remembered
+    /// obstacle in view of the `believed` position (None when the planner keeps no memory,
+    /// nothing is in range, or this step has no sensor update).
+    pub fn sense(
+        &mut self,
+        world: &World,
+        state: &State,
+        believed: Point,
+        steps: u64,
+        noise: Option<&mut NoiseState>,
+    ) -> Option<Nearest> {
+        let pass = self.pass;
+        let needs = self.needs;
+        match &mut self.path {
+            SensorPath::Noisy { seen } => {
+                let n = noise.expect("a noisy sensor path has a noise state");
+                if steps % n.sense_every == 0 {
+                    let quiet = SensePass {
+                        learn: false,
+                        ..pass
+                    };
+                    let s = sense(
+                        world,
+                        None,
+                        state.pos,
+                        state.heading,
+                        quiet,
+                        Some(seen),
+                        &mut self.scratch,
+                    );
+                    if let Some(c) = s.clearance {
+                        self.min_clear = self.min_clear.min(c);
+                    }
+                    let mut reported = std::mem::take(&mut self.visible);
+                    n.report(
+                        seen,
+                        state.pos,
+                        believed,
+                        state.heading,
+                        pass.r_s,
+                        pass.fov_half,
+                        world.spec.cell_m,
+                        &mut reported,
+                    );
+                    if needs.memory {
+                        for &q in &reported {
+                            self.memory
+                                .learn_point(world, q, believed, pass.r_s, pass.r_f);
+                        }
+                    }
+                    self.visible = reported;
+                    if !needs.visible {
+                        self.visible.clear();
+                    }
+                }
+                self.nearest(world, believed, state.heading)
+            }
+            SensorPath::Exact { budget, travelled } => {
+                if *travelled < *budget {
+                    self.visible.clear();
+                    return None;
+                }
+                let vis = needs.visible.then_some(&mut self.visible);
+                let mem = needs.memory.then_some(&mut self.memory);
+                let s = sense(
+                    world,
+                    mem,
+                    state.pos,
+                    state.heading,
+                    pass,
+                    vis,
+                    &mut self.scratch,
+                );
+                if let Some(c) = s.clearance {
+                    self.min_clear = self.min_clear.min(c);
+                }
+                *budget = (s.lower_bound - pass.r_s - self.margin).max(0.0);
+                *travelled = 0.0;
+                self.nearest(world, state.pos, state.heading)
+            }
+        }
+    }
+
+    fn nearest(&self, world: &World, pos: Point, heading: f64) -> Option<Nearest> {
+        let p = self.pass;
+        if !self.needs.memory {
+            return None;
+        }
+        self.memory
+            .nearest_in_view(world, pos, heading, p.r_s, p.fov_half)
+    }
+
+    /// The vehicle moved `ds` metres (spends the exact sensor's skip budget).
+    pub fn moved(&mut self, ds: f64) {
+        if let SensorPath::Exact { travelled, .. } = &mut self.path {
+            *travelled += ds;
+        }
+    }
+}
+
+/// The running sums of the paper's metrics.
+#[derive(Default)]
+pub(crate) struct Metrics {
+    pub steps: u64,
+    pub distance: f64,
+    pub effort_sum: f64,
+}
+
+impl Metrics {
+    /// Adds one step of length `ds` flown at turn rate `omega`.
+    pub fn add(&mut self, ds: f64, omega: f64) {
+        self.distance += ds;
+        self.effort_sum += omega * omega;
+        self.steps += 1;
+    }
+
+    /// Control effort C: the mean of ω² over the steps.
+    pub fn effort(&self) -> f64 {
+        if self.steps > 0 {
+            self.effort_sum / self.steps as f64
+        } else {
+            0.0
+        }
+    }
+}
