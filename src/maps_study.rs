@@ -247,7 +247,14 @@ pub fn run_problem(
             _ => {
                 // The flight classifies its own failure from its last poses.
                 let r = planners.fly_known_route(kind, &s, &world, route.as_ref(), false)?;
-                rows.push(row(kind, &r, r.outcome, r.distance_m, r.optimality, r.failure_mode));
+                rows.push(row(
+                    kind,
+                    &r,
+                    r.outcome,
+                    r.distance_m,
+                    r.optimality,
+                    r.failure_mode,
+                ));
             }
         }
     }
@@ -279,9 +286,11 @@ pub fn run_map(
         })?,
     };
     let problems = load_problems(&file, &map)?;
-    let chosen: Vec<&Problem> = spec
-        .select
-        .apply(&problems)
+    let selected = spec.select.apply(&problems);
+    if selected.is_empty() {
+        return Err(StudyError::Options(no_problem_message(&file, &problems)));
+    }
+    let chosen: Vec<&Problem> = selected
         .into_iter()
         .filter(|p| !skip.contains(&p.index))
         .collect();
@@ -295,6 +304,21 @@ pub fn run_map(
     Ok((map, all))
 }
 
+/// Why a selection is empty: the file's problems and buckets, so the user can pick again.
+fn no_problem_message(file: &Path, problems: &[Problem]) -> String {
+    let f = file.display();
+    match (
+        problems.iter().map(|p| p.bucket).min(),
+        problems.iter().map(|p| p.bucket).max(),
+    ) {
+        (Some(a), Some(b)) => format!(
+            "--problems selects no problem of {f}: it holds {} problems in buckets {a}-{b}",
+            problems.len()
+        ),
+        _ => format!("{f}: the file holds no problem"),
+    }
+}
+
 /// Sorts by problem, then planner.
 pub fn sort_map_rows(rows: &mut [MapRow]) {
     rows.sort_by_key(|r| (r.problem, r.planner));
@@ -302,6 +326,9 @@ pub fn sort_map_rows(rows: &mut [MapRow]) {
 
 /// Per bucket and planner: failure rate and mean excess distance of the reached flights.
 pub fn render_map_table(rows: &[MapRow]) -> String {
+    if rows.is_empty() {
+        return "no rows to tabulate\n".into();
+    }
     let planners: BTreeSet<PlannerKind> = rows
         .iter()
         .map(|r| r.planner)
@@ -360,4 +387,14 @@ pub fn render_map_table(rows: &[MapRow]) -> String {
         let _ = writeln!(o);
     }
     o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_of_no_rows_is_a_note() {
+        assert_eq!(render_map_table(&[]), "no rows to tabulate\n");
+    }
 }

@@ -152,6 +152,9 @@ impl StudyConfig {
     pub fn validate(&self) -> Result<(), StudyError> {
         self.uav.validate()?;
         self.generator.validate()?;
+        let g = &self.generator;
+        self.uav
+            .check_world("generator: ", g.world.cell_m, g.start.speed_mps)?;
         self.flight.validate()?;
         self.apf.validate()?;
         self.dwa.validate()?;
@@ -498,7 +501,13 @@ pub fn run_environment(
                     false,
                     seed,
                 )?;
-                rows.push(row(&r, r.outcome, r.distance_m, r.optimality, r.failure_mode));
+                rows.push(row(
+                    &r,
+                    r.outcome,
+                    r.distance_m,
+                    r.optimality,
+                    r.failure_mode,
+                ));
             }
         }
     }

@@ -425,3 +425,52 @@ fn the_local_planners_fly_in_run_and_their_bad_settings_are_named() {
             .contains("unknown planner `rrt` (expected flc, apf, dwa, vfh, tangentbug or optimal)")
     );
 }
+
+#[test]
+fn a_map_run_that_selects_no_problem_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("tiny.map");
+    std::fs::write(
+        &map,
+        "type octile\nheight 4\nwidth 6\nmap\n......\n......\n......\n......\n",
+    )
+    .unwrap();
+    let scen = dir.path().join("tiny.map.scen");
+    let line = "3\ttiny.map\t6\t4\t0\t0\t5\t3\t5.82842712";
+    std::fs::write(&scen, format!("version 1\n{line}\n")).unwrap();
+    let out = dir.path().join("out");
+    let (m, o) = (map.to_str().unwrap(), out.to_str().unwrap());
+    // A bucket range that holds no problem of the file.
+    let r = run(
+        &[
+            "maps",
+            "--map",
+            m,
+            "--cell-m",
+            "4",
+            "--problems",
+            "buckets=5-6",
+            "--out",
+            o,
+        ],
+        None,
+    );
+    assert!(!r.status.success());
+    let e = stderr(&r);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(
+        e.contains("--problems selects no problem of")
+            && e.contains("it holds 1 problems in buckets 3-3"),
+        "{e}"
+    );
+    // A problem file with only its version line.
+    std::fs::write(&scen, "version 1\n").unwrap();
+    let r = run(&["maps", "--map", m, "--out", o], None);
+    assert!(!r.status.success());
+    let e = stderr(&r);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(
+        e.contains("tiny.map.scen: the file holds no problem"),
+        "{e}"
+    );
+}

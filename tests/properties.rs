@@ -73,26 +73,28 @@ fn scenario() -> impl Strategy<Value = Scenario> {
         (10.0..590.0f64, 10.0..590.0f64),
         uav(),
     )
-        .prop_map(|(polys, (sx, sy, h), (tx, ty), uav)| Scenario {
-            world: WorldSpec {
-                width_m: 600.0,
-                height_m: 600.0,
-                cell_m: 1.0,
+        .prop_map(
+            |(polys, (sx, sy, h), (tx, ty), uav): (_, _, _, UavParams)| Scenario {
+                world: WorldSpec {
+                    width_m: 600.0,
+                    height_m: 600.0,
+                    cell_m: 1.0,
+                },
+                obstacles: polys
+                    .into_iter()
+                    .map(|vertices| Obstacle { vertices })
+                    .collect(),
+                start: Start {
+                    x: sx,
+                    y: sy,
+                    heading_deg: h,
+                    speed_mps: 0.5 * (uav.v_min + uav.v_max),
+                },
+                targets: vec![Target::at(tx, ty)],
+                retask: vec![],
+                uav,
             },
-            obstacles: polys
-                .into_iter()
-                .map(|vertices| Obstacle { vertices })
-                .collect(),
-            start: Start {
-                x: sx,
-                y: sy,
-                heading_deg: h,
-                speed_mps: 5.0,
-            },
-            targets: vec![Target::at(tx, ty)],
-            retask: vec![],
-            uav,
-        })
+        )
 }
 
 proptest! {

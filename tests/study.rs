@@ -218,3 +218,25 @@ fn every_failed_flight_has_a_failure_mode_and_no_other_does() {
         );
     }
 }
+
+#[test]
+fn a_flight_classifies_its_failure_as_its_recorded_replay_does() {
+    // Every failed flight of the study is classified from its own last poses; flown again
+    // recorded, the whole trajectory must give the same mode by the same rules.
+    let rows = study(2, &spec(6), &BTreeSet::new());
+    let cfg = StudyConfig::default();
+    let planners = fuzzypilot::Planners::new(&cfg).unwrap();
+    let mut checked = 0;
+    for r in rows.iter().filter(|r| r.failure_mode.is_some()) {
+        let g = fuzzypilot_sim::generate(r.density, r.env_seed, &cfg.generator, &cfg.uav).unwrap();
+        let rec = planners
+            .fly(r.planner, &g.scenario, &g.world, true)
+            .unwrap();
+        assert_eq!(rec.steps, r.steps, "{r:?}");
+        let replay = fuzzypilot_sim::classify_failure(&g.scenario, &g.world, &rec, &cfg.flight);
+        assert_eq!(replay.unwrap(), r.failure_mode, "{r:?}");
+        assert_eq!(rec.failure_mode, r.failure_mode, "{r:?}");
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} failed flights checked");
+}

@@ -457,3 +457,27 @@ mod tests {
         assert!(e.unwrap_err().to_string().contains("recorded trajectory"));
     }
 }
+
+#[cfg(test)]
+mod tail_tests {
+    use super::*;
+
+    #[test]
+    fn a_tail_holds_the_last_poses_by_their_step_index() {
+        let cfg = FlightConfig {
+            stuck_window_s: 1.0,
+            ..FlightConfig::default()
+        };
+        // 1 s of window at 0.05 s: 20 steps, but the 2 s look-back needs 40 (+1 for the end).
+        let mut tail = PoseTail::new(&cfg, 0.05);
+        assert_eq!(tail.capacity(), 41);
+        for k in 0..100 {
+            tail.push(k as f64, -(k as f64), 0.5 * k as f64);
+        }
+        assert_eq!(tail.len(), 100);
+        assert_eq!(tail.pose(99), (99.0, -99.0, 49.5));
+        assert_eq!(tail.pose(59), (59.0, -59.0, 29.5));
+        let old = std::panic::catch_unwind(|| tail.pose(58));
+        assert!(old.is_err(), "pose 58 fell out of a 41-pose tail");
+    }
+}

@@ -355,6 +355,7 @@ pub fn generate(
 ) -> Result<Generated, SimError> {
     uav.validate()?;
     cfg.validate()?;
+    uav.check_world("generator: ", cfg.world.cell_m, cfg.start.speed_mps)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let start_clearance = cfg.start_clearance_m.unwrap_or(uav.r_f);
     let target_clearance = cfg.target_clearance_m.unwrap_or(uav.r_f);
@@ -439,6 +440,43 @@ pub fn generate(
     )))
 }
 
+/// The bit rows (`nx` bits each, `nx.div_ceil(64)` words a row) of `bits` dilated by the
+/// square of radius `r`: a bit is set when a set bit lies within Chebyshev distance `r`.
+fn dilate(bits: &[u64], nx: usize, ny: usize, r: usize) -> Vec<u64> {
+    let wl = nx.div_ceil(64);
+    let tail = if nx % 64 == 0 {
+        u64::MAX
+    } else {
+        (1u64 << (nx % 64)) - 1
+    };
+    // Along each row, one cell at a time; bits past the row's end are cleared each time.
+    let mut h = bits.to_vec();
+    let mut grown = vec![0u64; wl];
+    for _ in 0..r {
+        for row in h.chunks_mut(wl) {
+            for k in 0..wl {
+                let left = (row[k] << 1) | if k > 0 { row[k - 1] >> 63 } else { 0 };
+                let right = (row[k] >> 1) | if k + 1 < wl { row[k + 1] << 63 } else { 0 };
+                grown[k] = row[k] | left | right;
+            }
+            grown[wl - 1] &= tail;
+            row.copy_from_slice(&grown);
+        }
+    }
+    // Across rows: the OR of the rows within r.
+    let mut out = vec![0u64; wl * ny];
+    for y in 0..ny {
+        let (y0, y1) = (y.saturating_sub(r), (y + r).min(ny - 1));
+        let dst = &mut out[y * wl..(y + 1) * wl];
+        for src in h[y0 * wl..(y1 + 1) * wl].chunks(wl) {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d |= *s;
+            }
+        }
+    }
+    out
+}
+
 /// Which points a disc of radius `clearance` can reach from the start, on a coarse lattice.
 pub struct Reachability {
     cell: f64,
@@ -449,16 +487,14 @@ pub struct Reachability {
 
 impl Reachability {
     /// Flood fill from `start` over lattice cells whose centre is at least `clearance` from
-    /// every occupied fine cell (distance by a breadth-first chamfer, never an overestimate).
+    /// every occupied fine cell (a Chebyshev distance on the lattice, never an overestimate).
     pub fn new(world: &World, start: Point, clearance: f64) -> Self {
         let cell = 10.0;
         let nx = (world.spec.width_m / cell).ceil() as usize;
         let ny = (world.spec.height_m / cell).ceil() as usize;
-        let mut blocked = vec![false; nx * ny];
         let f = world.spec.cell_m;
         let (fw, fh) = (world.w(), world.h());
-        let wpr = fw.div_ceil(64);
-        let mut acc = vec![0u64; wpr];
+        let mut acc = vec![0u64; fw.div_ceil(64)];
         let cols: Vec<(usize, usize)> = (0..nx)
             .map(|ci| {
                 (
@@ -467,7 +503,10 @@ impl Reachability {
                 )
             })
             .collect();
-        // OR the fine rows of each lattice row together, then test each lattice column's bits.
+        // Lattice cells holding an occupied fine cell, one bit each: OR the fine rows of each
+        // lattice row together, then test each lattice column's bits.
+        let wl = nx.div_ceil(64);
+        let mut blocked = vec![0u64; wl * ny];
         for cj in 0..ny {
             let j0 = ((cj as f64 * cell) / f).floor() as usize;
             let j1 = ((((cj + 1) as f64 * cell) / f).ceil() as usize).min(fh);
@@ -478,54 +517,22 @@ impl Reachability {
                 }
             }
             for (ci, &(i0, i1)) in cols.iter().enumerate() {
-                blocked[cj * nx + ci] = BitGrid::any_in(&acc, i0, i1);
+                if BitGrid::any_in(&acc, i0, i1) {
+                    blocked[cj * wl + ci / 64] |= 1 << (ci % 64);
+                }
             }
         }
-        // Chebyshev distance in lattice cells from blocked cells (two raster passes, exact for
-        // the 8-neighbourhood); a cell at distance k has its centre at least (k - 0.5) cells
-        // from any blocked fine cell.
-        let big = u32::MAX / 2;
-        let mut dist: Vec<u32> = blocked.iter().map(|&b| if b { 0 } else { big }).collect();
-        for y in 0..ny {
-            for x in 0..nx {
-                let k = y * nx + x;
-                let mut d = dist[k];
-                if x > 0 {
-                    d = d.min(dist[k - 1] + 1);
-                }
-                if y > 0 {
-                    d = d.min(dist[k - nx] + 1);
-                    if x > 0 {
-                        d = d.min(dist[k - nx - 1] + 1);
-                    }
-                    if x + 1 < nx {
-                        d = d.min(dist[k - nx + 1] + 1);
-                    }
-                }
-                dist[k] = d;
-            }
-        }
-        for y in (0..ny).rev() {
-            for x in (0..nx).rev() {
-                let k = y * nx + x;
-                let mut d = dist[k];
-                if x + 1 < nx {
-                    d = d.min(dist[k + 1] + 1);
-                }
-                if y + 1 < ny {
-                    d = d.min(dist[k + nx] + 1);
-                    if x + 1 < nx {
-                        d = d.min(dist[k + nx + 1] + 1);
-                    }
-                    if x > 0 {
-                        d = d.min(dist[k + nx - 1] + 1);
-                    }
-                }
-                dist[k] = d;
-            }
-        }
+        // A cell at Chebyshev distance k (in lattice cells) from every blocked cell has its
+        // centre at least (k - 0.5) cells from any occupied fine cell. It is free when k >=
+        // need, that is when no blocked cell lies within the square of radius need - 1
+        // around it: the blocked bits dilated by that square.
         let need = (clearance / cell + 0.5).ceil() as u32;
-        let free = |k: usize| dist[k] >= need;
+        let near = if need == 0 {
+            vec![0u64; wl * ny]
+        } else {
+            dilate(&blocked, nx, ny, (need - 1) as usize)
+        };
+        let free = |k: usize| near[(k / nx) * wl + (k % nx) / 64] >> ((k % nx) % 64) & 1 == 0;
         let mut reached = vec![false; nx * ny];
         let s =
             ((start.y / cell) as usize).min(ny - 1) * nx + ((start.x / cell) as usize).min(nx - 1);
@@ -557,5 +564,36 @@ impl Reachability {
     pub fn reachable(&self, p: Point) -> bool {
         let (x, y) = ((p.x / self.cell) as usize, (p.y / self.cell) as usize);
         x < self.nx && y < self.ny && self.reached[y * self.nx + x]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dilate;
+
+    #[test]
+    fn dilation_sets_exactly_the_bits_within_chebyshev_radius() {
+        // Rows of 70 bits (two words, the second partial), a few set cells at the edges too.
+        let (nx, ny) = (70, 9);
+        let wl = 2;
+        let set = [(0, 0), (63, 4), (64, 4), (69, 8), (30, 2)];
+        let mut bits = vec![0u64; wl * ny];
+        for &(x, y) in &set {
+            bits[y * wl + x / 64] |= 1 << (x % 64);
+        }
+        for r in 0..4usize {
+            let d = dilate(&bits, nx, ny, r);
+            for y in 0..ny {
+                for x in 0..nx {
+                    let want = set
+                        .iter()
+                        .any(|&(a, b)| a.abs_diff(x) <= r && b.abs_diff(y) <= r);
+                    let got = d[y * wl + x / 64] >> (x % 64) & 1 == 1;
+                    assert_eq!(got, want, "r {r} at ({x}, {y})");
+                }
+            }
+            // Nothing past the row's end.
+            assert!(d.chunks(wl).all(|row| row[1] >> (nx % 64) == 0), "r {r}");
+        }
     }
 }

@@ -99,9 +99,72 @@ impl UavParams {
                 self.theta_max_deg
             )));
         }
+        self.check_honoured()
+    }
+
+    /// What the simulation can honour of the vehicle alone (docs/simulation.md, "What the
+    /// simulation honours"): redefinition needs r_f within the sensor's reach, and a step at
+    /// v_max may cover at most [`MAX_STEP_OF_RF`] of r_f.
+    fn check_honoured(&self) -> Result<(), SimError> {
+        if self.r_f > self.r_s {
+            return Err(SimError::Params(format!(
+                "uav: r_f ({}) must not exceed r_s ({}): redefinition joins cells within r_f of each other that the sensor sees together",
+                self.r_f, self.r_s
+            )));
+        }
+        let step = self.v_max * self.dt;
+        let most = MAX_STEP_OF_RF * self.r_f;
+        if step > most {
+            return Err(SimError::Params(format!(
+                "uav: dt ({}) moves the vehicle {step} m a step at v_max ({}); at most r_f / 4 = {most} m is honoured (dt <= {} s)",
+                self.dt,
+                self.v_max,
+                most / self.v_max
+            )));
+        }
+        Ok(())
+    }
+
+    /// What the simulation can honour of this vehicle in a world of `cell_m` cells, starting
+    /// at `speed_mps`: cells at most r_f / 2 (so that a gap of r_f spans two cells and the
+    /// redefinition's pairing window (1.5 cells, r_f] is not empty), and a start speed within
+    /// [v_min, v_max] (the dynamics never leave that band, so a start outside it would be
+    /// changed without a word). `section` prefixes the field names (`""` for a scenario,
+    /// `"generator: "` for a study's generator).
+    ///
+    /// ```
+    /// use fuzzypilot_sim::UavParams;
+    /// let p = UavParams::default();
+    /// assert_eq!(p.check_world("", 12.6, 6.5).unwrap_err().to_string(),
+    ///            "world.cell_m (12.6) is too coarse for the sensor to resolve r_f (25): at most r_f / 2 = 12.5 m");
+    /// assert!(p.check_world("", 12.5, 10.0).is_ok()); // both at their bounds
+    /// assert_eq!(p.check_world("", 12.5, 10.5).unwrap_err().to_string(),
+    ///            "start.speed_mps (10.5) must lie within [v_min, v_max] = [3, 10]");
+    /// ```
+    pub fn check_world(&self, section: &str, cell_m: f64, speed_mps: f64) -> Result<(), SimError> {
+        let coarsest = MAX_CELL_OF_RF * self.r_f;
+        if cell_m > coarsest {
+            return Err(SimError::Params(format!(
+                "{section}world.cell_m ({cell_m}) is too coarse for the sensor to resolve r_f ({}): at most r_f / 2 = {coarsest} m",
+                self.r_f
+            )));
+        }
+        if !(self.v_min..=self.v_max).contains(&speed_mps) {
+            return Err(SimError::Params(format!(
+                "{section}start.speed_mps ({speed_mps}) must lie within [v_min, v_max] = [{}, {}]",
+                self.v_min, self.v_max
+            )));
+        }
         Ok(())
     }
 }
+
+/// The longest step the simulation honours, as a fraction of r_f: the vehicle decides at
+/// least four times while it crosses the safe distance.
+pub const MAX_STEP_OF_RF: f64 = 0.25;
+
+/// The coarsest cell the simulation honours, as a fraction of r_f.
+pub const MAX_CELL_OF_RF: f64 = 0.5;
 
 /// Checks that every named value is a finite number in `[0, hi]` (`hi` infinite: any
 /// non-negative number); the error names the first that is not.

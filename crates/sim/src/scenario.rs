@@ -372,6 +372,8 @@ impl Scenario {
         finite("start.heading_deg", self.start.heading_deg)?;
         finite("start.speed_mps", self.start.speed_mps)?;
         self.check_point("start", self.start.x, self.start.y)?;
+        self.uav
+            .check_world("", self.world.cell_m, self.start.speed_mps)?;
         if self.targets.is_empty() {
             return Err(SimError::Scenario(
                 "targets: at least one target is needed".into(),

@@ -1,0 +1,39 @@
+//! The default study's rows are pinned: a change to them is a bug unless an issue asks for it.
+//! The checksum is FNV-1a of `runs.csv` exactly as `fuzzypilot montecarlo` writes it (sorted
+//! rows); docs/performance.md has the one-line command that computes it from a run's file.
+
+use std::collections::BTreeSet;
+
+use fuzzypilot::{StudyConfig, StudySpec, output, run_study};
+
+/// FNV-1a, 64 bits: a stable checksum of the file's bytes.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// `runs.csv` of the default `fuzzypilot montecarlo` (900 environments x 3 planners, seed 0).
+const DEFAULT_RUNS_CSV: u64 = 0x2087_914d_37e2_4665;
+
+#[test]
+fn the_default_study_rows_are_pinned() {
+    let rows = run_study(
+        &StudySpec::default(),
+        &StudyConfig::default(),
+        &BTreeSet::new(),
+        |_| Ok(()),
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("runs.csv");
+    output::write_rows(&path, &rows).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(rows.len(), 2700);
+    assert_eq!(
+        fnv1a(&bytes),
+        DEFAULT_RUNS_CSV,
+        "the default study's runs.csv changed (checksum {:#x})",
+        fnv1a(&bytes)
+    );
+}
