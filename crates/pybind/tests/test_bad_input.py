@@ -2,6 +2,7 @@
 and field, never pyo3's PanicException (a BaseException that `except Exception` misses)."""
 
 import json
+import re
 
 import pytest
 
@@ -53,14 +54,20 @@ def test_a_vertex_outside_the_map_but_near_it_is_clipped_and_flown(tmp_path):
      "bad.toml: generator: world.cell_m must be a finite number, got NaN"),
     ("[generator.start]\nx = 5000.0\ny = 100.0\n", "bad.toml: generator: start (5000, 100) is off the map"),
     ("[uav]\nv_min = 12.0\n", "bad.toml: uav: v_min (12) must not exceed v_max (10)"),
+    # What the simulation honours (docs/simulation.md).
+    ("[uav]\nv_max = 5.0\n",
+     "bad.toml: generator: start.speed_mps (6.5) must lie within [v_min, v_max] = [3, 5]"),
+    ("[uav]\ndt = 1.0\n", "bad.toml: uav: dt (1) moves the vehicle 10 m a step at v_max (10)"),
+    ("[uav]\nr_f = 80.0\n", "bad.toml: uav: r_f (80) must not exceed r_s (50)"),
 ])
 def test_bad_configs_are_named_through_generate_simulate_and_montecarlo(tmp_path, text, message):
     cfg = str(_toml(tmp_path, text))
-    with pytest.raises(fp.ParameterError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    pattern = re.escape(message)
+    with pytest.raises(fp.ParameterError, match=pattern):
         fp.generate("simple", 1, cfg)
-    with pytest.raises(fp.ParameterError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(fp.ParameterError, match=pattern):
         fp.montecarlo(runs=1, config=cfg)
-    with pytest.raises(fp.ParameterError, match=message.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(fp.ParameterError, match=pattern):
         fp.simulate(fp.generate("simple", 1), "flc", config=cfg)
 
 

@@ -52,6 +52,13 @@ def test_bad_scenarios_raise_scenario_errors():
         fp.Scenario.from_json(json.dumps(bad))
     with pytest.raises(fp.ParameterError, match="v_min .* must not exceed v_max"):
         fp.Scenario.from_json(json.dumps(dict(OPEN, uav={"v_min": 20})))
+    # Well formed but impossible (docs/simulation.md): never changed without a word.
+    fast = dict(OPEN, start=dict(OPEN["start"], speed_mps=1000))
+    with pytest.raises(fp.ParameterError, match=r"start.speed_mps \(1000\) must lie within \[v_min, v_max\] = \[3, 10\]"):
+        fp.Scenario.from_json(json.dumps(fast))
+    coarse = dict(OPEN, world=dict(OPEN["world"], cell_m=100))
+    with pytest.raises(fp.ParameterError, match=r"world.cell_m \(100\) is too coarse"):
+        fp.Scenario.from_json(json.dumps(coarse))
     with pytest.raises(fp.ScenarioError, match="line 1"):
         fp.Scenario.from_json('{"start": {"x": NaN}}')
     with pytest.raises(fp.ParameterError, match="unknown planner `pid`"):

@@ -30,17 +30,46 @@ pub struct MemoryMap {
     mem: BitGrid,
     bw: usize,
     cell_m: f64,
-    known_blocks: Vec<Vec<u32>>,
-    /// Sensed cells per block (to skip blocks whose boundary is all known).
-    known_in_block: Vec<u32>,
-    /// Memory obstacle cells per block, with their centres (see `World::block_centers`).
-    mem_blocks: Vec<Vec<(u32, Point)>>,
+    /// Per block: 0 when the vehicle has learnt nothing there, else 1 + its index in `blocks`.
+    /// A flight touches few of a map's blocks, so they are allocated when first touched (a
+    /// table of every block cost a megabyte of set-up per flight).
+    slot: Vec<u32>,
+    blocks: Vec<BlockMemory>,
     redefined: Vec<u32>,
     /// Every memory obstacle cell, in the order it was added (sensed or redefined).
     added: Vec<u32>,
 }
 
+/// What the memory holds of one block.
+#[derive(Debug, Clone, Default)]
+struct BlockMemory {
+    /// Sensed cells (their count skips blocks whose boundary is all known).
+    known: Vec<u32>,
+    /// Memory obstacle cells, with their centres (see `World::block_centers`).
+    mem: Vec<(u32, Point)>,
+}
+
 impl MemoryMap {
+    fn block(&self, b: usize) -> Option<&BlockMemory> {
+        match self.slot[b] {
+            0 => None,
+            k => Some(&self.blocks[k as usize - 1]),
+        }
+    }
+
+    fn block_mut(&mut self, b: usize) -> &mut BlockMemory {
+        if self.slot[b] == 0 {
+            self.blocks.push(BlockMemory::default());
+            self.slot[b] = self.blocks.len() as u32;
+        }
+        &mut self.blocks[self.slot[b] as usize - 1]
+    }
+
+    /// Sensed cells of block `b`.
+    fn known_in_block(&self, b: usize) -> usize {
+        self.block(b).map_or(0, |m| m.known.len())
+    }
+
     /// An empty memory of the size of `world`.
     pub fn new(world: &World) -> Self {
         let n = world.bw * world.bh;
@@ -49,9 +78,8 @@ impl MemoryMap {
             mem: BitGrid::new(world.w(), world.h()),
             bw: world.bw,
             cell_m: world.spec.cell_m,
-            known_blocks: vec![Vec::new(); n],
-            known_in_block: vec![0; n],
-            mem_blocks: vec![Vec::new(); n],
+            slot: vec![0; n],
+            blocks: Vec::new(),
             redefined: Vec::new(),
             added: Vec::new(),
         }
@@ -64,9 +92,8 @@ impl MemoryMap {
             mem: BitGrid::new(0, 0),
             bw: 0,
             cell_m: 1.0,
-            known_blocks: Vec::new(),
-            known_in_block: Vec::new(),
-            mem_blocks: Vec::new(),
+            slot: Vec::new(),
+            blocks: Vec::new(),
             redefined: Vec::new(),
             added: Vec::new(),
         }
@@ -94,14 +121,15 @@ impl MemoryMap {
 
     /// Number of sensed cells.
     pub fn n_known(&self) -> usize {
-        self.known_blocks.iter().map(Vec::len).sum()
+        self.blocks.iter().map(|b| b.known.len()).sum()
     }
 
     fn add_mem(&mut self, w: usize, c: u32, redefined: bool) {
         let (i, j) = (c as usize % w, c as usize / w);
         if self.mem.set(i, j) {
             let p = cell_center(i, j, self.cell_m);
-            self.mem_blocks[(j / BLOCK) * self.bw + i / BLOCK].push((c, p));
+            let b = (j / BLOCK) * self.bw + i / BLOCK;
+            self.block_mut(b).mem.push((c, p));
             self.added.push(c);
             if redefined {
                 self.redefined.push(c);
@@ -136,7 +164,10 @@ impl MemoryMap {
                 if world.block_distance(p, bi, bj) > r_f {
                     continue;
                 }
-                for &q in &self.known_blocks[bj * self.bw + bi] {
+                let Some(block) = self.block(bj * self.bw + bi) else {
+                    continue;
+                };
+                for &q in &block.known {
                     let qp = world.center(q);
                     let d = (qp - p).norm();
                     // Neighbouring cells leave no gap to close.
@@ -146,8 +177,8 @@ impl MemoryMap {
                 }
             }
         }
-        self.known_blocks[(cj / BLOCK) * self.bw + ci / BLOCK].push(c);
-        self.known_in_block[(cj / BLOCK) * self.bw + ci / BLOCK] += 1;
+        let b = (cj / BLOCK) * self.bw + ci / BLOCK;
+        self.block_mut(b).known.push(c);
         self.add_mem(w, c, false);
         for q in partners {
             let qp = world.center(q);
@@ -177,7 +208,7 @@ impl MemoryMap {
         r_s: f64,
         fov_half: f64,
     ) -> Option<Nearest> {
-        if self.mem_blocks.len() != world.bw * world.bh {
+        if self.slot.len() != world.bw * world.bh {
             // Not this world's memory (an empty one): nothing remembered.
             return None;
         }
@@ -190,7 +221,7 @@ impl MemoryMap {
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
                 let b = bj * self.bw + bi;
-                if self.mem_blocks[b].is_empty() {
+                if self.block(b).is_none_or(|m| m.mem.is_empty()) {
                     continue;
                 }
                 let d = world.block_distance(pos, bi, bj);
@@ -224,7 +255,10 @@ impl MemoryMap {
         let mut best: Option<(f64, u32, f64)> = None;
         let r2 = r_s * r_s;
         let scan = |b: usize, best: &mut Option<(f64, u32, f64)>| {
-            for &(c, p) in &self.mem_blocks[b] {
+            let Some(block) = self.block(b) else {
+                return;
+            };
+            for &(c, p) in &block.mem {
                 let v = p - pos;
                 let d2 = v.norm_squared();
                 if d2 > r2 || best.is_some_and(|(b2, bc, _)| d2 > b2 || (d2 == b2 && c > bc)) {
@@ -328,7 +362,7 @@ pub fn sense(
             let learn = opts.learn
                 && memory
                     .as_deref()
-                    .is_none_or(|m| (m.known_in_block[b] as usize) < cells.len());
+                    .is_none_or(|m| m.known_in_block(b) < cells.len());
             if !(learn || want_visible || bd < clearance) {
                 continue;
             }
