@@ -648,6 +648,7 @@ fn simulate<'py>(
         d.set_item("optimal_length_m", r.optimal_length_m)?;
         d.set_item("optimality", r.optimality)?;
         d.set_item("min_clearance_m", r.min_clearance_m)?;
+        d.set_item("failure_mode", r.failure_mode.map(|m| m.as_str()))?;
         let t = PyDict::new(py);
         let tr = r.trajectory;
         for (name, col) in [

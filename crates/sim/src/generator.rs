@@ -444,7 +444,7 @@ pub fn generate(
 /// square of radius `r`: a bit is set when a set bit lies within Chebyshev distance `r`.
 fn dilate(bits: &[u64], nx: usize, ny: usize, r: usize) -> Vec<u64> {
     let wl = nx.div_ceil(64);
-    let tail = if nx % 64 == 0 {
+    let tail = if nx.is_multiple_of(64) {
         u64::MAX
     } else {
         (1u64 << (nx % 64)) - 1

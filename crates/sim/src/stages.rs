@@ -149,7 +149,7 @@ impl Sensing {
         match &mut self.path {
             SensorPath::Noisy { seen } => {
                 let n = noise.expect("a noisy sensor path has a noise state");
-                if steps % n.sense_every == 0 {
+                if steps.is_multiple_of(n.sense_every) {
                     let quiet = SensePass {
                         learn: false,
                         ..pass

@@ -83,6 +83,9 @@ class Result:
     optimal_length_m: Optional[float]
     optimality: Optional[float]
     min_clearance_m: float
+    #: Why a failed flight failed (docs/reproduction.md's rules); None when it reached its
+    #: targets or is the unjudged optimal reference.
+    failure_mode: Optional[str]
     trajectory: Dict[str, np.ndarray] = field(repr=False)
 
 
