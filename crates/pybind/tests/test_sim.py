@@ -96,8 +96,8 @@ def test_the_route_extension_escapes_a_large_c_pocket(tmp_path):
     s = fp.c_pocket(600, 100)
     paper = fp.simulate(s, "flc")
     assert paper.outcome == "stuck"
-    # The flight names its own failure: inside the C, or patrolling its back wall.
-    assert paper.failure_mode in ("pocket", "patrol")
+    # The flight names its own failure: it patrols the back wall (docs/simulation.md).
+    assert paper.failure_mode == "patrol"
     route = fp.simulate(s, "flc", config=str(ROUTE))
     assert route.outcome == "reached" and route.failure_mode is None
     tr = route.trajectory
