@@ -251,10 +251,7 @@ fn fly_inner(
     let p = scenario.uav;
     p.validate()?;
     let judged = planner.judged_for_collisions();
-    let noisy = noise
-        .as_deref()
-        .is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
-    let mut sensing = Sensing::new(scenario, world, planner.needs(), noisy);
+    let mut sensing = Sensing::new(scenario, world, planner.needs(), noise.as_deref());
     let mut mission = Mission::new(scenario, cfg);
     let mut state = State {
         pos: Point::new(scenario.start.x, scenario.start.y),
@@ -317,11 +314,11 @@ fn fly_inner(
             break Outcome::Collision;
         }
     };
-    let hold = Command {
-        speed: state.speed,
-        heading: state.heading,
-    };
     if cfg.record {
+        let hold = Command {
+            speed: state.speed,
+            heading: state.heading,
+        };
         traj.push(t, &state, 0.0, hold);
     }
     tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());

@@ -103,8 +103,17 @@ pub(crate) struct Sensing {
 }
 
 impl Sensing {
-    pub fn new(s: &Scenario, world: &World, needs: SensorNeeds, noisy: bool) -> Sensing {
+    /// The stage for a flight of `s`; `noise` (the flight's uncertainty models) makes the
+    /// sensor noisy when it perturbs the sensor or the position estimate (wind alone does not).
+    pub fn new(
+        s: &Scenario,
+        world: &World,
+        needs: SensorNeeds,
+        noise: Option<&NoiseState>,
+    ) -> Sensing {
         let p = s.uav;
+        let noisy =
+            noise.is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
         Sensing {
             pass: SensePass {
                 r_s: p.r_s,
