@@ -19,13 +19,18 @@ mod error;
 mod fis_csv;
 pub mod maps_study;
 pub mod output;
+mod planners;
+pub mod rows;
 mod study;
 pub mod summary;
 
 pub use error::StudyError;
 pub use fis_csv::eval_csv;
-pub use study::{
-    FollowerConfig, PlannerKind, Planners, RunRow, StudyConfig, StudySpec, complete_keys,
-    completed, optimality, run_environment, run_study, sort_rows,
-};
+pub use planners::{PlannerKind, Planners, Problem, optimality};
+pub use rows::{EnvKey, Flown, MapKey, MapRow, Row, RowKey, RunRow, complete_keys, sort_rows};
+pub use study::{FollowerConfig, StudyConfig, StudySpec, run_environment, run_study};
 pub use summary::{Summary, render_tables, summarize};
+
+/// The local planners' settings where their tuning started (examples/local_anchors.toml):
+/// the one record of those starting points, read by the CLI user and by `fuzzypilot.tune`.
+pub const LOCAL_ANCHORS: &str = include_str!("../examples/local_anchors.toml");

@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand};
-use fuzzypilot::output::{RowAppender, read_rows, write_rows};
+use fuzzypilot::output::RunsFile;
 use fuzzypilot::{
-    PlannerKind, Planners, StudyConfig, StudySpec, complete_keys, completed, render_tables,
-    run_study, sort_rows, summarize,
+    EnvKey, MapKey, PlannerKind, Planners, Row, RowKey, StudyConfig, StudySpec, render_tables,
+    run_study, summarize,
 };
 use fuzzypilot_fuzzy::{Engine, Format};
 use fuzzypilot_sim::{Density, Scenario, World, generate};
@@ -187,6 +187,26 @@ fn list<T>(s: &str, what: &str, parse: impl Fn(&str) -> Result<T, String>) -> Re
     Ok(v)
 }
 
+/// The failed flights among `rows` (the optimal reference is not a flyer).
+fn failed<K>(rows: &[Row<K>]) -> usize {
+    rows.iter()
+        .filter(|r| {
+            r.planner != PlannerKind::Optimal
+                && r.flight.outcome != fuzzypilot_sim::Outcome::Reached
+        })
+        .count()
+}
+
+/// The rayon pool of `--threads` (all cores without it).
+fn threads_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn montecarlo(
     runs: usize,
@@ -210,28 +230,14 @@ fn montecarlo(
         first: 0,
     };
     spec.validate()?;
-    if threads == Some(0) {
-        bail!("--threads must be at least 1");
-    }
+    let pool = threads_pool(threads)?;
     let cfg = load_config(config)?;
     std::fs::create_dir_all(out)
         .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
     let csv_path = out.join("runs.csv");
-    let mut previous = Vec::new();
-    if resume && csv_path.exists() {
-        previous = read_rows::<fuzzypilot::RunRow>(&csv_path)?;
-        previous.retain(|r| {
-            spec.densities.contains(&r.density)
-                && spec.planners.contains(&r.planner)
-                && (r.env_index as usize) < runs
-        });
-    } else if csv_path.exists() {
-        std::fs::remove_file(&csv_path)
-            .with_context(|| format!("{}: cannot replace", csv_path.display()))?;
-    }
-    let done = completed(&previous, &spec);
-    previous.retain(|r| done.contains(&(r.density, r.env_index)));
-    write_rows(&csv_path, &previous)?;
+    let mut file = RunsFile::<EnvKey>::open(&csv_path, resume, &spec.planners, |r| {
+        spec.densities.contains(&r.key.density) && (r.key.env_index as usize) < runs
+    })?;
     let total = spec.runs * spec.densities.len();
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
@@ -240,26 +246,15 @@ fn montecarlo(
         )
         .expect("valid template"),
     );
-    bar.set_position(done.len() as u64);
-    // Failed flights of the flyers (the optimal reference is not one).
-    let failed = |rows: &[fuzzypilot::RunRow]| {
-        rows.iter()
-            .filter(|r| {
-                r.planner != PlannerKind::Optimal && r.outcome != fuzzypilot_sim::Outcome::Reached
-            })
-            .count()
-    };
-    let mut failures = failed(&previous);
+    bar.set_position(file.done().len() as u64);
+    let mut failures = failed(file.kept());
     bar.set_message(format!("{failures} failed flights"));
-    let mut appender = RowAppender::open(&csv_path)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()?;
     let used_threads = pool.current_num_threads();
     let t0 = Instant::now();
+    let done = file.done().clone();
     let new_rows = pool.install(|| {
         run_study(&spec, &cfg, &done, |rows| {
-            appender.append(rows)?;
+            file.append(rows)?;
             failures += failed(rows);
             bar.set_message(format!("{failures} failed flights"));
             bar.inc(1);
@@ -267,10 +262,7 @@ fn montecarlo(
         })
     })?;
     bar.finish_and_clear();
-    let mut rows = previous;
-    rows.extend(new_rows);
-    sort_rows(&mut rows);
-    write_rows(&csv_path, &rows)?;
+    let rows = file.finish(new_rows)?;
     let mut summary = summarize(&rows, spec.seed, spec.runs);
     summary.wall_time_s = Some(t0.elapsed().as_secs_f64());
     summary.threads = Some(used_threads);
@@ -300,9 +292,7 @@ fn maps(
     config: &Option<PathBuf>,
     resume: bool,
 ) -> Result<()> {
-    use fuzzypilot::maps_study::{
-        MapRow, MapRunSpec, ProblemSelect, render_map_table, run_map, sort_map_rows,
-    };
+    use fuzzypilot::maps_study::{MapRunSpec, ProblemSelect, render_map_table, run_map};
     let spec = MapRunSpec {
         map: map.to_path_buf(),
         problems_file: scen.clone(),
@@ -312,48 +302,30 @@ fn maps(
             PlannerKind::parse(s).map_err(|e| e.to_string())
         })?,
     };
-    if threads == Some(0) {
-        bail!("--threads must be at least 1");
-    }
+    let pool = threads_pool(threads)?;
     let cfg = load_config(config)?;
     std::fs::create_dir_all(out)
         .with_context(|| format!("{}: cannot create the output folder", out.display()))?;
     let csv_path = out.join("runs.csv");
-    let mut previous: Vec<MapRow> = Vec::new();
-    if resume && csv_path.exists() {
-        previous = read_rows(&csv_path)?;
-    } else if csv_path.exists() {
-        std::fs::remove_file(&csv_path)
-            .with_context(|| format!("{}: cannot replace", csv_path.display()))?;
-    }
-    // A problem is done when every planner's row is there.
-    let done = complete_keys(&previous, |r| r.problem, |r| r.planner, &spec.planners);
-    previous.retain(|r| done.contains(&r.problem) && spec.planners.contains(&r.planner));
-    write_rows(&csv_path, &previous)?;
-    let mut appender = RowAppender::open(&csv_path)?;
+    let mut file = RunsFile::<MapKey>::open(&csv_path, resume, &spec.planners, |_| true)?;
     let bar = ProgressBar::new_spinner();
     bar.set_style(
         ProgressStyle::with_template("{spinner} {pos} problems flown [{elapsed}]")
             .expect("valid template"),
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()?;
     let used_threads = pool.current_num_threads();
     let t0 = Instant::now();
+    let done = file.done().clone();
     let (grid, new_rows) = pool.install(|| {
         run_map(&spec, &cfg, &done, |rows| {
-            appender.append(rows)?;
+            file.append(rows)?;
             bar.inc(1);
             Ok(())
         })
     })?;
     bar.finish_and_clear();
-    let mut rows = previous;
-    rows.extend(new_rows);
-    sort_map_rows(&mut rows);
-    write_rows(&csv_path, &rows)?;
-    let n: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.problem).collect();
+    let rows = file.finish(new_rows)?;
+    let n: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.key.id()).collect();
     println!(
         "{} at {} m per cell: {} x {} cells = {:.0} x {:.0} m, {:.1}% blocked",
         grid.name(),
@@ -445,7 +417,7 @@ fn real_main() -> Result<()> {
             let s = Scenario::load(&scenario)?;
             let kind = PlannerKind::parse(&planner)?;
             let world = World::build(&s);
-            let r = Planners::new(&cfg)?.fly(kind, &s, &world, true)?;
+            let r = Planners::new(&cfg)?.fly(kind, &s, &world, None)?;
             write_out(&out, &serde_json::to_string(&r)?)
         }
         Cmd::Optimal { scenario } => {

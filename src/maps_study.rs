@@ -8,11 +8,12 @@ use std::path::{Path, PathBuf};
 
 use fuzzypilot_baselines::{OptimalPath, any_angle_path};
 use fuzzypilot_sim::maps::{GridMap, Problem, load_map, load_problems};
-use fuzzypilot_sim::{FailureMode, FlightResult, Outcome, Scenario, World};
-use serde::{Deserialize, Serialize};
+use fuzzypilot_sim::{Outcome, Scenario, World};
 
 use crate::error::StudyError;
-use crate::study::{PlannerKind, Planners, StudyConfig, run_parallel};
+use crate::planners::{PlannerKind, Planners, Problem as FlownProblem};
+use crate::rows::{MapKey, MapRow, Row, sort_rows};
+use crate::study::{StudyConfig, run_parallel};
 
 /// Which problems of a file to fly: `all`, `buckets=A-B` (or `buckets=A`), `every=K`, or a
 /// comma-separated mix (`buckets=10-20,every=5`: every fifth problem of buckets 10 to 20).
@@ -98,45 +99,6 @@ impl ProblemSelect {
     }
 }
 
-/// One row of a map run's `runs.csv`: one planner on one problem. The study's columns, with
-/// `map`, `problem` and `bucket` in place of the generated environment's density, index and
-/// seed, and `octile_m`, the problem file's 8-connected optimum at this scale.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MapRow {
-    /// Map name.
-    pub map: String,
-    /// Problem index in its file.
-    pub problem: usize,
-    /// Moving AI bucket (0 for MRPB).
-    pub bucket: u32,
-    /// Planner name.
-    pub planner: PlannerKind,
-    /// `reached`, `collision`, `timeout` or `stuck`.
-    pub outcome: Outcome,
-    /// Distance flown (m); for `optimal`, the route's length D_o.
-    pub distance_m: f64,
-    /// Control effort C ((rad/s)²).
-    pub control_effort: f64,
-    /// D_o: the exact any-angle shortest path (m); empty when none exists.
-    pub optimal_length_m: Option<f64>,
-    /// J = D / D_o for flights that reached the goal.
-    pub optimality: Option<f64>,
-    /// The problem file's octile optimum × cell size (m), when it gives one.
-    pub octile_m: Option<f64>,
-    /// Blocked fraction of the map.
-    pub obstacle_area_frac: f64,
-    /// Steps flown.
-    pub steps: u64,
-    /// Flight time (s).
-    pub time_s: f64,
-    /// Minimum clearance (m, capped at r_s).
-    pub min_clearance_m: f64,
-    /// Targets reached.
-    pub targets_reached: usize,
-    /// Why a failed flight failed.
-    pub failure_mode: Option<FailureMode>,
-}
-
 /// What to fly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapRunSpec {
@@ -194,71 +156,40 @@ pub fn map_scenario(
     Ok(s)
 }
 
-/// Flies every planner of `spec` on one problem.
+/// Flies every planner of `spec` on one problem. The map's reference is its exact route
+/// (a `[map_error]` section applies to generated environments only).
 pub fn run_problem(
     map: &GridMap,
     p: &Problem,
     spec: &MapRunSpec,
     planners: &Planners,
-    cfg: &StudyConfig,
 ) -> Result<Vec<MapRow>, StudyError> {
     let route = map_route(map, p, spec.cell_m);
-    let s = map_scenario(map, p, spec.cell_m, cfg, route.as_ref())?;
+    let s = map_scenario(map, p, spec.cell_m, planners.config(), route.as_ref())?;
     let world = World::build(&s);
-    let d_o = route.as_ref().map(|r| r.length);
-    let name = map.name();
-    let blocked = map.blocked_fraction();
-    let row = |kind, r: &FlightResult, outcome, distance, j, mode| MapRow {
-        map: name.clone(),
+    let problem = FlownProblem {
+        scenario: &s,
+        world: &world,
+        route: route.as_ref(),
+        map_error: None,
+        seed: 0,
+        area: map.blocked_fraction(),
+    };
+    let key = MapKey {
+        map: map.name(),
         problem: p.index,
         bucket: p.bucket,
-        planner: kind,
-        outcome,
-        distance_m: distance,
-        control_effort: r.control_effort,
-        optimal_length_m: d_o,
-        optimality: j,
         octile_m: p.octile_cells.map(|o| o * spec.cell_m),
-        obstacle_area_frac: blocked,
-        steps: r.steps,
-        time_s: r.time_s,
-        min_clearance_m: r.min_clearance_m,
-        targets_reached: r.targets_reached,
-        failure_mode: mode,
     };
-    let mut rows = Vec::new();
-    for &kind in &spec.planners {
-        match (kind, &route) {
-            (PlannerKind::Optimal, None) => {
-                let none = FlightResult::not_flown("optimal");
-                rows.push(row(
-                    kind,
-                    &none,
-                    Outcome::Stuck,
-                    0.0,
-                    None,
-                    Some(FailureMode::NoRoute),
-                ));
-            }
-            (PlannerKind::Optimal, Some(o)) => {
-                let r = planners.fly_known_route(kind, &s, &world, Some(o), false)?;
-                rows.push(row(kind, &r, Outcome::Reached, o.length, Some(1.0), None));
-            }
-            _ => {
-                // The flight classifies its own failure from its last poses.
-                let r = planners.fly_known_route(kind, &s, &world, route.as_ref(), false)?;
-                rows.push(row(
-                    kind,
-                    &r,
-                    r.outcome,
-                    r.distance_m,
-                    r.optimality,
-                    r.failure_mode,
-                ));
-            }
-        }
-    }
-    Ok(rows)
+    Ok(planners
+        .fly_problem(&problem, &spec.planners)?
+        .into_iter()
+        .map(|(planner, flight)| Row {
+            key: key.clone(),
+            planner,
+            flight,
+        })
+        .collect())
 }
 
 /// Reads the map and its problems and flies the selection on the current rayon pool,
@@ -297,10 +228,10 @@ pub fn run_map(
     let planners = Planners::new(cfg)?;
     let mut all = run_parallel(
         &chosen,
-        |p| run_problem(&map, p, spec, &planners, cfg),
+        |p| run_problem(&map, p, spec, &planners),
         on_problem,
     )?;
-    sort_map_rows(&mut all);
+    sort_rows(&mut all);
     Ok((map, all))
 }
 
@@ -319,11 +250,6 @@ fn no_problem_message(file: &Path, problems: &[Problem]) -> String {
     }
 }
 
-/// Sorts by problem, then planner.
-pub fn sort_map_rows(rows: &mut [MapRow]) {
-    rows.sort_by_key(|r| (r.problem, r.planner));
-}
-
 /// Per bucket and planner: failure rate and mean excess distance of the reached flights.
 pub fn render_map_table(rows: &[MapRow]) -> String {
     if rows.is_empty() {
@@ -336,7 +262,7 @@ pub fn render_map_table(rows: &[MapRow]) -> String {
         .collect();
     let mut by: BTreeMap<Option<u32>, Vec<&MapRow>> = BTreeMap::new();
     for r in rows {
-        by.entry(Some(r.bucket)).or_default().push(r);
+        by.entry(Some(r.key.bucket)).or_default().push(r);
         by.entry(None).or_default().push(r);
     }
     let mut o = String::new();
@@ -354,19 +280,19 @@ pub fn render_map_table(rows: &[MapRow]) -> String {
         .collect();
     for k in keys {
         let sel = &by[&k];
-        let n: BTreeSet<usize> = sel.iter().map(|r| r.problem).collect();
+        let n: BTreeSet<usize> = sel.iter().map(|r| r.key.problem).collect();
         let label = k.map_or("all".to_string(), |b| b.to_string());
         let _ = write!(o, "{label:<7} {:>8}", n.len());
         for p in &planners {
             let mine: Vec<&&MapRow> = sel.iter().filter(|r| r.planner == *p).collect();
             let failed = mine
                 .iter()
-                .filter(|r| r.outcome != Outcome::Reached)
+                .filter(|r| r.flight.outcome != Outcome::Reached)
                 .count();
             // J is undefined (NaN) where the start lies within the target radius.
             let js: Vec<f64> = mine
                 .iter()
-                .filter_map(|r| r.optimality)
+                .filter_map(|r| r.flight.optimality)
                 .filter(|j| j.is_finite())
                 .collect();
             let fail = if mine.is_empty() {

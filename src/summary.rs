@@ -8,7 +8,8 @@ use std::collections::BTreeMap;
 use fuzzypilot_sim::{Density, FailureMode, Outcome};
 use serde::Serialize;
 
-use crate::study::{PlannerKind, RunRow};
+use crate::planners::PlannerKind;
+use crate::rows::RunRow;
 
 /// Upper edges of the excess-distance histogram bins (J - 1), the last bin open.
 pub const EXCESS_BINS: [f64; 10] = [0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.40, 0.50, 0.75, 1.00];
@@ -67,9 +68,9 @@ pub fn wilson(k: usize, n: usize) -> [f64; 2] {
 
 fn stats(density: String, planner: PlannerKind, rows: &[&RunRow]) -> CellStats {
     let n = rows.len();
-    let count = |o: Outcome| rows.iter().filter(|r| r.outcome == o).count();
+    let count = |o: Outcome| rows.iter().filter(|r| r.flight.outcome == o).count();
     let failures = n - count(Outcome::Reached);
-    let js: Vec<f64> = rows.iter().filter_map(|r| r.optimality).collect();
+    let js: Vec<f64> = rows.iter().filter_map(|r| r.flight.optimality).collect();
     let mut hist = vec![0usize; EXCESS_BINS.len() + 1];
     for j in &js {
         let e = j - 1.0;
@@ -94,8 +95,13 @@ fn stats(density: String, planner: PlannerKind, rows: &[&RunRow]) -> CellStats {
             0.0
         },
         failure_ci95: wilson(failures, n),
-        mean_control_effort: mean(&rows.iter().map(|r| r.control_effort).collect::<Vec<_>>())
-            .unwrap_or(0.0),
+        mean_control_effort: mean(
+            &rows
+                .iter()
+                .map(|r| r.flight.control_effort)
+                .collect::<Vec<_>>(),
+        )
+        .unwrap_or(0.0),
         mean_optimality: mean(&js),
         within_10pct: (!js.is_empty())
             .then(|| js.iter().filter(|j| **j <= 1.1).count() as f64 / js.len() as f64),
@@ -103,7 +109,10 @@ fn stats(density: String, planner: PlannerKind, rows: &[&RunRow]) -> CellStats {
         failure_modes: FailureMode::ALL
             .iter()
             .map(|m| {
-                let k = rows.iter().filter(|r| r.failure_mode == Some(*m)).count();
+                let k = rows
+                    .iter()
+                    .filter(|r| r.flight.failure_mode == Some(*m))
+                    .count();
                 (m.as_str(), k)
             })
             .filter(|(_, k)| *k > 0)
@@ -166,7 +175,7 @@ pub fn summarize(rows: &[RunRow], seed: u64, runs: usize) -> Summary {
         for d in Density::ALL {
             let sel: Vec<&RunRow> = rows
                 .iter()
-                .filter(|r| r.planner == p && r.density == d)
+                .filter(|r| r.planner == p && r.key.density == d)
                 .collect();
             if !sel.is_empty() {
                 cells.push(stats(d.as_str().into(), p, &sel));

@@ -198,7 +198,7 @@ fn mrpb_maps_and_poses_load_and_fly() {
     .unwrap();
     assert_eq!(rows.len(), 6);
     for r in rows.iter().filter(|r| r.planner == PlannerKind::Optimal) {
-        assert_eq!(r.outcome, Outcome::Reached);
-        assert!(r.optimal_length_m.unwrap() > 0.0);
+        assert_eq!(r.flight.outcome, Outcome::Reached);
+        assert!(r.flight.optimal_length_m.unwrap() > 0.0);
     }
 }

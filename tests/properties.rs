@@ -113,7 +113,7 @@ proptest! {
         let p = s.uav;
         let eps = 1e-9;
         for kind in [PlannerKind::Flc, PlannerKind::Apf, PlannerKind::Optimal] {
-            let r = match planners.fly(kind, &s, &world, true) {
+            let r = match planners.fly(kind, &s, &world, None) {
                 Ok(r) => r,
                 // The optimal reference needs a route; with none it says so.
                 Err(e) if kind == PlannerKind::Optimal => {

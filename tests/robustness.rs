@@ -220,11 +220,11 @@ fn a_wrong_map_with_no_error_and_the_margin_does_not_collide() {
     let rows = study(&cfg, 10, 2, &[PlannerKind::Optimal]);
     assert_eq!(rows.len(), 30);
     assert!(
-        rows.iter().all(|r| r.outcome != Outcome::Collision),
+        rows.iter().all(|r| r.flight.outcome != Outcome::Collision),
         "{rows:?}"
     );
     // With errors it is judged, and can fail.
     let bad = config("[map_error]\noffset_sigma_m = 40.0\nmissing_prob = 0.3\nmargin_m = 0.0\n");
     let rows = study(&bad, 10, 2, &[PlannerKind::Optimal]);
-    assert!(rows.iter().any(|r| r.outcome != Outcome::Reached));
+    assert!(rows.iter().any(|r| r.flight.outcome != Outcome::Reached));
 }

@@ -3,7 +3,7 @@
 use std::collections::BTreeSet;
 
 use fuzzypilot::output::{RowAppender, read_rows, write_rows};
-use fuzzypilot::{PlannerKind, StudyConfig, StudySpec, completed, run_study, summarize};
+use fuzzypilot::{PlannerKind, StudyConfig, StudySpec, complete_keys, run_study, summarize};
 use fuzzypilot_sim::{Density, Outcome};
 
 fn spec(runs: usize) -> StudySpec {
@@ -61,7 +61,7 @@ fn killed_and_resumed_study_equals_an_uninterrupted_one() {
     std::fs::write(&path, text).unwrap();
     let kept = read_rows(&path).unwrap();
     assert_eq!(kept, full[..6].to_vec());
-    let done = completed(&kept, &s);
+    let done = complete_keys(&kept, &s.planners);
     assert_eq!(done.len(), 2);
     let mut app = RowAppender::open(&path).unwrap();
     let rest = study(1, &s, &done);
@@ -100,18 +100,18 @@ fn csv_has_the_spec_columns_and_bands_hold() {
         );
     }
     for r in &rows {
-        let (lo, hi) = r.density.band();
+        let (lo, hi) = r.key.density.band();
         assert!(
-            r.obstacle_area_frac >= lo && r.obstacle_area_frac < hi,
+            r.flight.obstacle_area_frac >= lo && r.flight.obstacle_area_frac < hi,
             "{r:?}"
         );
         if r.planner == PlannerKind::Optimal {
             // The reference never fails on generated (solvable) environments.
-            assert_eq!(r.outcome, Outcome::Reached);
-            assert_eq!(r.optimality, Some(1.0));
+            assert_eq!(r.flight.outcome, Outcome::Reached);
+            assert_eq!(r.flight.optimality, Some(1.0));
         }
-        if r.outcome == Outcome::Reached && r.planner != PlannerKind::Optimal {
-            assert!(r.optimality.unwrap() > 0.99, "{r:?}");
+        if r.flight.outcome == Outcome::Reached && r.planner != PlannerKind::Optimal {
+            assert!(r.flight.optimality.unwrap() > 0.99, "{r:?}");
         }
     }
     let summary = summarize(&rows, 42, 3);
@@ -194,11 +194,15 @@ fn every_failed_flight_has_a_failure_mode_and_no_other_does() {
     let rows = study(2, &spec(6), &BTreeSet::new());
     let mut failed = 0;
     for r in &rows {
-        let failed_flight = r.planner != PlannerKind::Optimal && r.outcome != Outcome::Reached;
-        assert_eq!(r.failure_mode.is_some(), failed_flight, "{r:?}");
+        let failed_flight =
+            r.planner != PlannerKind::Optimal && r.flight.outcome != Outcome::Reached;
+        assert_eq!(r.flight.failure_mode.is_some(), failed_flight, "{r:?}");
         failed += usize::from(failed_flight);
-        if r.outcome == Outcome::Timeout {
-            assert_eq!(r.failure_mode, Some(fuzzypilot_sim::FailureMode::Timeout));
+        if r.flight.outcome == Outcome::Timeout {
+            assert_eq!(
+                r.flight.failure_mode,
+                Some(fuzzypilot_sim::FailureMode::Timeout)
+            );
         }
     }
     assert!(
@@ -227,15 +231,16 @@ fn a_flight_classifies_its_failure_as_its_recorded_replay_does() {
     let cfg = StudyConfig::default();
     let planners = fuzzypilot::Planners::new(&cfg).unwrap();
     let mut checked = 0;
-    for r in rows.iter().filter(|r| r.failure_mode.is_some()) {
-        let g = fuzzypilot_sim::generate(r.density, r.env_seed, &cfg.generator, &cfg.uav).unwrap();
-        let rec = planners
-            .fly(r.planner, &g.scenario, &g.world, true)
+    for r in rows.iter().filter(|r| r.flight.failure_mode.is_some()) {
+        let g = fuzzypilot_sim::generate(r.key.density, r.key.env_seed, &cfg.generator, &cfg.uav)
             .unwrap();
-        assert_eq!(rec.steps, r.steps, "{r:?}");
+        let rec = planners
+            .fly(r.planner, &g.scenario, &g.world, None)
+            .unwrap();
+        assert_eq!(rec.steps, r.flight.steps, "{r:?}");
         let replay = fuzzypilot_sim::classify_failure(&g.scenario, &g.world, &rec, &cfg.flight);
-        assert_eq!(replay.unwrap(), r.failure_mode, "{r:?}");
-        assert_eq!(rec.failure_mode, r.failure_mode, "{r:?}");
+        assert_eq!(replay.unwrap(), r.flight.failure_mode, "{r:?}");
+        assert_eq!(rec.failure_mode, r.flight.failure_mode, "{r:?}");
         checked += 1;
     }
     assert!(checked >= 5, "only {checked} failed flights checked");

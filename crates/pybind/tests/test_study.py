@@ -37,3 +37,41 @@ def test_montecarlo_options_are_checked():
         fp.montecarlo(runs=0)
     with pytest.raises(fp.ParameterError, match="unknown planner"):
         fp.montecarlo(runs=1, planners=["rrt"])
+
+
+def test_runs_files_go_through_the_cli_s_output_code(cli, tmp_path):
+    # The campaign reads, appends and summarises rows through the Rust output module: the file
+    # it writes is the CLI's runs.csv byte for byte, and a torn last line is dropped.
+    st = fp.montecarlo(runs=2, seed=4, densities=["moderate"])
+    cli("montecarlo", "--runs", 2, "--seed", 4, "--densities", "moderate", "--out", tmp_path / "cli")
+    expected = (tmp_path / "cli" / "runs.csv").read_text()
+    table = {c: st.runs[c].tolist() for c in st.runs.columns}
+    path = tmp_path / "runs.csv"
+    fp._core.append_runs(str(path), {c: v[:3] for c, v in table.items()})
+    with open(path, "a") as f:
+        f.write("moderate,1,77,ap")  # a writer killed mid-line
+    fp._core.append_runs(str(path), {c: v[3:] for c, v in table.items()})
+    assert path.read_text() == expected
+    back = fp._core.read_runs(str(path))
+    assert list(back) == list(st.runs.columns)
+    np.testing.assert_array_equal(back["optimality"], np.asarray(st.runs["optimality"]))
+    shuffled = {c: list(reversed(v)) for c, v in table.items()}
+    fp._core.write_runs(str(path), fp._core.sort_runs(shuffled))
+    assert path.read_text() == expected
+    summary, text = fp._core.summarize_runs(shuffled, 4, 2)
+    assert json.loads(summary)["cells"] == [dict(c) for c in st.summary["cells"]]
+    assert "flc" in text
+    with pytest.raises(fp.ParameterError, match="no column `planner`"):
+        fp._core.sort_runs({c: v for c, v in table.items() if c != "planner"})
+    with pytest.raises(fp.ParameterError, match="unknown outcome `lost`"):
+        fp._core.sort_runs({**table, "outcome": ["lost"] * len(table["outcome"])})
+
+
+def test_planner_names_order_and_colours_come_from_the_registry():
+    from fuzzypilot import campaign, plot
+
+    names = [n for n, _ in fp._core.planners()]
+    assert names == ["optimal", "flc", "apf", "dwa", "vfh", "tangentbug"]
+    assert plot.PLANNER_COLORS["flc"] == "tab:blue" and len(set(plot.PLANNER_COLORS.values())) == 6
+    assert campaign.PLANNERS == ("optimal", "flc", "apf")
+    assert campaign.DENSITIES == ("simple", "moderate", "complex")

@@ -121,3 +121,17 @@ def test_failure_modes_come_with_the_runs_and_draw_as_a_gallery(tmp_path):
     assert len(fig.axes) == 2 * len(modes)
     with pytest.raises(ValueError, match="no failed runs"):
         fp.plot.failures(fp.montecarlo(runs=1, seed=5, planners=["optimal"]))
+
+
+def test_every_tuned_gain_starts_from_the_anchors_file():
+    from pathlib import Path
+
+    import tomllib
+
+    from fuzzypilot import tune
+
+    on_disk = tomllib.loads((Path(__file__).parents[3] / "examples" / "local_anchors.toml").read_text())
+    assert tune.ANCHORS == on_disk
+    for target, gains in tune.GAINS.items():
+        for name, lo, hi in gains:
+            assert lo <= tune.ANCHORS[target][name] <= hi, (target, name)

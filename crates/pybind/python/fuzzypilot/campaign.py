@@ -29,15 +29,10 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import fuzzypilot as fp
 
-DENSITIES = ("simple", "moderate", "complex")
-PLANNERS = ("optimal", "flc", "apf")
-# The order of runs.csv: density, environment, planner (the Rust enums' order).
-_DENSITY_RANK = {d: k for k, d in enumerate(DENSITIES)}
-_PLANNER_RANK = {p: k for k, p in enumerate(("optimal", "flc", "apf", "dwa", "vfh", "tangentbug"))}
-_COLUMNS = ["density", "env_index", "env_seed", "planner", "outcome", "distance_m",
-            "control_effort", "optimal_length_m", "optimality", "obstacle_area_frac", "steps",
-            "time_s", "min_clearance_m", "targets_reached", "failure_mode"]
-_UNSIGNED = ("env_index", "env_seed", "steps", "targets_reached")
+from . import _core
+
+DENSITIES = tuple(_core.densities())
+PLANNERS = tuple(_core.paper_planners())
 
 
 class CampaignError(fp.FuzzyPilotError):
@@ -109,65 +104,37 @@ def _chunk_task(density: str, start: int, stop: int, seed: int, planners: List[s
         raise CampaignError(
             f"{density} environments {start}..{stop - 1} of seed {seed}: {type(e).__name__}: {msg}"
         ) from None
-    runs = st.runs
-    return {c: [v.item() if hasattr(v, "item") else v for v in runs[c]] for c in _COLUMNS}
+    return _plain(st.runs)
 
 
-# --- tables ----------------------------------------------------------------------------------
+# --- tables: the rows go through the Rust output module (columns, order, files) -----------
 
-def _frame(cols_list: List[Dict[str, list]]):
-    import numpy as np
+def _plain(table) -> Dict[str, list]:
+    """A runs table (DataFrame or dict of columns) as plain lists, what travels."""
+    return {c: list(table[c].tolist() if hasattr(table[c], "tolist") else table[c])
+            for c in table.keys()}
+
+
+def _join(parts: List[Dict[str, list]]) -> Dict[str, list]:
+    cols: Dict[str, list] = {}
+    for part in parts:
+        for c, v in part.items():
+            cols.setdefault(c, []).extend(v)
+    return cols
+
+
+def _frame(parts: List[Dict[str, list]]):
+    """The rows of every part as one DataFrame in the order of runs.csv."""
     import pandas as pd
 
-    cols = {c: [] for c in _COLUMNS}
-    for part in cols_list:
-        for c in _COLUMNS:
-            cols[c].extend(part[c])
-    # The order of runs.csv, sorted on the plain lists (not cell by cell in the frame).
-    order = sorted(range(len(cols["density"])),
-                   key=lambda i: (_DENSITY_RANK[cols["density"][i]], int(cols["env_index"][i]),
-                                  _PLANNER_RANK[cols["planner"][i]]))
-    cols = {c: [v[i] for i in order] for c, v in cols.items()}
-    text = ("density", "planner", "outcome", "failure_mode")
-    return pd.DataFrame({c: (np.asarray(cols[c], dtype=np.uint64) if c in _UNSIGNED else
-                             cols[c] if c in text else np.asarray(cols[c], dtype=float))
-                         for c in _COLUMNS})
-
-
-def _read_out(path: Path) -> List[Dict[str, list]]:
-    """Rows of a partial ``out`` file as one column dict (a torn last line is dropped)."""
-    import csv
-
-    text = path.read_text()
-    text = text[: text.rfind("\n") + 1] if "\n" in text else ""
-    cols = {c: [] for c in _COLUMNS}
-    for r in csv.DictReader(text.splitlines()):
-        for c in _COLUMNS:
-            v = r.get(c, "")
-            if c in _UNSIGNED:
-                cols[c].append(int(v))
-            elif c in ("density", "planner", "outcome", "failure_mode"):
-                cols[c].append(v)
-            else:
-                cols[c].append(float(v) if v != "" else math.nan)
-    return [cols]
-
-
-def _csv_rows(cols: Dict[str, list]) -> str:
-    def cell(c, v):
-        if isinstance(v, float):
-            return "" if math.isnan(v) else repr(v)
-        return str(v)
-
-    n = len(cols["density"])
-    return "".join(",".join(cell(c, cols[c][i]) for c in _COLUMNS) + "\n" for i in range(n))
+    cols = _join(parts)
+    return pd.DataFrame(_core.sort_runs(cols) if cols else _core.empty_runs())
 
 
 def tables(df, seed: int = 0, runs: int = 0) -> Tuple[dict, str]:
     """Summary (the dict of summary.json) and the printed tables of a runs table, computed by
     the same code as ``fuzzypilot montecarlo``."""
-    cols = {c: [v.item() if hasattr(v, "item") else v for v in df[c]] for c in _COLUMNS}
-    summary, text = fp._core.summarize_csv(",".join(_COLUMNS) + "\n" + _csv_rows(cols), seed, runs)
+    summary, text = _core.summarize_runs(_plain(df), seed, runs)
     return json.loads(summary), text
 
 
@@ -183,7 +150,7 @@ class _Study:
         self.densities = list(densities or DENSITIES)
         self.planners = list(planners or PLANNERS)
         for d in self.densities:
-            if d not in _DENSITY_RANK:
+            if d not in DENSITIES:
                 raise CampaignError(f"unknown density `{d}` (expected simple, moderate or complex)")
         self.bundle = _bundle(config)
         self.chunk = max(1, int(chunk))
@@ -196,10 +163,10 @@ class _Study:
             self._resume()
 
     def _resume(self):
-        old = _read_out(self.out)[0]
+        old = _core.read_runs(str(self.out))
         have = {}
-        for i in range(len(old["density"])):
-            have.setdefault((old["density"][i], old["env_index"][i]), set()).add(old["planner"][i])
+        for d, i, p in zip(old["density"], old["env_index"], old["planner"]):
+            have.setdefault((d, int(i)), set()).add(p)
         complete = {k for k, ps in have.items() if set(self.planners) <= ps}
         done, keep = [], set()
         for d, s, e in self.todo:
@@ -207,23 +174,17 @@ class _Study:
                 done.append((d, s, e))
                 keep.update((d, i) for i in range(s, e))
         # Rows of chunks that did not finish are dropped and computed again.
-        idx = [i for i in range(len(old["density"])) if (old["density"][i], old["env_index"][i]) in keep
-               and old["planner"][i] in self.planners]
-        cols = {c: [old[c][i] for i in idx] for c in _COLUMNS}
-        self.out.write_text(",".join(_COLUMNS) + "\n" + _csv_rows(cols))
+        idx = [k for k, (d, i, p) in enumerate(zip(old["density"], old["env_index"], old["planner"]))
+               if (d, int(i)) in keep and p in self.planners]
+        cols = {c: [v[k] for k in idx] for c, v in _plain(old).items()}
+        _core.write_runs(str(self.out), cols)
         self.parts.append(cols)
         self.todo = [t for t in self.todo if t not in done]
 
     def record(self, cols):
         self.parts.append(cols)
         if self.out is not None:
-            new = not self.out.exists() or self.out.stat().st_size == 0
-            with open(self.out, "a") as f:
-                if new:
-                    f.write(",".join(_COLUMNS) + "\n")
-                f.write(_csv_rows(cols))
-                f.flush()
-                os.fsync(f.fileno())
+            _core.append_runs(str(self.out), cols)
 
 
 def _default_chunk(client, runs: int, n_studies: int, n_densities: int) -> int:

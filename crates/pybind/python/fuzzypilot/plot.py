@@ -8,9 +8,10 @@ from typing import Any, Iterable, Optional, Sequence
 
 import numpy as np
 
-#: One colour per planner in every figure.
-PLANNER_COLORS = {"flc": "tab:blue", "apf": "tab:orange", "optimal": "tab:green", "dwa": "tab:red",
-                  "vfh": "tab:purple", "tangentbug": "tab:brown"}
+from . import _core
+
+#: Each planner's colour in every figure, from the Rust planner registry (one place).
+PLANNER_COLORS = dict(_core.planners())
 
 
 def _plt():

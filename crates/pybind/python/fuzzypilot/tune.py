@@ -33,6 +33,7 @@ import os
 import sys
 import shutil
 import tempfile
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
@@ -44,17 +45,20 @@ import fuzzypilot as fp
 #: Master seeds whose results the docs report: never tuned on.
 HELD_OUT_SEEDS = (0, 2000)
 DEFAULT_VARIABLES = ("obstacle_distance", "obstacle_angle", "heading_change")
-#: The tuned gains of every planner target, as (name, low, high, default); the search is in
-#: their logarithms. Safety radii stay at r_f / 2 (the 20 m gap ruling) and are not tuned.
+#: The tuned gains of every planner target, as (name, low, high); the search is in their
+#: logarithms. Safety radii stay at r_f / 2 (the 20 m gap ruling) and are not tuned.
 GAINS = {
-    "apf": (("k_att", 0.1, 10.0, 1.0), ("k_rep", 10.0, 1000.0, 100.0), ("rho0_m", 10.0, 50.0, 30.0)),
-    "dwa": (("heading_weight", 0.01, 2.0, 0.15), ("speed_weight", 0.05, 10.0, 1.0),
-            ("clearance_weight", 0.05, 10.0, 1.0), ("horizon_s", 1.0, 8.0, 3.0)),
-    "vfh": (("mu_target", 0.5, 50.0, 5.0), ("mu_heading", 0.2, 20.0, 2.0),
-            ("mu_previous", 0.2, 20.0, 2.0), ("threshold_high", 1.5, 20.0, 3.0)),
-    "tangentbug": (("follow_m", 13.0, 40.0, 18.0), ("follow_gain", 0.01, 1.0, 0.1),
-                   ("switch_m", 0.5, 50.0, 5.0), ("leave_m", 0.5, 20.0, 2.0)),
+    "apf": (("k_att", 0.1, 10.0), ("k_rep", 10.0, 1000.0), ("rho0_m", 10.0, 50.0)),
+    "dwa": (("heading_weight", 0.01, 2.0), ("speed_weight", 0.05, 10.0),
+            ("clearance_weight", 0.05, 10.0), ("horizon_s", 1.0, 8.0)),
+    "vfh": (("mu_target", 0.5, 50.0), ("mu_heading", 0.2, 20.0),
+            ("mu_previous", 0.2, 20.0), ("threshold_high", 1.5, 20.0)),
+    "tangentbug": (("follow_m", 13.0, 40.0), ("follow_gain", 0.01, 1.0),
+                   ("switch_m", 0.5, 50.0), ("leave_m", 0.5, 20.0)),
 }
+#: Where each target's search starts unless the config sets a gain: the settings of
+#: examples/local_anchors.toml, read from the one copy the Rust crate holds.
+ANCHORS = tomllib.loads(fp._core.local_anchors())
 TARGETS = ("flc", *GAINS)
 
 
@@ -192,7 +196,6 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
         raise TuneError(f"weights must be three non-negative numbers, got {list(weights)}")
     if not 0 < sigma < 5:
         raise TuneError(f"sigma must be in (0, 5), got {sigma}")
-    import tomllib
 
     base: dict = {}
     if config is not None:
@@ -216,11 +219,11 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
             [np.log(s.gaps() / s.gaps().mean()) for s in specs]))}
         bounds = {n: (v - math.log(4.0), v + math.log(4.0)) for n, v in x0.items()}
     else:
-        g0 = {g: d for g, _, _, d in GAINS[target]}
+        names = [g for g, _, _ in GAINS[target]]
+        g0 = {g: ANCHORS[target][g] for g in names}
         g0.update({k: v for k, v in base.get(target, {}).items() if k in g0})
-        names = [g for g, _, _, _ in GAINS[target]]
         x0 = {g: math.log(g0[g]) for g in names}
-        bounds = {g: (math.log(lo), math.log(hi)) for g, lo, hi, _ in GAINS[target]}
+        bounds = {g: (math.log(lo), math.log(hi)) for g, lo, hi in GAINS[target]}
         for g in names:
             lo, hi = bounds[g]
             x0[g] = min(max(x0[g], lo), hi)
