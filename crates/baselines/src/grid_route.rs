@@ -20,6 +20,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use fuzzypilot_sim::astar::{AStar, Grid8, Length};
 use fuzzypilot_sim::maps::GridMap;
 
 /// An any-angle route on a grid map, in cell units (x right, y up; cell `(i, j)` spans
@@ -56,75 +57,53 @@ pub fn octile_length(map: &GridMap, start: (usize, usize), goal: (usize, usize))
     octile_path(map, start, goal).map(|(len, _)| len)
 }
 
+/// A map's free cells as the grid A* sees them: steps of 1 and √2 towards `goal`.
+struct Octile<'a> {
+    map: &'a GridMap,
+    goal: (usize, usize),
+}
+
+impl Grid8 for Octile<'_> {
+    type Cost = Length;
+    fn size(&self) -> (usize, usize) {
+        (self.map.width, self.map.height)
+    }
+    fn enterable(&self, i: i64, j: i64, _: usize) -> bool {
+        !self.map.is_blocked(i, j)
+    }
+    fn step(&self, _: usize, diagonal: bool) -> Length {
+        Length(if diagonal {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        })
+    }
+    fn heuristic(&self, n: usize, _: usize) -> Length {
+        let (i, j) = (n % self.map.width, n / self.map.width);
+        let (dx, dy) = (
+            i.abs_diff(self.goal.0) as f64,
+            j.abs_diff(self.goal.1) as f64,
+        );
+        Length(dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy))
+    }
+}
+
 /// [`octile_length`] with the path's cells, start first.
 fn octile_path(
     map: &GridMap,
     start: (usize, usize),
     goal: (usize, usize),
 ) -> Option<(f64, Vec<(usize, usize)>)> {
-    let (w, h) = (map.width, map.height);
     if map.is_blocked(start.0 as i64, start.1 as i64)
         || map.is_blocked(goal.0 as i64, goal.1 as i64)
     {
         return None;
     }
-    let idx = |i: usize, j: usize| j * w + i;
-    let oct = |i: usize, j: usize| {
-        let (dx, dy) = (i.abs_diff(goal.0) as f64, j.abs_diff(goal.1) as f64);
-        dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
-    };
-    let mut g = vec![f64::INFINITY; w * h];
-    let mut from = vec![u32::MAX; w * h];
-    let mut heap = BinaryHeap::new();
-    g[idx(start.0, start.1)] = 0.0;
-    heap.push(Entry(oct(start.0, start.1), idx(start.0, start.1) as u32));
-    while let Some(Entry(f, c)) = heap.pop() {
-        let c = c as usize;
-        let (i, j) = (c % w, c / w);
-        if (i, j) == goal {
-            let mut cells = vec![(i, j)];
-            let mut k = c;
-            while from[k] != u32::MAX {
-                k = from[k] as usize;
-                cells.push((k % w, k / w));
-            }
-            cells.reverse();
-            return Some((g[c], cells));
-        }
-        if f > g[c] + oct(i, j) + 1e-9 {
-            continue; // a stale entry
-        }
-        for (di, dj) in [
-            (1i64, 0i64),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ] {
-            let (ni, nj) = (i as i64 + di, j as i64 + dj);
-            if map.is_blocked(ni, nj) {
-                continue;
-            }
-            let diag = di != 0 && dj != 0;
-            if diag
-                && (map.is_blocked(i as i64 + di, j as i64)
-                    || map.is_blocked(i as i64, j as i64 + dj))
-            {
-                continue;
-            }
-            let n = idx(ni as usize, nj as usize);
-            let ng = g[c] + if diag { std::f64::consts::SQRT_2 } else { 1.0 };
-            if ng < g[n] {
-                g[n] = ng;
-                from[n] = c as u32;
-                heap.push(Entry(ng + oct(ni as usize, nj as usize), n as u32));
-            }
-        }
-    }
-    None
+    let w = map.width;
+    let grid = Octile { map, goal };
+    let (len, cells) =
+        AStar::new(w * map.height).search(&grid, start.1 * w + start.0, goal.1 * w + goal.0)?;
+    Some((len.0, cells.into_iter().map(|c| (c % w, c / w)).collect()))
 }
 
 /// Is the segment between two points in doubled cell coordinates free (see the module docs)?

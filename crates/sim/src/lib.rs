@@ -23,6 +23,7 @@
 //! assert!(r.distance_m > 390.0); // it went around the block, not through it
 //! ```
 
+pub mod astar;
 mod dynamics;
 mod error;
 mod failure;

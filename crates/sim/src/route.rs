@@ -18,11 +18,9 @@
 //! the length of the rest of the route. Everything is integer or a fixed sequence of floating
 //! operations, so flights stay deterministic.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use serde::{Deserialize, Serialize};
 
+use crate::astar::{AStar, Grid8};
 use crate::error::SimError;
 use crate::grid::{all_cells_on_segment, cell_center, for_each_cell_on_segment};
 use crate::math::Point;
@@ -106,14 +104,10 @@ struct Coarse {
     k: u8,
     /// Memory obstacle cells read so far.
     seen: usize,
-    g: Vec<u32>,
-    parent: Vec<u32>,
-    visit: Vec<u32>,
-    search: u32,
+    astar: AStar<u32>,
     /// Cells of the current route (stamped with `route_id`).
     on_route: Vec<u32>,
     route_id: u32,
-    heap: BinaryHeap<Reverse<(u32, u32, u32)>>,
 }
 
 impl Coarse {
@@ -134,14 +128,10 @@ impl Coarse {
             near: vec![k + 1; n],
             k,
             seen: 0,
-            g: vec![0; n],
-            parent: vec![0; n],
-            visit: vec![0; n],
-            search: 0,
+            astar: AStar::new(n),
             on_route: vec![0; n],
             // Above every stamp, so that no cell is on a route before the first one.
             route_id: 1,
-            heap: BinaryHeap::new(),
         }
     }
 
@@ -191,79 +181,12 @@ impl Coarse {
         }
     }
 
-    fn heuristic(&self, a: usize, b: usize) -> u32 {
-        let dx = (a % self.w).abs_diff(b % self.w) as u32;
-        let dy = (a / self.w).abs_diff(b / self.w) as u32;
-        DIAGONAL * dx.min(dy) + STRAIGHT * (dx.max(dy) - dx.min(dy))
-    }
-
     /// A* from `s` to `t`: the cells of the cheapest route, start first, or None.
     fn search(&mut self, s: usize, t: usize) -> Option<Vec<usize>> {
-        self.search += 1;
-        let id = self.search;
-        self.heap.clear();
-        self.g[s] = 0;
-        self.visit[s] = id;
-        let h0 = self.heuristic(s, t);
-        self.heap.push(Reverse((h0, h0, s as u32)));
-        let (w, h) = (self.w as i64, self.h as i64);
-        while let Some(Reverse((f, hc, c))) = self.heap.pop() {
-            let c = c as usize;
-            // An entry left behind by a cheaper one. The heuristic is consistent (octile, every
-            // cost weight at least 1), so a cell's first current entry is final: nothing needs
-            // marking closed.
-            if f > self.g[c] + hc {
-                continue;
-            }
-            if c == t {
-                let mut cells = vec![t];
-                let mut x = t;
-                while x != s {
-                    x = self.parent[x] as usize;
-                    cells.push(x);
-                }
-                cells.reverse();
-                return Some(cells);
-            }
-            let (ci, cj) = ((c % self.w) as i64, (c / self.w) as i64);
-            let free = |i: i64, j: i64, me: &Coarse| {
-                i >= 0 && j >= 0 && i < w && j < h && {
-                    let n = (j * w + i) as usize;
-                    me.near[n] != 0 || n == t
-                }
-            };
-            for (di, dj) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                let (ni, nj) = (ci + di, cj + dj);
-                if !free(ni, nj, self) {
-                    continue;
-                }
-                let diagonal = di != 0 && dj != 0;
-                // No squeezing between two blocked cells that touch at a corner.
-                if diagonal && !(free(ci + di, cj, self) && free(ci, cj + dj, self)) {
-                    continue;
-                }
-                let n = (nj * w + ni) as usize;
-                let step = if diagonal { DIAGONAL } else { STRAIGHT };
-                let ng = self.g[c] + step * self.weight(n);
-                if self.visit[n] != id || ng < self.g[n] {
-                    self.visit[n] = id;
-                    self.g[n] = ng;
-                    self.parent[n] = c as u32;
-                    let hn = self.heuristic(n, t);
-                    self.heap.push(Reverse((ng + hn, hn, n as u32)));
-                }
-            }
-        }
-        None
+        let mut astar = std::mem::take(&mut self.astar);
+        let found = astar.search(&*self, s, t).map(|(_, cells)| cells);
+        self.astar = astar;
+        found
     }
 
     /// Does the segment a-b cross no cell nearer than `min_near` to an obstacle? `min_near`
@@ -349,6 +272,29 @@ impl Coarse {
             );
             a = b;
         }
+    }
+}
+
+/// The planning grid as A* sees it: blocked cells (and the grid's outside) cannot be
+/// entered, except the target; a cell costs more the nearer it lies to a blocked one.
+impl Grid8 for Coarse {
+    type Cost = u32;
+    fn size(&self) -> (usize, usize) {
+        (self.w, self.h)
+    }
+    fn enterable(&self, i: i64, j: i64, target: usize) -> bool {
+        i >= 0 && j >= 0 && (i as usize) < self.w && (j as usize) < self.h && {
+            let n = j as usize * self.w + i as usize;
+            self.near[n] != 0 || n == target
+        }
+    }
+    fn step(&self, n: usize, diagonal: bool) -> u32 {
+        (if diagonal { DIAGONAL } else { STRAIGHT }) * self.weight(n)
+    }
+    fn heuristic(&self, a: usize, b: usize) -> u32 {
+        let dx = (a % self.w).abs_diff(b % self.w) as u32;
+        let dy = (a / self.w).abs_diff(b / self.w) as u32;
+        DIAGONAL * dx.min(dy) + STRAIGHT * (dx.max(dy) - dx.min(dy))
     }
 }
 
