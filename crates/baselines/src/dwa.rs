@@ -18,7 +18,7 @@ use fuzzypilot_sim::math::{Point, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_in_range};
 use serde::{Deserialize, Serialize};
 
-use crate::require_count;
+use fuzzypilot_sim::require_count;
 
 /// DWA settings (`[dwa]`). The defaults of the four tuned settings come from CMA-ES on the
 /// tuning seed (`python -m fuzzypilot.tune --target dwa --trials 200 --runs 50 --seed 1000`,

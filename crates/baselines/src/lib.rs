@@ -52,20 +52,3 @@ pub use map_error::MapError;
 pub use tangentbug::{TangentBugConfig, TangentBugPlanner};
 pub use vfh::{VfhConfig, VfhPlanner};
 pub use visibility::{FreeSpace, OptimalError, OptimalPath, optimal_path};
-
-/// Checks that a count setting lies in `[lo, hi]`; the error names the key.
-pub(crate) fn require_count(
-    section: &str,
-    name: &str,
-    v: usize,
-    lo: usize,
-    hi: usize,
-) -> Result<(), fuzzypilot_sim::SimError> {
-    if (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(fuzzypilot_sim::SimError::Params(format!(
-            "{section}: {name} must be between {lo} and {hi}, got {v}"
-        )))
-    }
-}

@@ -27,7 +27,7 @@ use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, requi
 use serde::{Deserialize, Serialize};
 
 use crate::local_map::PointMemory;
-use crate::require_count;
+use fuzzypilot_sim::require_count;
 
 /// VFH+ settings (`[vfh]`). The sector width and the wide-valley width are Ulrich and
 /// Borenstein's; the three cost weights and `threshold_high` come from CMA-ES on the tuning

@@ -3,34 +3,34 @@
 use crate::defuzz::{self, PlScratch, PlTable};
 use crate::error::FisError;
 use crate::fast::FastRules;
-use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis, WeightedKind};
+use crate::model::{DEFAULT_RESOLUTION, Defuzzifier, Fis};
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::quadrature;
-use crate::rule::{CompiledRule, Names, Node, parse_rule};
+use crate::rule::{CompiledRule, Node};
 use crate::sampled;
-use crate::term::{self, Shape, Term};
+use crate::term::{self, Shape};
 
 /// A fuzzy inference system compiled for evaluation: names resolved to indices, operators
 /// checked. Immutable and `Send + Sync`: share one engine between threads and give each
 /// thread its own [`Workspace`].
 #[derive(Debug, Clone)]
 pub struct Engine {
-    fis: Fis,
+    pub(crate) fis: Fis,
     pub(crate) input_offsets: Vec<usize>,
-    n_input_terms: usize,
+    pub(crate) n_input_terms: usize,
     /// Every input term in the compact form of the hot path, flat (see `input_offsets`).
-    input_terms: Vec<InputTerm>,
+    pub(crate) input_terms: Vec<InputTerm>,
     pub(crate) rules: Vec<CompiledRule>,
-    rule_block: Vec<usize>,
-    blocks: Vec<BlockOps>,
+    pub(crate) rule_block: Vec<usize>,
+    pub(crate) blocks: Vec<BlockOps>,
     /// Per output: can the aggregate be integrated exactly?
-    exact: Vec<bool>,
+    pub(crate) exact: Vec<bool>,
     /// Per exact output: its terms' straight pieces.
-    tables: Vec<Option<PlTable>>,
+    pub(crate) tables: Vec<Option<PlTable>>,
     /// Start of each output's terms in the flat level table (and the total at the end).
-    level_off: Vec<usize>,
+    pub(crate) level_off: Vec<usize>,
     /// The compact form of every rule, when all are plain conjunctions into exact outputs.
-    fast_rules: Option<FastRules>,
+    pub(crate) fast_rules: Option<FastRules>,
 }
 
 /// How an evaluation integrates.
@@ -62,7 +62,7 @@ impl Mode {
 /// evaluated inline with the same formula as [`Term::membership`]. A triangle `a b c` is the
 /// trapezoid `a b b c`: fuzzylite's two formulas give the same bits for it at every `x`.
 #[derive(Debug, Clone, Copy)]
-enum InputTerm {
+pub(crate) enum InputTerm {
     Trapezoid {
         a: f64,
         b: f64,
@@ -75,10 +75,10 @@ enum InputTerm {
 }
 
 #[derive(Debug, Clone, Copy)]
-struct BlockOps {
-    conjunction: Option<TNorm>,
-    disjunction: Option<SNorm>,
-    implication: Option<TNorm>,
+pub(crate) struct BlockOps {
+    pub(crate) conjunction: Option<TNorm>,
+    pub(crate) disjunction: Option<SNorm>,
+    pub(crate) implication: Option<TNorm>,
 }
 
 /// One consequent term activated by a rule.
@@ -121,405 +121,7 @@ impl Workspace {
     }
 }
 
-struct Resolver<'a>(&'a Fis, &'a [usize]);
-
-impl Names for Resolver<'_> {
-    fn input(&self, name: &str) -> Option<usize> {
-        self.0.inputs.iter().position(|v| v.name == name)
-    }
-    fn input_term(&self, input: usize, name: &str) -> Option<usize> {
-        self.0.inputs[input]
-            .terms
-            .iter()
-            .position(|t| t.name == name)
-            .map(|k| self.1[input] + k)
-    }
-    fn output(&self, name: &str) -> Option<usize> {
-        self.0.outputs.iter().position(|v| v.name == name)
-    }
-    fn output_term(&self, output: usize, name: &str) -> Option<usize> {
-        self.0.outputs[output]
-            .terms
-            .iter()
-            .position(|t| t.name == name)
-    }
-}
-
-fn check_range(kind: &str, name: &str, min: f64, max: f64) -> Result<(), FisError> {
-    if !(min.is_finite() && max.is_finite()) {
-        return Err(FisError::Invalid(format!(
-            "{kind} `{name}`: range must be finite, got [{min}, {max}]"
-        )));
-    }
-    if min >= max {
-        return Err(FisError::Invalid(format!(
-            "{kind} `{name}`: reversed or empty range [{min}, {max}] (min must be below max)"
-        )));
-    }
-    Ok(())
-}
-
-/// Binds every `Function` term's formula to the slots `[x, inputs..., outputs...]` that the
-/// weighted defuzzifiers pass it; a Function term elsewhere, or a formula naming something
-/// that is not a variable (or `x`), is an error.
-fn bind_functions(fis: &mut Fis) -> Result<(), FisError> {
-    let names: Vec<String> = fis
-        .inputs
-        .iter()
-        .map(|v| v.name.clone())
-        .chain(fis.outputs.iter().map(|v| v.name.clone()))
-        .collect();
-    for v in &fis.inputs {
-        if let Some(t) = v
-            .terms
-            .iter()
-            .find(|t| matches!(t.shape, Shape::Function { .. }))
-        {
-            return Err(FisError::Invalid(format!(
-                "input variable `{}`, term `{}`: Function terms are supported in weighted (Takagi-Sugeno) outputs only",
-                v.name, t.name
-            )));
-        }
-    }
-    for v in &mut fis.outputs {
-        let weighted = v.defuzzifier.is_weighted();
-        for t in &mut v.terms {
-            if let Shape::Function { formula } = &mut t.shape {
-                if !weighted {
-                    return Err(FisError::Invalid(format!(
-                        "output variable `{}`, term `{}`: Function terms are supported in weighted (Takagi-Sugeno) outputs only",
-                        v.name, t.name
-                    )));
-                }
-                formula
-                    .bind(|n| {
-                        if n == "x" {
-                            Some(0)
-                        } else {
-                            names.iter().position(|m| m == n).map(|k| 1 + k)
-                        }
-                    })
-                    .map_err(|e| {
-                        FisError::Invalid(format!(
-                            "output variable `{}`, term `{}`: {e} (a formula may name x and the variables)",
-                            v.name, t.name
-                        ))
-                    })?;
-            }
-        }
-    }
-    Ok(())
-}
-
-fn check_terms(kind: &str, name: &str, terms: &[Term]) -> Result<(), FisError> {
-    // Duplicate names are allowed, as in fuzzylite (MATLAB exports have them): rules name
-    // the first term of that name.
-    for t in terms {
-        if t.name.is_empty() || t.name.contains(char::is_whitespace) {
-            return Err(FisError::Invalid(format!(
-                "{kind} `{name}`: term name `{}` must be one word",
-                t.name
-            )));
-        }
-        let p = t.shape.params();
-        if p.iter().any(|v| v.is_nan()) || t.height.is_nan() {
-            return Err(FisError::Invalid(format!(
-                "{kind} `{name}`, term `{}`: NaN parameter",
-                t.name
-            )));
-        }
-        let bad_order = match t.shape {
-            Shape::Triangle { a, b, c } => !(a <= b && b <= c),
-            Shape::Trapezoid { a, b, c, d } => !(a <= b && b <= c && c <= d),
-            Shape::Rectangle { start, end } => start > end,
-            _ => false,
-        };
-        if bad_order {
-            return Err(FisError::Invalid(format!(
-                "{kind} `{name}`, term `{}`: {} vertices must be in increasing order, got {:?}",
-                t.name,
-                t.type_name(),
-                p
-            )));
-        }
-        let zero_width = match t.shape {
-            Shape::Gaussian { sd, .. } => sd == 0.0,
-            Shape::GaussianProduct { sd_a, sd_b, .. } => sd_a == 0.0 || sd_b == 0.0,
-            Shape::Bell { width, .. }
-            | Shape::Cosine { width, .. }
-            | Shape::Spike { width, .. } => width == 0.0,
-            _ => false,
-        };
-        if zero_width {
-            return Err(FisError::Invalid(format!(
-                "{kind} `{name}`, term `{}`: width or standard deviation must be non-zero",
-                t.name
-            )));
-        }
-        if let Shape::Discrete { xy } = &t.shape
-            && xy.is_empty()
-        {
-            return Err(FisError::Invalid(format!(
-                "{kind} `{name}`, term `{}`: Discrete needs points",
-                t.name
-            )));
-        }
-    }
-    Ok(())
-}
-
 impl Engine {
-    /// Compiles a description, checking ranges, terms, operators and every rule.
-    ///
-    /// ```
-    /// use fuzzypilot_fuzzy::{Engine, fll};
-    /// let fis = fll::parse_str(
-    ///     "Engine: tip
-    /// InputVariable: service
-    ///   range: 0 10
-    ///   term: poor Triangle 0 0 5
-    ///   term: good Triangle 5 10 10
-    /// OutputVariable: tip
-    ///   range: 0 30
-    ///   aggregation: Maximum
-    ///   defuzzifier: Centroid 100
-    ///   term: low Triangle 0 0 15
-    ///   term: high Triangle 15 30 30
-    /// RuleBlock: rules
-    ///   conjunction: Minimum
-    ///   implication: Minimum
-    ///   rule: if service is poor then tip is low
-    ///   rule: if service is good then tip is high
-    /// ", "<doc>").unwrap();
-    /// let engine = Engine::new(fis).unwrap();
-    /// let mut ws = engine.workspace();
-    /// let mut out = [0.0];
-    /// engine.evaluate(&[10.0], &mut ws, &mut out).unwrap();
-    /// assert!((out[0] - 25.0).abs() < 1e-12); // centroid of the right triangle 15-30-30
-    /// ```
-    pub fn new(mut fis: Fis) -> Result<Engine, FisError> {
-        bind_functions(&mut fis)?;
-        if fis.inputs.is_empty() && fis.outputs.is_empty() {
-            return Err(FisError::Invalid("the system has no variables".into()));
-        }
-        let mut names: Vec<&str> = Vec::new();
-        for n in fis
-            .inputs
-            .iter()
-            .map(|v| &v.name)
-            .chain(fis.outputs.iter().map(|v| &v.name))
-        {
-            if n.is_empty() || n.contains(char::is_whitespace) {
-                return Err(FisError::Invalid(format!(
-                    "variable name `{n}` must be one word"
-                )));
-            }
-            if names.contains(&n.as_str()) {
-                return Err(FisError::Invalid(format!("duplicate variable name `{n}`")));
-            }
-            names.push(n);
-        }
-        let mut input_offsets = Vec::with_capacity(fis.inputs.len());
-        let mut n = 0;
-        for v in &fis.inputs {
-            check_range("input variable", &v.name, v.min, v.max)?;
-            check_terms("input variable", &v.name, &v.terms)?;
-            if let Some(t) = v
-                .terms
-                .iter()
-                .find(|t| matches!(t.shape, Shape::Constant { .. } | Shape::Linear { .. }))
-            {
-                return Err(FisError::Invalid(format!(
-                    "input variable `{}`, term `{}`: {} terms are only for Takagi-Sugeno outputs",
-                    v.name,
-                    t.name,
-                    t.type_name()
-                )));
-            }
-            input_offsets.push(n);
-            n += v.terms.len();
-        }
-        for v in &fis.outputs {
-            // A weighted output never integrates over its range, so an empty one (MATLAB's
-            // [0 0] for Sugeno outputs) is allowed there.
-            if !(v.defuzzifier.is_weighted() && v.min == v.max && v.min.is_finite()) {
-                check_range("output variable", &v.name, v.min, v.max)?;
-            }
-            check_terms("output variable", &v.name, &v.terms)?;
-            if v.defuzzifier.is_weighted() {
-                let kind = v.defuzzifier.weighted_kind();
-                if let Some(t) = v.terms.iter().find(|t| {
-                    let ts = matches!(
-                        t.shape,
-                        Shape::Constant { .. } | Shape::Linear { .. } | Shape::Function { .. }
-                    );
-                    let tsukamoto = sampled::is_monotonic(&t.shape);
-                    match kind {
-                        Some(WeightedKind::TakagiSugeno) => !ts,
-                        Some(WeightedKind::Tsukamoto) => !tsukamoto,
-                        _ => !(ts || tsukamoto),
-                    }
-                }) {
-                    return Err(FisError::Invalid(format!(
-                        "output variable `{}`, term `{}`: {} needs Constant or Linear terms (Takagi-Sugeno) or monotonic ones: Ramp, Sigmoid, SShape, ZShape, Concave (Tsukamoto); got {}",
-                        v.name,
-                        t.name,
-                        v.defuzzifier.name(),
-                        t.type_name()
-                    )));
-                }
-            } else {
-                if v.aggregation.is_none() {
-                    return Err(FisError::Invalid(format!(
-                        "output variable `{}`: {} needs an aggregation S-norm",
-                        v.name,
-                        v.defuzzifier.name()
-                    )));
-                }
-                if let Some(t) = v
-                    .terms
-                    .iter()
-                    .find(|t| matches!(t.shape, Shape::Linear { .. }))
-                {
-                    return Err(FisError::Invalid(format!(
-                        "output variable `{}`, term `{}`: Linear terms need WeightedAverage or WeightedSum",
-                        v.name, t.name
-                    )));
-                }
-                if v.defuzzifier.resolution() == Some(0) {
-                    return Err(FisError::Invalid(format!(
-                        "output variable `{}`: resolution must be positive",
-                        v.name
-                    )));
-                }
-            }
-            for t in &v.terms {
-                if let Shape::Linear { coefficients } = &t.shape
-                    && coefficients.len() != fis.inputs.len() + 1
-                {
-                    return Err(FisError::Invalid(format!(
-                        "output variable `{}`, term `{}`: Linear needs {} coefficients (one per input and a constant), got {}",
-                        v.name,
-                        t.name,
-                        fis.inputs.len() + 1,
-                        coefficients.len()
-                    )));
-                }
-            }
-        }
-        let input_terms = fis
-            .inputs
-            .iter()
-            .flat_map(|v| v.terms.iter().enumerate())
-            .map(|(k, t)| match t.shape {
-                Shape::Triangle { a, b, c } => InputTerm::Trapezoid {
-                    a,
-                    b,
-                    c: b,
-                    d: c,
-                    height: t.height,
-                },
-                Shape::Trapezoid { a, b, c, d } => InputTerm::Trapezoid {
-                    a,
-                    b,
-                    c,
-                    d,
-                    height: t.height,
-                },
-                _ => InputTerm::Other(k),
-            })
-            .collect();
-        let resolver = Resolver(&fis, &input_offsets);
-        let mut rules = Vec::new();
-        let mut rule_block = Vec::new();
-        let mut blocks = Vec::new();
-        for (b, block) in fis.rule_blocks.iter().enumerate() {
-            let ops = BlockOps {
-                conjunction: block.conjunction,
-                disjunction: block.disjunction,
-                implication: block.implication,
-            };
-            for (i, text) in block.rules.iter().enumerate() {
-                let err = |reason: String| FisError::Rule {
-                    block: block.name.clone(),
-                    index: i + 1,
-                    text: text.clone(),
-                    reason,
-                };
-                let r = parse_rule(text, &resolver).map_err(err)?;
-                if r.postfix.iter().any(|n| matches!(n, Node::And)) && ops.conjunction.is_none() {
-                    return Err(err(
-                        "uses `and` but the rule block has no conjunction".into()
-                    ));
-                }
-                if r.postfix.iter().any(|n| matches!(n, Node::Or)) && ops.disjunction.is_none() {
-                    return Err(err("uses `or` but the rule block has no disjunction".into()));
-                }
-                for c in &r.consequents {
-                    let o = &fis.outputs[c.output];
-                    if !o.defuzzifier.is_weighted() && ops.implication.is_none() {
-                        return Err(err(format!(
-                            "output `{}` is Mamdani but the rule block has no implication",
-                            o.name
-                        )));
-                    }
-                }
-                rules.push(r);
-                rule_block.push(b);
-            }
-            blocks.push(ops);
-        }
-        let exact: Vec<bool> = (0..fis.outputs.len())
-            .map(|o| {
-                let v = &fis.outputs[o];
-                v.aggregation == Some(SNorm::Maximum)
-                    && v.terms.iter().all(Term::is_piecewise_linear)
-                    && rules.iter().zip(&rule_block).all(|(r, &b)| {
-                        r.consequents.iter().filter(|c| c.output == o).all(|c| {
-                            c.hedges.is_empty()
-                                && matches!(
-                                    blocks[b].implication,
-                                    Some(TNorm::Minimum | TNorm::AlgebraicProduct)
-                                )
-                        })
-                    })
-            })
-            .collect();
-        let tables = fis
-            .outputs
-            .iter()
-            .zip(&exact)
-            .map(|(v, &e)| e.then(|| PlTable::new(&v.terms, v.min, v.max)))
-            .collect();
-        let mut level_off = vec![0];
-        for v in &fis.outputs {
-            level_off.push(level_off.last().copied().unwrap_or(0) + v.terms.len());
-        }
-        let fast_rules = FastRules::compile(
-            &rules,
-            |r| blocks[rule_block[r]].conjunction.unwrap_or(TNorm::Minimum),
-            |r| blocks[rule_block[r]].implication == Some(TNorm::AlgebraicProduct),
-            |o, t| exact[o].then(|| level_off[o] + t),
-            n,
-            fis.inputs
-                .iter()
-                .all(|v| v.terms.iter().all(Term::is_nonnegative)),
-        );
-        Ok(Engine {
-            fis,
-            input_offsets,
-            n_input_terms: n,
-            input_terms,
-            rules,
-            rule_block,
-            blocks,
-            exact,
-            tables,
-            level_off,
-            fast_rules,
-        })
-    }
-
     /// The description this engine was compiled from.
     pub fn fis(&self) -> &Fis {
         &self.fis

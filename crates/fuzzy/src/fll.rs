@@ -180,16 +180,6 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
         if !seen_engine && !matches!(section, Section::Input | Section::Output | Section::Block) {
             return Err(err(format!("expected `Engine:` before `{key}`")));
         }
-        let range = |v: &str| -> Result<(f64, f64), String> {
-            let p: Vec<&str> = v.split_whitespace().collect();
-            match p.as_slice() {
-                [a, b] => Ok((
-                    num(a).ok_or(format!("range `{a}` is not a number"))?,
-                    num(b).ok_or(format!("range `{b}` is not a number"))?,
-                )),
-                _ => Err(format!("`range` takes two numbers, found `{v}`")),
-            }
-        };
         match section {
             Section::None => match key {
                 "description" => fis.description = value.to_string(),
@@ -197,117 +187,15 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
             },
             Section::Input => {
                 let v = fis.inputs.last_mut().expect("section implies a variable");
-                match key {
-                    "description" => {}
-                    "enabled" => {
-                        if !parse_bool(value).map_err(err)? {
-                            return Err(err(format!(
-                                "input variable `{}` is disabled; disabled variables are not supported",
-                                v.name
-                            )));
-                        }
-                    }
-                    "range" => (v.min, v.max) = range(value).map_err(err)?,
-                    "lock-range" => v.lock_range = parse_bool(value).map_err(err)?,
-                    "term" => v.terms.push(parse_term(value).map_err(err)?),
-                    _ => return Err(err(format!("unknown input variable key `{key}`"))),
-                }
+                input_key(v, key, value).map_err(err)?;
             }
             Section::Output => {
                 let v = fis.outputs.last_mut().expect("section implies a variable");
-                match key {
-                    "description" => {}
-                    "enabled" => {
-                        if !parse_bool(value).map_err(err)? {
-                            return Err(err(format!(
-                                "output variable `{}` is disabled; disabled variables are not supported",
-                                v.name
-                            )));
-                        }
-                    }
-                    "range" => (v.min, v.max) = range(value).map_err(err)?,
-                    "lock-range" => v.lock_range = parse_bool(value).map_err(err)?,
-                    "aggregation" | "accumulation" => {
-                        v.aggregation = parse_snorm(value).map_err(err)?
-                    }
-                    "defuzzifier" => {
-                        let mut it = value.split_whitespace();
-                        let name = it.next().unwrap_or("none");
-                        let weighted = matches!(name, "WeightedAverage" | "WeightedSum");
-                        // Integral defuzzifiers take a resolution; weighted ones a type.
-                        let arg = it.next();
-                        let (res, kind) = match arg {
-                            None => (None, None),
-                            Some(k) if weighted => (
-                                None,
-                                Some(WeightedKind::parse(k).ok_or_else(|| {
-                                    err(format!("weighted defuzzifier type `{k}` is not Automatic, TakagiSugeno or Tsukamoto"))
-                                })?),
-                            ),
-                            Some(r) => (
-                                Some(r.parse::<u32>().map_err(|_| {
-                                    err(format!("resolution `{r}` is not a positive integer"))
-                                })?),
-                                None,
-                            ),
-                        };
-                        if let Some(extra) = it.next() {
-                            return Err(err(format!("unexpected `{extra}` after the defuzzifier")));
-                        }
-                        if name == "none" {
-                            return Err(err(format!(
-                                "output variable `{}` needs a defuzzifier",
-                                v.name
-                            )));
-                        }
-                        v.defuzzifier = Defuzzifier::from_name(name, res).ok_or_else(|| {
-                            err(format!("unknown defuzzifier `{name}` (expected Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum, WeightedAverage or WeightedSum)"))
-                        })?;
-                        v.defuzzifier = match v.defuzzifier {
-                            Defuzzifier::WeightedAverage { .. } => {
-                                Defuzzifier::WeightedAverage { kind }
-                            }
-                            Defuzzifier::WeightedSum { .. } => Defuzzifier::WeightedSum { kind },
-                            d => d,
-                        };
-                    }
-                    "default" => {
-                        let d = num(value)
-                            .ok_or_else(|| err(format!("default `{value}` is not a number")))?;
-                        v.default = if d.is_nan() { None } else { Some(d) };
-                    }
-                    "lock-previous" | "lock-valid" => {
-                        v.lock_previous = parse_bool(value).map_err(err)?
-                    }
-                    "term" => v.terms.push(parse_term(value).map_err(err)?),
-                    _ => return Err(err(format!("unknown output variable key `{key}`"))),
-                }
+                output_key(v, key, value).map_err(err)?;
             }
             Section::Block => {
                 let b = fis.rule_blocks.last_mut().expect("section implies a block");
-                match key {
-                    "description" => {}
-                    "enabled" => {
-                        if !parse_bool(value).map_err(err)? {
-                            return Err(err(format!(
-                                "rule block `{}` is disabled; disabled blocks are not supported",
-                                b.name
-                            )));
-                        }
-                    }
-                    "conjunction" => b.conjunction = parse_tnorm(value).map_err(err)?,
-                    "disjunction" => b.disjunction = parse_snorm(value).map_err(err)?,
-                    "implication" => b.implication = parse_tnorm(value).map_err(err)?,
-                    "activation" => {
-                        if value != "General" && value != "none" && !value.is_empty() {
-                            return Err(err(format!(
-                                "activation `{value}` is not supported (only General)"
-                            )));
-                        }
-                    }
-                    "rule" => b.rules.push(value.to_string()),
-                    _ => return Err(err(format!("unknown rule block key `{key}`"))),
-                }
+                block_key(b, key, value).map_err(err)?;
             }
         }
     }
@@ -319,6 +207,117 @@ pub fn parse_str(text: &str, file: &str) -> Result<Fis, FisError> {
         });
     }
     Ok(fis)
+}
+
+fn range(v: &str) -> Result<(f64, f64), String> {
+    let p: Vec<&str> = v.split_whitespace().collect();
+    match p.as_slice() {
+        [a, b] => Ok((
+            num(a).ok_or(format!("range `{a}` is not a number"))?,
+            num(b).ok_or(format!("range `{b}` is not a number"))?,
+        )),
+        _ => Err(format!("`range` takes two numbers, found `{v}`")),
+    }
+}
+
+/// `enabled: false` is refused: disabled `kinds` (variables, blocks) are not supported.
+fn enabled(value: &str, what: String, kinds: &str) -> Result<(), String> {
+    match parse_bool(value)? {
+        true => Ok(()),
+        false => Err(format!(
+            "{what} is disabled; disabled {kinds} are not supported"
+        )),
+    }
+}
+
+fn input_key(v: &mut InputVariable, key: &str, value: &str) -> Result<(), String> {
+    match key {
+        "description" => {}
+        "enabled" => enabled(value, format!("input variable `{}`", v.name), "variables")?,
+        "range" => (v.min, v.max) = range(value)?,
+        "lock-range" => v.lock_range = parse_bool(value)?,
+        "term" => v.terms.push(parse_term(value)?),
+        _ => return Err(format!("unknown input variable key `{key}`")),
+    }
+    Ok(())
+}
+
+fn output_key(v: &mut OutputVariable, key: &str, value: &str) -> Result<(), String> {
+    match key {
+        "description" => {}
+        "enabled" => enabled(value, format!("output variable `{}`", v.name), "variables")?,
+        "range" => (v.min, v.max) = range(value)?,
+        "lock-range" => v.lock_range = parse_bool(value)?,
+        "aggregation" | "accumulation" => v.aggregation = parse_snorm(value)?,
+        "defuzzifier" => v.defuzzifier = defuzzifier(&v.name, value)?,
+        "default" => {
+            let d = num(value).ok_or_else(|| format!("default `{value}` is not a number"))?;
+            v.default = if d.is_nan() { None } else { Some(d) };
+        }
+        "lock-previous" | "lock-valid" => v.lock_previous = parse_bool(value)?,
+        "term" => v.terms.push(parse_term(value)?),
+        _ => return Err(format!("unknown output variable key `{key}`")),
+    }
+    Ok(())
+}
+
+/// `Name [resolution]` for integral defuzzifiers, `Name [type]` for weighted ones.
+fn defuzzifier(variable: &str, value: &str) -> Result<Defuzzifier, String> {
+    let mut it = value.split_whitespace();
+    let name = it.next().unwrap_or("none");
+    let weighted = matches!(name, "WeightedAverage" | "WeightedSum");
+    let (res, kind) = match it.next() {
+        None => (None, None),
+        Some(k) if weighted => (
+            None,
+            Some(WeightedKind::parse(k).ok_or_else(|| {
+                format!(
+                    "weighted defuzzifier type `{k}` is not Automatic, TakagiSugeno or Tsukamoto"
+                )
+            })?),
+        ),
+        Some(r) => (
+            Some(
+                r.parse::<u32>()
+                    .map_err(|_| format!("resolution `{r}` is not a positive integer"))?,
+            ),
+            None,
+        ),
+    };
+    if let Some(extra) = it.next() {
+        return Err(format!("unexpected `{extra}` after the defuzzifier"));
+    }
+    if name == "none" {
+        return Err(format!("output variable `{variable}` needs a defuzzifier"));
+    }
+    let d = Defuzzifier::from_name(name, res).ok_or_else(|| {
+        format!("unknown defuzzifier `{name}` (expected Centroid, Bisector, MeanOfMaximum, SmallestOfMaximum, LargestOfMaximum, WeightedAverage or WeightedSum)")
+    })?;
+    Ok(match d {
+        Defuzzifier::WeightedAverage { .. } => Defuzzifier::WeightedAverage { kind },
+        Defuzzifier::WeightedSum { .. } => Defuzzifier::WeightedSum { kind },
+        d => d,
+    })
+}
+
+fn block_key(b: &mut RuleBlock, key: &str, value: &str) -> Result<(), String> {
+    match key {
+        "description" => {}
+        "enabled" => enabled(value, format!("rule block `{}`", b.name), "blocks")?,
+        "conjunction" => b.conjunction = parse_tnorm(value)?,
+        "disjunction" => b.disjunction = parse_snorm(value)?,
+        "implication" => b.implication = parse_tnorm(value)?,
+        "activation" => {
+            if value != "General" && value != "none" && !value.is_empty() {
+                return Err(format!(
+                    "activation `{value}` is not supported (only General)"
+                ));
+            }
+        }
+        "rule" => b.rules.push(value.to_string()),
+        _ => return Err(format!("unknown rule block key `{key}`")),
+    }
+    Ok(())
 }
 
 fn opt_name<T>(v: Option<T>, f: impl Fn(T) -> &'static str) -> &'static str {

@@ -73,6 +73,208 @@ pub enum Shape {
     Function { formula: Formula },
 }
 
+/// A shape of a fixed number of parameters: fuzzylite's class name, how to build it from
+/// its parameters in fuzzylite's order, and its MATLAB `.fis` name with the parameter order
+/// there. The one table the FLL and `.fis` readers and the `.fis` writer share.
+pub(crate) struct ShapeSpec {
+    /// fuzzylite's class name.
+    pub name: &'static str,
+    /// The shape from its parameters in fuzzylite's order ([`Shape::params`]'s).
+    pub build: fn(&[f64]) -> Shape,
+    /// The `.fis` type (MATLAB's, or fuzzylite's extension for shapes MATLAB lacks).
+    pub matlab: &'static str,
+    /// `matlab_order[k]`: the position in fuzzylite's order of MATLAB's k-th parameter.
+    pub matlab_order: &'static [usize],
+}
+
+impl ShapeSpec {
+    /// The spec of fuzzylite's class `name`.
+    pub fn named(name: &str) -> Option<&'static ShapeSpec> {
+        SHAPES.iter().find(|s| s.name == name)
+    }
+
+    /// The spec of the `.fis` type `matlab`.
+    pub fn of_matlab(matlab: &str) -> Option<&'static ShapeSpec> {
+        SHAPES.iter().find(|s| s.matlab == matlab)
+    }
+
+    /// The number of parameters.
+    pub fn arity(&self) -> usize {
+        self.matlab_order.len()
+    }
+}
+
+const IN_ORDER_2: &[usize] = &[0, 1];
+const IN_ORDER_4: &[usize] = &[0, 1, 2, 3];
+/// MATLAB's sigmoid pairs put the slope first: `[rising left falling right]`.
+const SIGMOID_PAIR: &[usize] = &[1, 0, 2, 3];
+
+/// Every fixed-arity shape (Discrete, Linear and Function have their own syntax).
+pub(crate) const SHAPES: [ShapeSpec; 17] = [
+    ShapeSpec {
+        name: "Triangle",
+        build: |p| Shape::Triangle {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+        },
+        matlab: "trimf",
+        matlab_order: &[0, 1, 2],
+    },
+    ShapeSpec {
+        name: "Trapezoid",
+        build: |p| Shape::Trapezoid {
+            a: p[0],
+            b: p[1],
+            c: p[2],
+            d: p[3],
+        },
+        matlab: "trapmf",
+        matlab_order: IN_ORDER_4,
+    },
+    ShapeSpec {
+        name: "Rectangle",
+        build: |p| Shape::Rectangle {
+            start: p[0],
+            end: p[1],
+        },
+        matlab: "rectmf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "Ramp",
+        build: |p| Shape::Ramp {
+            start: p[0],
+            end: p[1],
+        },
+        matlab: "rampmf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "Gaussian",
+        build: |p| Shape::Gaussian {
+            mean: p[0],
+            sd: p[1],
+        },
+        matlab: "gaussmf",
+        matlab_order: &[1, 0],
+    },
+    ShapeSpec {
+        name: "GaussianProduct",
+        build: |p| Shape::GaussianProduct {
+            mean_a: p[0],
+            sd_a: p[1],
+            mean_b: p[2],
+            sd_b: p[3],
+        },
+        matlab: "gauss2mf",
+        matlab_order: &[1, 0, 3, 2],
+    },
+    ShapeSpec {
+        name: "Bell",
+        build: |p| Shape::Bell {
+            center: p[0],
+            width: p[1],
+            slope: p[2],
+        },
+        matlab: "gbellmf",
+        matlab_order: &[1, 2, 0],
+    },
+    ShapeSpec {
+        name: "Sigmoid",
+        build: |p| Shape::Sigmoid {
+            inflection: p[0],
+            slope: p[1],
+        },
+        matlab: "sigmf",
+        matlab_order: &[1, 0],
+    },
+    ShapeSpec {
+        name: "SigmoidDifference",
+        build: |p| Shape::SigmoidDifference {
+            left: p[0],
+            rising: p[1],
+            falling: p[2],
+            right: p[3],
+        },
+        matlab: "dsigmf",
+        matlab_order: SIGMOID_PAIR,
+    },
+    ShapeSpec {
+        name: "SigmoidProduct",
+        build: |p| Shape::SigmoidProduct {
+            left: p[0],
+            rising: p[1],
+            falling: p[2],
+            right: p[3],
+        },
+        matlab: "psigmf",
+        matlab_order: SIGMOID_PAIR,
+    },
+    ShapeSpec {
+        name: "SShape",
+        build: |p| Shape::SShape {
+            start: p[0],
+            end: p[1],
+        },
+        matlab: "smf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "ZShape",
+        build: |p| Shape::ZShape {
+            start: p[0],
+            end: p[1],
+        },
+        matlab: "zmf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "PiShape",
+        build: |p| Shape::PiShape {
+            bottom_left: p[0],
+            top_left: p[1],
+            top_right: p[2],
+            bottom_right: p[3],
+        },
+        matlab: "pimf",
+        matlab_order: IN_ORDER_4,
+    },
+    ShapeSpec {
+        name: "Cosine",
+        build: |p| Shape::Cosine {
+            center: p[0],
+            width: p[1],
+        },
+        matlab: "cosinemf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "Spike",
+        build: |p| Shape::Spike {
+            center: p[0],
+            width: p[1],
+        },
+        matlab: "spikemf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "Concave",
+        build: |p| Shape::Concave {
+            inflection: p[0],
+            end: p[1],
+        },
+        matlab: "concavemf",
+        matlab_order: IN_ORDER_2,
+    },
+    ShapeSpec {
+        name: "Constant",
+        build: |p| Shape::Constant { value: p[0] },
+        matlab: "constant",
+        matlab_order: &[0],
+    },
+];
+
 /// A named term of a variable. (serde's `flatten` cannot deny unknown fields here; the
 /// shape's parameters are still checked by name.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -293,147 +495,14 @@ impl Shape {
     /// Builds a shape from fuzzylite's class name and parameter list. Returns the expected
     /// parameter count as the error when `p` has the wrong length, `None` for an unknown type.
     pub fn from_params(type_name: &str, p: &[f64]) -> Result<Shape, ShapeError> {
-        let need = |n: usize| -> Result<(), ShapeError> {
-            if p.len() == n {
-                Ok(())
-            } else {
-                Err(ShapeError::Arity {
-                    expected: n.to_string(),
-                    got: p.len(),
-                })
-            }
+        let arity = |expected: String| ShapeError::Arity {
+            expected,
+            got: p.len(),
         };
-        Ok(match type_name {
-            "Triangle" => {
-                need(3)?;
-                Shape::Triangle {
-                    a: p[0],
-                    b: p[1],
-                    c: p[2],
-                }
-            }
-            "Trapezoid" => {
-                need(4)?;
-                Shape::Trapezoid {
-                    a: p[0],
-                    b: p[1],
-                    c: p[2],
-                    d: p[3],
-                }
-            }
-            "Rectangle" => {
-                need(2)?;
-                Shape::Rectangle {
-                    start: p[0],
-                    end: p[1],
-                }
-            }
-            "Ramp" => {
-                need(2)?;
-                Shape::Ramp {
-                    start: p[0],
-                    end: p[1],
-                }
-            }
-            "Gaussian" => {
-                need(2)?;
-                Shape::Gaussian {
-                    mean: p[0],
-                    sd: p[1],
-                }
-            }
-            "GaussianProduct" => {
-                need(4)?;
-                Shape::GaussianProduct {
-                    mean_a: p[0],
-                    sd_a: p[1],
-                    mean_b: p[2],
-                    sd_b: p[3],
-                }
-            }
-            "Bell" => {
-                need(3)?;
-                Shape::Bell {
-                    center: p[0],
-                    width: p[1],
-                    slope: p[2],
-                }
-            }
-            "Sigmoid" => {
-                need(2)?;
-                Shape::Sigmoid {
-                    inflection: p[0],
-                    slope: p[1],
-                }
-            }
-            "SigmoidDifference" => {
-                need(4)?;
-                Shape::SigmoidDifference {
-                    left: p[0],
-                    rising: p[1],
-                    falling: p[2],
-                    right: p[3],
-                }
-            }
-            "SigmoidProduct" => {
-                need(4)?;
-                Shape::SigmoidProduct {
-                    left: p[0],
-                    rising: p[1],
-                    falling: p[2],
-                    right: p[3],
-                }
-            }
-            "SShape" => {
-                need(2)?;
-                Shape::SShape {
-                    start: p[0],
-                    end: p[1],
-                }
-            }
-            "ZShape" => {
-                need(2)?;
-                Shape::ZShape {
-                    start: p[0],
-                    end: p[1],
-                }
-            }
-            "PiShape" => {
-                need(4)?;
-                Shape::PiShape {
-                    bottom_left: p[0],
-                    top_left: p[1],
-                    top_right: p[2],
-                    bottom_right: p[3],
-                }
-            }
-            "Cosine" => {
-                need(2)?;
-                Shape::Cosine {
-                    center: p[0],
-                    width: p[1],
-                }
-            }
-            "Spike" => {
-                need(2)?;
-                Shape::Spike {
-                    center: p[0],
-                    width: p[1],
-                }
-            }
-            "Concave" => {
-                need(2)?;
-                Shape::Concave {
-                    inflection: p[0],
-                    end: p[1],
-                }
-            }
+        match type_name {
             "Discrete" => {
                 if p.len() < 2 || !p.len().is_multiple_of(2) {
-                    return Err(ShapeError::Arity {
-                        expected: "an even number (x y pairs), at least 2".into(),
-                        got: p.len(),
-                    });
+                    return Err(arity("an even number (x y pairs), at least 2".into()));
                 }
                 let xy: Vec<(f64, f64)> = p.chunks(2).map(|c| (c[0], c[1])).collect();
                 if xy.windows(2).any(|w| w[1].0 < w[0].0) {
@@ -441,30 +510,25 @@ impl Shape {
                         "Discrete x values must be sorted".into(),
                     ));
                 }
-                Shape::Discrete { xy }
+                Ok(Shape::Discrete { xy })
             }
-            "Constant" => {
-                need(1)?;
-                Shape::Constant { value: p[0] }
-            }
-            "Linear" => Shape::Linear {
+            "Linear" => Ok(Shape::Linear {
                 coefficients: p.to_vec(),
-            },
-            _ => return Err(ShapeError::UnknownType(type_name.to_string())),
-        })
+            }),
+            _ => {
+                let spec = ShapeSpec::named(type_name)
+                    .ok_or_else(|| ShapeError::UnknownType(type_name.to_string()))?;
+                if p.len() != spec.arity() {
+                    return Err(arity(spec.arity().to_string()));
+                }
+                Ok((spec.build)(p))
+            }
+        }
     }
 
     /// Number of parameters the shape takes (None when variable).
     pub fn arity(type_name: &str) -> Option<usize> {
-        Some(match type_name {
-            "Triangle" | "Bell" => 3,
-            "Trapezoid" | "GaussianProduct" | "SigmoidDifference" | "SigmoidProduct"
-            | "PiShape" => 4,
-            "Rectangle" | "Ramp" | "Gaussian" | "Sigmoid" | "SShape" | "ZShape" | "Cosine"
-            | "Spike" | "Concave" => 2,
-            "Constant" => 1,
-            _ => return None,
-        })
+        ShapeSpec::named(type_name).map(ShapeSpec::arity)
     }
 
     fn eval(&self, x: f64, inputs: &[f64]) -> f64 {

@@ -206,3 +206,26 @@ pub fn require_positive(section: &str, named: &[(&str, f64)]) -> Result<(), SimE
         None => Ok(()),
     }
 }
+
+/// Checks that a count setting lies in `[lo, hi]`; the error names the key.
+///
+/// ```
+/// use fuzzypilot_sim::require_count;
+/// assert_eq!(require_count("dwa", "turn_samples", 0, 1, 361).unwrap_err().to_string(),
+///            "dwa: turn_samples must be between 1 and 361, got 0");
+/// ```
+pub fn require_count(
+    section: &str,
+    name: &str,
+    v: usize,
+    lo: usize,
+    hi: usize,
+) -> Result<(), SimError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(SimError::Params(format!(
+            "{section}: {name} must be between {lo} and {hi}, got {v}"
+        )))
+    }
+}
