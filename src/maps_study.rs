@@ -181,15 +181,10 @@ pub fn run_problem(
         bucket: p.bucket,
         octile_m: p.octile_cells.map(|o| o * spec.cell_m),
     };
-    Ok(planners
-        .fly_problem(&problem, &spec.planners)?
-        .into_iter()
-        .map(|(planner, flight)| Row {
-            key: key.clone(),
-            planner,
-            flight,
-        })
-        .collect())
+    Ok(Row::of_problem(
+        key,
+        planners.fly_problem(&problem, &spec.planners)?,
+    ))
 }
 
 /// Reads the map and its problems and flies the selection on the current rayon pool,

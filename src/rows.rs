@@ -118,6 +118,20 @@ pub struct Row<K> {
     pub flight: Flown,
 }
 
+impl<K: Clone> Row<K> {
+    /// The rows of one problem: its key with each planner's flight.
+    pub fn of_problem(key: K, flights: Vec<(PlannerKind, Flown)>) -> Vec<Row<K>> {
+        flights
+            .into_iter()
+            .map(|(planner, flight)| Row {
+                key: key.clone(),
+                planner,
+                flight,
+            })
+            .collect()
+    }
+}
+
 /// A row of the Monte Carlo study.
 pub type RunRow = Row<EnvKey>;
 /// A row of a map run.

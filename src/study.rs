@@ -203,15 +203,10 @@ pub fn run_environment(
         env_index: index,
         env_seed: seed,
     };
-    Ok(planners
-        .fly_problem(&problem, &spec.planners)?
-        .into_iter()
-        .map(|(planner, flight)| Row {
-            key: key.clone(),
-            planner,
-            flight,
-        })
-        .collect())
+    Ok(Row::of_problem(
+        key,
+        planners.fly_problem(&problem, &spec.planners)?,
+    ))
 }
 
 /// Runs the study on the current rayon pool. `skip` holds `(density, index)` pairs already

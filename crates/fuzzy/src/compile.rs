@@ -315,7 +315,7 @@ fn input_terms(fis: &Fis) -> Vec<InputTerm> {
 type Rules = (Vec<CompiledRule>, Vec<usize>, Vec<BlockOps>);
 
 fn compile_rules(fis: &Fis, input_offsets: &[usize]) -> Result<Rules, FisError> {
-    let resolver = Resolver(&fis, &input_offsets);
+    let resolver = Resolver(fis, input_offsets);
     let mut rules = Vec::new();
     let mut rule_block = Vec::new();
     let mut blocks = Vec::new();

@@ -109,171 +109,42 @@ const IN_ORDER_4: &[usize] = &[0, 1, 2, 3];
 /// MATLAB's sigmoid pairs put the slope first: `[rising left falling right]`.
 const SIGMOID_PAIR: &[usize] = &[1, 0, 2, 3];
 
-/// Every fixed-arity shape (Discrete, Linear and Function have their own syntax).
+/// Every fixed-arity shape (Discrete, Linear and Function have their own syntax): fuzzylite's
+/// name, the `.fis` name, the `.fis` parameter order, the constructor.
+#[rustfmt::skip]
 pub(crate) const SHAPES: [ShapeSpec; 17] = [
-    ShapeSpec {
-        name: "Triangle",
-        build: |p| Shape::Triangle {
-            a: p[0],
-            b: p[1],
-            c: p[2],
-        },
-        matlab: "trimf",
-        matlab_order: &[0, 1, 2],
-    },
-    ShapeSpec {
-        name: "Trapezoid",
-        build: |p| Shape::Trapezoid {
-            a: p[0],
-            b: p[1],
-            c: p[2],
-            d: p[3],
-        },
-        matlab: "trapmf",
-        matlab_order: IN_ORDER_4,
-    },
-    ShapeSpec {
-        name: "Rectangle",
-        build: |p| Shape::Rectangle {
-            start: p[0],
-            end: p[1],
-        },
-        matlab: "rectmf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "Ramp",
-        build: |p| Shape::Ramp {
-            start: p[0],
-            end: p[1],
-        },
-        matlab: "rampmf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "Gaussian",
-        build: |p| Shape::Gaussian {
-            mean: p[0],
-            sd: p[1],
-        },
-        matlab: "gaussmf",
-        matlab_order: &[1, 0],
-    },
-    ShapeSpec {
-        name: "GaussianProduct",
-        build: |p| Shape::GaussianProduct {
-            mean_a: p[0],
-            sd_a: p[1],
-            mean_b: p[2],
-            sd_b: p[3],
-        },
-        matlab: "gauss2mf",
-        matlab_order: &[1, 0, 3, 2],
-    },
-    ShapeSpec {
-        name: "Bell",
-        build: |p| Shape::Bell {
-            center: p[0],
-            width: p[1],
-            slope: p[2],
-        },
-        matlab: "gbellmf",
-        matlab_order: &[1, 2, 0],
-    },
-    ShapeSpec {
-        name: "Sigmoid",
-        build: |p| Shape::Sigmoid {
-            inflection: p[0],
-            slope: p[1],
-        },
-        matlab: "sigmf",
-        matlab_order: &[1, 0],
-    },
-    ShapeSpec {
-        name: "SigmoidDifference",
-        build: |p| Shape::SigmoidDifference {
-            left: p[0],
-            rising: p[1],
-            falling: p[2],
-            right: p[3],
-        },
-        matlab: "dsigmf",
-        matlab_order: SIGMOID_PAIR,
-    },
-    ShapeSpec {
-        name: "SigmoidProduct",
-        build: |p| Shape::SigmoidProduct {
-            left: p[0],
-            rising: p[1],
-            falling: p[2],
-            right: p[3],
-        },
-        matlab: "psigmf",
-        matlab_order: SIGMOID_PAIR,
-    },
-    ShapeSpec {
-        name: "SShape",
-        build: |p| Shape::SShape {
-            start: p[0],
-            end: p[1],
-        },
-        matlab: "smf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "ZShape",
-        build: |p| Shape::ZShape {
-            start: p[0],
-            end: p[1],
-        },
-        matlab: "zmf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "PiShape",
-        build: |p| Shape::PiShape {
-            bottom_left: p[0],
-            top_left: p[1],
-            top_right: p[2],
-            bottom_right: p[3],
-        },
-        matlab: "pimf",
-        matlab_order: IN_ORDER_4,
-    },
-    ShapeSpec {
-        name: "Cosine",
-        build: |p| Shape::Cosine {
-            center: p[0],
-            width: p[1],
-        },
-        matlab: "cosinemf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "Spike",
-        build: |p| Shape::Spike {
-            center: p[0],
-            width: p[1],
-        },
-        matlab: "spikemf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "Concave",
-        build: |p| Shape::Concave {
-            inflection: p[0],
-            end: p[1],
-        },
-        matlab: "concavemf",
-        matlab_order: IN_ORDER_2,
-    },
-    ShapeSpec {
-        name: "Constant",
-        build: |p| Shape::Constant { value: p[0] },
-        matlab: "constant",
-        matlab_order: &[0],
-    },
+    spec("Triangle", "trimf", &[0, 1, 2], |p| Shape::Triangle { a: p[0], b: p[1], c: p[2] }),
+    spec("Trapezoid", "trapmf", IN_ORDER_4, |p| Shape::Trapezoid { a: p[0], b: p[1], c: p[2], d: p[3] }),
+    spec("Rectangle", "rectmf", IN_ORDER_2, |p| Shape::Rectangle { start: p[0], end: p[1] }),
+    spec("Ramp", "rampmf", IN_ORDER_2, |p| Shape::Ramp { start: p[0], end: p[1] }),
+    spec("Gaussian", "gaussmf", &[1, 0], |p| Shape::Gaussian { mean: p[0], sd: p[1] }),
+    spec("GaussianProduct", "gauss2mf", &[1, 0, 3, 2], |p| Shape::GaussianProduct { mean_a: p[0], sd_a: p[1], mean_b: p[2], sd_b: p[3] }),
+    spec("Bell", "gbellmf", &[1, 2, 0], |p| Shape::Bell { center: p[0], width: p[1], slope: p[2] }),
+    spec("Sigmoid", "sigmf", &[1, 0], |p| Shape::Sigmoid { inflection: p[0], slope: p[1] }),
+    spec("SigmoidDifference", "dsigmf", SIGMOID_PAIR, |p| Shape::SigmoidDifference { left: p[0], rising: p[1], falling: p[2], right: p[3] }),
+    spec("SigmoidProduct", "psigmf", SIGMOID_PAIR, |p| Shape::SigmoidProduct { left: p[0], rising: p[1], falling: p[2], right: p[3] }),
+    spec("SShape", "smf", IN_ORDER_2, |p| Shape::SShape { start: p[0], end: p[1] }),
+    spec("ZShape", "zmf", IN_ORDER_2, |p| Shape::ZShape { start: p[0], end: p[1] }),
+    spec("PiShape", "pimf", IN_ORDER_4, |p| Shape::PiShape { bottom_left: p[0], top_left: p[1], top_right: p[2], bottom_right: p[3] }),
+    spec("Cosine", "cosinemf", IN_ORDER_2, |p| Shape::Cosine { center: p[0], width: p[1] }),
+    spec("Spike", "spikemf", IN_ORDER_2, |p| Shape::Spike { center: p[0], width: p[1] }),
+    spec("Concave", "concavemf", IN_ORDER_2, |p| Shape::Concave { inflection: p[0], end: p[1] }),
+    spec("Constant", "constant", &[0], |p| Shape::Constant { value: p[0] }),
 ];
+
+const fn spec(
+    name: &'static str,
+    matlab: &'static str,
+    matlab_order: &'static [usize],
+    build: fn(&[f64]) -> Shape,
+) -> ShapeSpec {
+    ShapeSpec {
+        name,
+        build,
+        matlab,
+        matlab_order,
+    }
+}
 
 /// A named term of a variable. (serde's `flatten` cannot deny unknown fields here; the
 /// shape's parameters are still checked by name.)

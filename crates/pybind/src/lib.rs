@@ -1,7 +1,7 @@
 //! Python bindings of fuzzypilot: thin wrappers that convert arguments, release the GIL for
 //! the Rust work, and convert the results (numpy arrays for columns). Rust errors become
-//! exceptions of the package's own classes. One module per concept: [`errors`], [`fis`],
-//! [`scenario`] (scenes and single flights), [`maps`] and [`study`] (the study, its rows and
+//! exceptions of the package's own classes. One module per concept: `errors`, `fis`,
+//! `scenario` (scenes and single flights), `maps` and `study` (the study, its rows and
 //! runs files).
 
 mod errors;

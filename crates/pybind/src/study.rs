@@ -93,7 +93,8 @@ fn columns<'py>(py: Python<'py>, rows: &[RunRow]) -> PyResult<Bound<'py, PyDict>
     d.set_item("env_seed", col(rows, |r| r.key.env_seed).into_pyarray(py))?;
     d.set_item("planner", col(rows, |r| r.planner.as_str()))?;
     d.set_item("outcome", col(rows, |r| r.flight.outcome.as_str()))?;
-    let floats: [(&str, fn(&Flown) -> f64); 4] = [
+    type Column = (&'static str, fn(&Flown) -> f64);
+    let floats: [Column; 4] = [
         ("distance_m", |f| f.distance_m),
         ("control_effort", |f| f.control_effort),
         ("optimal_length_m", |f| {
