@@ -3,9 +3,9 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PYDEPS := maturin pytest "numpy>=2" scipy networkx matplotlib pandas scikit-fuzzy shapely pyfuzzylite optuna cmaes tomli-w tqdm dask distributed
 
-.PHONY: test venv wheel rust-checks pytest bench results
+.PHONY: test venv wheel rust-checks pytest bench results dist dist-check
 
-test: rust-checks pytest
+test: rust-checks pytest dist-check
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -41,3 +41,16 @@ bench:
 results: wheel
 	cargo run --release -- montecarlo --out results
 	MPLBACKEND=Agg $(PY) examples/paper_figures.py results docs/img
+
+# An abi3 wheel for glibc 2.17 or newer (manylinux2014: linked by zig, from the `ziglang`
+# package), stripped of debug information, and an sdist, both in dist/ (docs/cluster.md).
+ZIGLANG ?= ziglang==0.13.0
+dist: venv
+	$(PY) -m pip install --quiet "$(ZIGLANG)"
+	rm -rf dist
+	$(PY) -m maturin build --release --strip --zig --compatibility manylinux2014 -m crates/pybind/Cargo.toml --out dist
+	$(PY) -m maturin sdist -m crates/pybind/Cargo.toml --out dist
+
+# The wheel installs and runs in a fresh venv without Rust (.ci/dist_check.sh).
+dist-check: dist
+	bash .ci/dist_check.sh

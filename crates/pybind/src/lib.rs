@@ -39,6 +39,7 @@ fn local_anchors() -> &'static str {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<fis::Fis>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<maps::MapPy>()?;

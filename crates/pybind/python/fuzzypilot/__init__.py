@@ -34,7 +34,12 @@ from ._core import (
     redefined_cells,
 )
 
+#: The package's version: the workspace's, compiled into the extension (one place:
+#: Cargo.toml's `[workspace.package] version`, which the CLI and the wheel's metadata read too).
+__version__: str = _core.__version__
+
 __all__ = [
+    "__version__",
     "Fis",
     "Scenario",
     "Map",
