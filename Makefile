@@ -48,7 +48,7 @@ ZIGLANG ?= ziglang==0.13.0
 dist: venv
 	$(PY) -m pip install --quiet "$(ZIGLANG)"
 	rm -rf dist
-	$(PY) -m maturin build --release --strip --zig --compatibility manylinux2014 -m crates/pybind/Cargo.toml --out dist
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m maturin build --release --strip --zig --compatibility manylinux2014 -m crates/pybind/Cargo.toml --out dist
 	$(PY) -m maturin sdist -m crates/pybind/Cargo.toml --out dist
 
 # The wheel installs and runs in a fresh venv without Rust (.ci/dist_check.sh).

@@ -44,7 +44,7 @@ out = fp.Fis.paper().evaluate({"obstacle_distance": 20.0, "obstacle_angle": 30.0
                                "target_distance": 500.0, "target_angle": 10.0})
 assert set(out) == {"heading_change", "speed"} and all(abs(v) < 1e3 for v in out.values()), out
 st = fp.montecarlo(runs=2, densities=["simple"])
-assert len(st.runs) == 2 * 3, st.runs
+assert list(st.runs["planner"]) == ["optimal", "flc", "apf"] * 2, st.runs["planner"]
 s = fp.generate("simple", 1)
 plot.trajectory(s, fp.simulate(s, "flc")).savefig(os.environ["OUT"] + "/t.png")
 assert os.path.getsize(os.environ["OUT"] + "/t.png") > 10_000

@@ -474,3 +474,21 @@ fn a_map_run_that_selects_no_problem_is_an_error_not_a_panic() {
         "{e}"
     );
 }
+
+#[test]
+fn the_version_is_the_workspace_s() {
+    // One version: Cargo.toml's [workspace.package], which the wheel and fp.__version__ read.
+    let o = run(&["--version"], None);
+    assert!(o.status.success());
+    let manifest =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml")).unwrap();
+    let version = manifest
+        .lines()
+        .find_map(|l| l.strip_prefix("version = \""))
+        .and_then(|v| v.strip_suffix('"'))
+        .unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        format!("fuzzypilot {version}\n")
+    );
+}

@@ -75,3 +75,10 @@ def test_planner_names_order_and_colours_come_from_the_registry():
     assert plot.PLANNER_COLORS["flc"] == "tab:blue" and len(set(plot.PLANNER_COLORS.values())) == 6
     assert campaign.PLANNERS == ("optimal", "flc", "apf")
     assert campaign.DENSITIES == ("simple", "moderate", "complex")
+
+
+def test_one_version_for_the_cli_the_package_and_its_metadata(cli):
+    from importlib.metadata import version
+
+    assert cli("--version").stdout.strip() == f"fuzzypilot {fp.__version__}"
+    assert version("fuzzypilot") == fp.__version__
