@@ -86,3 +86,25 @@ def test_a_rust_panic_arrives_as_an_internal_error():
         _core._selftest_panic()
     except Exception as e:  # noqa: BLE001 - the point: a plain `except Exception` catches it
         assert isinstance(e, fp.FuzzyPilotError)
+
+
+def test_a_controller_input_outside_the_vocabulary_is_named(tmp_path, cli):
+    mine = tmp_path / "mine.fll"
+    mine.write_text(fp.paper_fll().replace("target_angle", "wind_speed"))
+    with pytest.raises(fp.ParameterError, match="input variable `wind_speed` is not a sensed input; "
+                                                "the vocabulary is obstacle_distance, obstacle_angle"):
+        fp.simulate(fp.c_pocket(300, 100), "flc", controller=str(mine))
+    cfg = tmp_path / "study.toml"
+    cfg.write_text('controller = "mine.fll"\n')
+    p = cli("montecarlo", "--runs", 1, "--config", cfg, "--out", tmp_path / "out", check=False)
+    assert p.returncode == 1 and "`wind_speed` is not a sensed input" in p.stderr, p.stderr
+    # A controller that declares more of the vocabulary flies; no rule reads the new input, so
+    # the flight is the paper's.
+    extra = tmp_path / "extra.fll"
+    extra.write_text(fp.paper_fll().replace(
+        "InputVariable: target_distance",
+        "InputVariable: free_ahead\n  enabled: true\n  range: 0 50\n  lock-range: true\n"
+        "  term: any Rectangle 0 50\nInputVariable: target_distance"))
+    r = fp.simulate(fp.c_pocket(300, 100), "flc", controller=str(extra))
+    paper = fp.simulate(fp.c_pocket(300, 100), "flc")
+    assert (r.outcome, r.steps, r.distance_m) == (paper.outcome, paper.steps, paper.distance_m)

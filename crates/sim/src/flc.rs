@@ -9,9 +9,9 @@ use fuzzypilot_fuzzy::{Engine, Fis, Workspace};
 
 use crate::dynamics::Command;
 use crate::error::SimError;
-use crate::math::{Point, wrap_angle};
 use crate::planner::{Observation, Planner, SensorNeeds};
 use crate::route::{MemoryRoute, RouteConfig};
+use crate::vocabulary::Inputs;
 
 /// The paper's controller as FLL text (`crates/sim/data/paper_flc.fll`).
 pub const PAPER_FLL: &str = include_str!("../data/paper_flc.fll");
@@ -33,35 +33,48 @@ pub fn paper_engine() -> Engine {
     Engine::new(paper_fis()).expect("the shipped controller compiles")
 }
 
-/// Flies with a 4-input, 2-output FIS laid out as the paper's: inputs obstacle distance (m),
-/// obstacle angle (deg), target distance (m), target angle error (deg); outputs speed as a
-/// fraction of `v_max` and heading change (deg).
+/// Flies with a FIS whose inputs are named from the adapter's vocabulary ([`crate::Input`]: the
+/// paper's obstacle distance and angle, target distance and angle, and more) and whose two
+/// outputs are `speed` (a fraction of `v_max`) and `heading_change` (deg).
 pub struct FlcPlanner {
     engine: Arc<Engine>,
     ws: Workspace,
-    very_far: f64,
-    out: [f64; 2],
+    inputs: Inputs,
+    x: Vec<f64>,
+    out: Vec<f64>,
+    /// Positions of `speed` and `heading_change` among the outputs.
+    speed_out: usize,
+    heading_out: usize,
     route: Option<MemoryRoute>,
 }
 
 impl FlcPlanner {
-    /// A planner around `engine`, which must have the paper's 4 inputs and 2 outputs.
+    /// A planner around `engine`. Its inputs must be named from the vocabulary (the error
+    /// names the one that is not and lists the vocabulary); its outputs `speed` and
+    /// `heading_change`.
     pub fn new(engine: Arc<Engine>) -> Result<Self, SimError> {
-        if engine.n_inputs() != 4 || engine.n_outputs() != 2 {
-            return Err(SimError::Params(format!(
-                "flc: the controller needs 4 inputs (obstacle distance, obstacle angle, target distance, target angle) and 2 outputs (speed fraction, heading change), got {} and {}",
-                engine.n_inputs(),
-                engine.n_outputs()
-            )));
-        }
-        // "Very far" is the top of the obstacle-distance range, beyond the sensing range.
-        let very_far = engine.fis().inputs[0].max;
+        let fis = engine.fis();
+        // "Very far" is the top of a distance input's range, beyond the sensing range.
+        let inputs = Inputs::new(fis.inputs.iter().map(|v| (v.name.as_str(), v.max)))?;
+        let output = |name: &str| {
+            fis.outputs.iter().position(|o| o.name == name).ok_or_else(|| {
+                let have: Vec<&str> = fis.outputs.iter().map(|o| o.name.as_str()).collect();
+                SimError::Params(format!(
+                    "flc: the controller needs the outputs `speed` (a fraction of v_max) and `heading_change` (deg); it has {}",
+                    have.join(", ")
+                ))
+            })
+        };
+        let (speed_out, heading_out) = (output("speed")?, output("heading_change")?);
         let ws = engine.workspace();
         Ok(FlcPlanner {
+            x: vec![0.0; engine.n_inputs()],
+            out: vec![0.0; engine.n_outputs()],
             engine,
             ws,
-            very_far,
-            out: [0.0; 2],
+            inputs,
+            speed_out,
+            heading_out,
             route: None,
         })
     }
@@ -96,22 +109,22 @@ impl FlcPlanner {
         FlcPlanner::new(Arc::new(paper_engine())).expect("paper controller has the right shape")
     }
 
-    /// The FIS inputs for an observation (the paper's: steering for the target itself).
-    pub fn inputs(&self, obs: &Observation<'_>) -> [f64; 4] {
+    /// The controller's inputs for an observation, in its variables' order, steering for the
+    /// target itself.
+    pub fn inputs(&mut self, obs: &Observation<'_>) -> Vec<f64> {
         let d = (obs.target - obs.state.pos).norm();
-        self.inputs_toward(obs, obs.target, d)
+        self.inputs.fill(obs, obs.target, d, &mut self.x);
+        self.x.clone()
     }
 
-    /// The FIS inputs when steering for `goal` with `distance` left to go.
-    fn inputs_toward(&self, obs: &Observation<'_>, goal: Point, distance: f64) -> [f64; 4] {
-        let s = obs.state;
-        let (od, oa) = match obs.nearest {
-            Some(n) => (n.distance, n.bearing.to_degrees()),
-            None => (self.very_far, 0.0),
-        };
-        let v = goal - s.pos;
-        let ta = wrap_angle(v.y.atan2(v.x) - s.heading).to_degrees();
-        [od, oa, distance, ta]
+    /// The input values of the last command, in the controller's variables' order.
+    pub fn last_inputs(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The names of the inputs the controller reads, in order.
+    pub fn input_names(&self) -> Vec<&'static str> {
+        self.inputs.names()
     }
 }
 
@@ -128,19 +141,17 @@ impl Planner for FlcPlanner {
     }
 
     fn command(&mut self, obs: &Observation<'_>) -> Command {
-        let x = match self.route.as_mut() {
-            Some(r) => {
-                let (goal, distance) = r.subgoal(obs);
-                self.inputs_toward(obs, goal, distance)
-            }
-            None => self.inputs(obs),
+        let (goal, distance) = match self.route.as_mut() {
+            Some(r) => r.subgoal(obs),
+            None => (obs.target, (obs.target - obs.state.pos).norm()),
         };
-        self.engine.process(&x, &mut self.ws, &mut self.out);
+        self.inputs.fill(obs, goal, distance, &mut self.x);
+        self.engine.process(&self.x, &mut self.ws, &mut self.out);
         let p = obs.params;
-        let speed = (self.out[0] * p.v_max).clamp(p.v_min, p.v_max);
+        let speed = (self.out[self.speed_out] * p.v_max).clamp(p.v_min, p.v_max);
         Command {
             speed,
-            heading: obs.state.heading + self.out[1].to_radians(),
+            heading: obs.state.heading + self.out[self.heading_out].to_radians(),
         }
     }
 }

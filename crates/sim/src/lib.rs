@@ -41,6 +41,7 @@ mod scenes;
 mod sensor;
 mod stages;
 mod uncertainty;
+mod vocabulary;
 
 pub use dynamics::{Command, State, limit_command, step};
 pub use error::SimError;
@@ -66,3 +67,4 @@ pub use scenario::{
 pub use scenes::c_pocket;
 pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};
+pub use vocabulary::{CLOSING_JUMP_M, CLOSING_TAU_S, Input, Inputs, SECTOR_DEG};

@@ -199,6 +199,55 @@ impl MemoryMap {
         }
     }
 
+    /// Calls `f(point, distance, bearing)` for every memory obstacle cell (its centre) within
+    /// `r_s` of `pos` and within `fov_half` of `heading` (the bearing relative to the heading,
+    /// counter-clockwise positive), block by block. Reads only the memory: what the vehicle
+    /// has sensed and redefined.
+    pub fn for_each_in_view(
+        &self,
+        pos: Point,
+        heading: f64,
+        r_s: f64,
+        fov_half: f64,
+        mut f: impl FnMut(Point, f64, f64),
+    ) {
+        if self.bw == 0 || self.blocks.is_empty() {
+            return;
+        }
+        let bh = self.slot.len() / self.bw;
+        let bs = BLOCK as f64 * self.cell_m;
+        let span = |lo: f64, hi: f64, n: usize| {
+            let a = (lo / bs).floor().max(0.0) as usize;
+            let b = ((hi / bs).floor().max(0.0) as usize).min(n - 1);
+            (a.min(n - 1), b)
+        };
+        let (bi0, bi1) = span(pos.x - r_s, pos.x + r_s, self.bw);
+        let (bj0, bj1) = span(pos.y - r_s, pos.y + r_s, bh);
+        let dir = Vec2::new(heading.cos(), heading.sin());
+        let cos_fov = fov_half.cos();
+        let r2 = r_s * r_s;
+        for bj in bj0..=bj1 {
+            for bi in bi0..=bi1 {
+                let Some(block) = self.block(bj * self.bw + bi) else {
+                    continue;
+                };
+                for &(_, p) in &block.mem {
+                    let v = p - pos;
+                    let d2 = v.norm_squared();
+                    if d2 > r2 {
+                        continue;
+                    }
+                    let d = d2.sqrt();
+                    if d > 0.0 && v.dot(&dir) < cos_fov * d {
+                        continue;
+                    }
+                    let bearing = crate::math::wrap_angle(v.y.atan2(v.x) - heading);
+                    f(p, d, bearing);
+                }
+            }
+        }
+    }
+
     /// The nearest memory obstacle within `r_s` and within `fov_half` of `heading`.
     pub fn nearest_in_view(
         &self,
