@@ -15,7 +15,9 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let runs: u64 = args.first().map_or(300, |a| a.parse().unwrap());
     let kinds: Vec<PlannerKind> = args.get(1).map_or(PlannerKind::PAPER.to_vec(), |a| {
-        a.split(',').map(|p| PlannerKind::parse(p).unwrap()).collect()
+        a.split(',')
+            .map(|p| PlannerKind::parse(p).unwrap())
+            .collect()
     });
     let cfg = StudyConfig::default();
     let planners = Planners::new(&cfg).unwrap();
@@ -62,7 +64,10 @@ fn main() {
     let total = t_all.elapsed().as_secs_f64();
     let line = |name: &str, d: Duration, extra: String| {
         let s = d.as_secs_f64();
-        println!("| {name} | {s:.2} s | {:.0} % | {extra} |", 100.0 * s / total);
+        println!(
+            "| {name} | {s:.2} s | {:.0} % | {extra} |",
+            100.0 * s / total
+        );
     };
     let envs = 3 * runs;
     println!("| stage | time (1 thread) | share | per unit |");
@@ -70,17 +75,26 @@ fn main() {
     line(
         "generation (draws, reachability, rasterising)",
         t_gen,
-        format!("{:.2} ms per environment", 1e3 * t_gen.as_secs_f64() / envs as f64),
+        format!(
+            "{:.2} ms per environment",
+            1e3 * t_gen.as_secs_f64() / envs as f64
+        ),
     );
     line(
         "optimal route (visibility graph)",
         t_opt,
-        format!("{:.2} ms per environment", 1e3 * t_opt.as_secs_f64() / envs as f64),
+        format!(
+            "{:.2} ms per environment",
+            1e3 * t_opt.as_secs_f64() / envs as f64
+        ),
     );
     for (k, kind) in kinds.iter().enumerate() {
         let s = t_fly[k].as_secs_f64();
         line(
-            &format!("{} flights (with their failure classification)", kind.as_str()),
+            &format!(
+                "{} flights (with their failure classification)",
+                kind.as_str()
+            ),
             t_fly[k],
             format!(
                 "{} steps, {:.2} µs per step, {:.2} M steps/s",

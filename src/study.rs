@@ -9,8 +9,8 @@ use fuzzypilot_baselines::{
 };
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, GeneratorConfig, PositionNoise, RouteConfig, SensorNoise,
-    UavParams, Uncertainty, Wind, env_seed, generate, require_positive,
+    Density, FlcPlanner, FlightConfig, GeneratorConfig, MemoryConfig, PositionNoise, RouteConfig,
+    SensorNoise, UavParams, Uncertainty, Wind, env_seed, generate, require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -52,10 +52,17 @@ pub struct StudyConfig {
     /// Wind (off by default).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wind: Option<Wind>,
+    /// How the FLC's memory believes a noisy sensor (`model = "paper"` by default).
+    #[serde(skip_serializing_if = "is_paper_memory")]
+    pub memory: MemoryConfig,
     /// A wrong a-priori map for the optimal planner, whose flight is then judged (off by
     /// default: the optimal is the unjudged reference).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub map_error: Option<MapError>,
+}
+
+fn is_paper_memory(m: &MemoryConfig) -> bool {
+    *m == MemoryConfig::default()
 }
 
 /// Path follower settings.
@@ -118,6 +125,7 @@ impl StudyConfig {
             sensor_noise: self.sensor_noise,
             position_noise: self.position_noise,
             wind: self.wind,
+            memory: self.memory,
         }
     }
 

@@ -143,6 +143,7 @@ fn under_noise_and_wind_the_vehicle_limits_hold_on_every_step() {
             gust_sigma_mps: 2.0,
             gust_tau_s: 3.0,
         }),
+        ..Uncertainty::default()
     };
     let mut planners: Vec<Box<dyn Planner>> = vec![
         Box::new(FlcPlanner::paper()),

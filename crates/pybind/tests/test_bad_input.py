@@ -59,6 +59,10 @@ def test_a_vertex_outside_the_map_but_near_it_is_clipped_and_flown(tmp_path):
      "bad.toml: generator: start.speed_mps (6.5) must lie within [v_min, v_max] = [3, 5]"),
     ("[uav]\ndt = 1.0\n", "bad.toml: uav: dt (1) moves the vehicle 10 m a step at v_max (10)"),
     ("[uav]\nr_f = 80.0\n", "bad.toml: uav: r_f (80) must not exceed r_s (50)"),
+    # The log-odds memory (docs/robustness.md).
+    ('[memory]\nmodel = "logodds"\np_hit = 1.2\n', "bad.toml: memory: p_hit must lie in (0.5, 1), got 1.2"),
+    ("[memory]\nclamp_min = 0.9\nclamp_max = 0.2\n",
+     "bad.toml: memory: clamp_min (0.9) must lie in (0, 0.5) and clamp_max (0.2) in (0.5, 1)"),
 ])
 def test_bad_configs_are_named_through_generate_simulate_and_montecarlo(tmp_path, text, message):
     cfg = str(_toml(tmp_path, text))

@@ -50,6 +50,11 @@ impl BitGrid {
         !was
     }
 
+    /// Clears a cell.
+    pub fn unset(&mut self, i: usize, j: usize) {
+        self.bits[j * self.words_per_row + i / 64] &= !(1u64 << (i % 64));
+    }
+
     /// Sets cells `i0..=i1` of row `j`, a word at a time.
     pub fn set_span(&mut self, j: usize, i0: usize, i1: usize) {
         let row = &mut self.bits[j * self.words_per_row..(j + 1) * self.words_per_row];

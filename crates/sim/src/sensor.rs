@@ -10,6 +10,7 @@
 //! filled region and would add nothing that changes what the planner reads (the nearest cell).
 
 use crate::grid::{BLOCK, BitGrid, World, cell_center, for_each_cell_on_segment};
+use crate::logodds::{Belief, MemoryConfig, MemoryModel};
 use crate::math::{Point, Vec2};
 
 /// What the sensor returns for the planner: the nearest obstacle in the field of view.
@@ -38,6 +39,8 @@ pub struct MemoryMap {
     redefined: Vec<u32>,
     /// Every memory obstacle cell, in the order it was added (sensed or redefined).
     added: Vec<u32>,
+    /// The log-odds memory's beliefs (None: the paper's append-only memory).
+    belief: Option<Box<Belief>>,
 }
 
 /// What the memory holds of one block.
@@ -82,7 +85,17 @@ impl MemoryMap {
             blocks: Vec::new(),
             redefined: Vec::new(),
             added: Vec::new(),
+            belief: None,
         }
+    }
+
+    /// An empty memory of the size of `world` with the model of `[memory]`.
+    pub fn with_model(world: &World, cfg: &MemoryConfig) -> Self {
+        let mut m = MemoryMap::new(world);
+        if cfg.model == MemoryModel::LogOdds {
+            m.belief = Some(Box::new(Belief::new(cfg)));
+        }
+        m
     }
 
     /// A memory that holds nothing, for planners that read none (no allocation).
@@ -96,6 +109,7 @@ impl MemoryMap {
             blocks: Vec::new(),
             redefined: Vec::new(),
             added: Vec::new(),
+            belief: None,
         }
     }
 
@@ -180,6 +194,9 @@ impl MemoryMap {
         let b = (cj / BLOCK) * self.bw + ci / BLOCK;
         self.block_mut(b).known.push(c);
         self.add_mem(w, c, false);
+        if let Some(bel) = self.belief.as_mut() {
+            bel.hold(c);
+        }
         for q in partners {
             let qp = world.center(q);
             let mid = Point::from((p.coords + qp.coords) * 0.5);
@@ -190,13 +207,107 @@ impl MemoryMap {
             let a = (p.x / cell, p.y / cell);
             let b = (qp.x / cell, qp.y / cell);
             let (wi, hi) = (w as i64, world.h() as i64);
+            let mut cells = Vec::new();
             for_each_cell_on_segment(a, b, |i, j| {
                 if i >= 0 && j >= 0 && i < wi && j < hi {
                     let idx = (j as usize * w + i as usize) as u32;
                     self.add_mem(w, idx, true);
+                    cells.push(idx);
                 }
             });
+            if let Some(bel) = self.belief.as_mut() {
+                bel.add_segment(c, q, cells);
+            }
         }
+    }
+
+    /// One sensor update's reports (points in the believed frame, seen from `vehicle` with
+    /// `heading`): with the paper's memory, each is learnt; with log-odds, each is a hit, and
+    /// every sensed memory cell in view that no report fell on is a miss (see
+    /// [`crate::MemoryConfig`]).
+    pub fn update(
+        &mut self,
+        world: &World,
+        reports: &[Point],
+        vehicle: Point,
+        heading: f64,
+        pass: SensePass,
+    ) {
+        let (r_s, r_f) = (pass.r_s, pass.r_f);
+        let Some(mut bel) = self.belief.take() else {
+            for &q in reports {
+                self.learn_point(world, q, vehicle, r_s, r_f);
+            }
+            return;
+        };
+        bel.update += 1;
+        let w = world.w();
+        for &q in reports {
+            let (i, j) = world.cell_of(q);
+            if i < 0 || j < 0 || i as usize >= w || j as usize >= world.h() {
+                continue;
+            }
+            let c = (j as usize * w + i as usize) as u32;
+            let l = bel.w.hit(bel.l.get(&c).copied().unwrap_or(0.0));
+            bel.l.insert(c, l);
+            bel.seen.insert(c, bel.update);
+            if l > 0.0 && !self.known.get(i, j) {
+                self.belief = Some(bel);
+                self.learn(world, c, vehicle, r_s, r_f);
+                bel = self.belief.take().expect("put back above");
+            }
+        }
+        // Misses: the sensed cells in view that this update reported nothing at.
+        let mut missed = Vec::new();
+        let (dir, cos_fov, r2) = (
+            Vec2::new(heading.cos(), heading.sin()),
+            pass.fov_half.cos(),
+            r_s * r_s,
+        );
+        let (bi0, bi1, bj0, bj1) = world.blocks_around(vehicle, r_s);
+        for bj in bj0..=bj1 {
+            for bi in bi0..=bi1 {
+                let Some(block) = self.block(bj * self.bw + bi) else {
+                    continue;
+                };
+                for &c in &block.known {
+                    let v = world.center(c) - vehicle;
+                    let d2 = v.norm_squared();
+                    let d = d2.sqrt();
+                    let in_view = d2 <= r2 && (d == 0.0 || v.dot(&dir) >= cos_fov * d);
+                    if in_view && bel.seen.get(&c) != Some(&bel.update) {
+                        missed.push(c);
+                    }
+                }
+            }
+        }
+        for c in missed {
+            let l = bel.w.miss(bel.l.get(&c).copied().unwrap_or(0.0));
+            bel.l.insert(c, l);
+            if l <= 0.0 {
+                for gone in self.forget_sensed(w, c, &mut bel) {
+                    self.remove_mem(w, gone);
+                }
+            }
+        }
+        self.belief = Some(bel);
+    }
+
+    /// Sensed cell `c` leaves what the vehicle knows; returns the memory cells nothing holds.
+    fn forget_sensed(&mut self, w: usize, c: u32, bel: &mut Belief) -> Vec<u32> {
+        let (i, j) = (c as usize % w, c as usize / w);
+        self.known.unset(i, j);
+        let b = (j / BLOCK) * self.bw + i / BLOCK;
+        self.block_mut(b).known.retain(|&k| k != c);
+        bel.release(c)
+    }
+
+    /// Cell `c` is no obstacle in memory any more.
+    fn remove_mem(&mut self, w: usize, c: u32) {
+        let (i, j) = (c as usize % w, c as usize / w);
+        self.mem.unset(i, j);
+        let b = (j / BLOCK) * self.bw + i / BLOCK;
+        self.block_mut(b).mem.retain(|&(k, _)| k != c);
     }
 
     /// Calls `f(point, distance, bearing)` for every memory obstacle cell (its centre) within

@@ -132,7 +132,10 @@ impl Sensing {
                 }
             },
             memory: if needs.memory {
-                MemoryMap::new(world)
+                match noise {
+                    Some(n) if noisy => MemoryMap::with_model(world, &n.u.memory),
+                    _ => MemoryMap::new(world),
+                }
             } else {
                 MemoryMap::empty()
             },
@@ -187,10 +190,8 @@ impl Sensing {
                         &mut reported,
                     );
                     if needs.memory {
-                        for &q in &reported {
-                            self.memory
-                                .learn_point(world, q, believed, pass.r_s, pass.r_f);
-                        }
+                        self.memory
+                            .update(world, &reported, believed, state.heading, pass);
                     }
                     self.visible = reported;
                     if !needs.visible {

@@ -61,6 +61,9 @@ pub struct Uncertainty {
     pub position_noise: Option<PositionNoise>,
     /// Wind.
     pub wind: Option<Wind>,
+    /// How the memory believes the reports (`[memory]`; matters only for a noisy sensor or
+    /// position: an exact sensor is never contradicted).
+    pub memory: crate::MemoryConfig,
 }
 
 impl Uncertainty {
@@ -120,7 +123,7 @@ impl Uncertainty {
                 crate::params::require_positive("wind", &[("gust_tau_s", w.gust_tau_s)])?;
             }
         }
-        Ok(())
+        self.memory.validate()
     }
 }
 

@@ -1,0 +1,205 @@
+//! `[memory]`: how the vehicle's memory map believes what its sensor reports.
+//!
+//! `model = "paper"` (the default) is the paper's append-only memory: a cell once reported is
+//! an obstacle for the rest of the flight. `model = "logodds"` keeps a log-odds of occupancy per
+//! reported cell, as occupancy grids do (OctoMap's defaults): a report adds
+//! `log(p_hit / (1 - p_hit))`, an update that looks at a remembered cell and reports nothing
+//! there adds `log(p_miss / (1 - p_miss))`, and the sum is clamped to the log-odds of
+//! `[clamp_min, clamp_max]`. A cell is an obstacle while its log-odds is above 0 (p > 0.5).
+//! Redefinition runs on the occupied cells: a redefined segment stands while both its ends
+//! are occupied, and goes when either is forgotten.
+//!
+//! With the exact sensor of a static world every remembered cell is reported again on every
+//! update that sees it, so nothing is ever missed and the two models give the same flights;
+//! log-odds changes flights where the sensor lies (false detections, docs/robustness.md).
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+
+/// The memory model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MemoryModel {
+    /// Append-only (the paper's).
+    #[default]
+    Paper,
+    /// Per-cell log-odds with hits, misses and clamping.
+    LogOdds,
+}
+
+/// `[memory]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MemoryConfig {
+    /// `paper` or `logodds`.
+    pub model: MemoryModel,
+    /// Probability of occupancy a report stands for (in (0.5, 1)).
+    pub p_hit: f64,
+    /// Probability of occupancy an update that reports nothing at a cell stands for (in (0, 0.5)).
+    pub p_miss: f64,
+    /// The least probability a cell's belief can fall to (in (0, 0.5)).
+    pub clamp_min: f64,
+    /// The greatest (in (0.5, 1)).
+    pub clamp_max: f64,
+}
+
+impl Default for MemoryConfig {
+    fn default() -> Self {
+        MemoryConfig {
+            model: MemoryModel::Paper,
+            p_hit: 0.7,
+            p_miss: 0.4,
+            clamp_min: 0.12,
+            clamp_max: 0.97,
+        }
+    }
+}
+
+fn logit(p: f64) -> f64 {
+    (p / (1.0 - p)).ln()
+}
+
+impl MemoryConfig {
+    /// Checks the probabilities; the message names the key.
+    ///
+    /// ```
+    /// use fuzzypilot_sim::MemoryConfig;
+    /// let c = MemoryConfig { clamp_min: 0.9, clamp_max: 0.2, ..MemoryConfig::default() };
+    /// assert_eq!(c.validate().unwrap_err().to_string(),
+    ///     "memory: clamp_min (0.9) must lie in (0, 0.5) and clamp_max (0.2) in (0.5, 1)");
+    /// ```
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |m: String| Err(SimError::Params(format!("memory: {m}")));
+        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v > lo && v < hi;
+        if !within(self.p_hit, 0.5, 1.0) {
+            return bad(format!("p_hit must lie in (0.5, 1), got {}", self.p_hit));
+        }
+        if !within(self.p_miss, 0.0, 0.5) {
+            return bad(format!("p_miss must lie in (0, 0.5), got {}", self.p_miss));
+        }
+        if !within(self.clamp_min, 0.0, 0.5) || !within(self.clamp_max, 0.5, 1.0) {
+            return bad(format!(
+                "clamp_min ({}) must lie in (0, 0.5) and clamp_max ({}) in (0.5, 1)",
+                self.clamp_min, self.clamp_max
+            ));
+        }
+        Ok(())
+    }
+
+    /// The number of updates that report nothing at a cell reported once, after which it is
+    /// forgotten: the least `k` with `l_hit + k l_miss <= 0`.
+    ///
+    /// ```
+    /// assert_eq!(fuzzypilot_sim::MemoryConfig::default().misses_to_forget_one_hit(), 3);
+    /// ```
+    pub fn misses_to_forget_one_hit(&self) -> u32 {
+        let w = LogOdds::new(self);
+        let (mut l, mut k) = (w.hit(0.0), 0);
+        while l > 0.0 {
+            l = w.miss(l);
+            k += 1;
+        }
+        k
+    }
+}
+
+/// The update arithmetic of one model's parameters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LogOdds {
+    hit: f64,
+    miss: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl LogOdds {
+    pub(crate) fn new(c: &MemoryConfig) -> LogOdds {
+        LogOdds {
+            hit: logit(c.p_hit),
+            miss: logit(c.p_miss),
+            lo: logit(c.clamp_min),
+            hi: logit(c.clamp_max),
+        }
+    }
+
+    /// The belief after a report.
+    pub(crate) fn hit(&self, l: f64) -> f64 {
+        (l + self.hit).clamp(self.lo, self.hi)
+    }
+
+    /// The belief after an update that saw the cell and reported nothing there.
+    pub(crate) fn miss(&self, l: f64) -> f64 {
+        (l + self.miss).clamp(self.lo, self.hi)
+    }
+}
+
+/// What the log-odds memory keeps beside the cells: each reported cell's belief, the update
+/// that last reported it, how many things hold each memory cell (its own report, and each
+/// redefined segment through it), and the segments with their ends.
+#[derive(Debug, Clone)]
+pub(crate) struct Belief {
+    pub(crate) w: LogOdds,
+    pub(crate) l: HashMap<u32, f64>,
+    pub(crate) seen: HashMap<u32, u64>,
+    pub(crate) update: u64,
+    holds: HashMap<u32, u32>,
+    segments: Vec<Option<Vec<u32>>>,
+    ends: HashMap<u32, Vec<usize>>,
+}
+
+impl Belief {
+    pub(crate) fn new(c: &MemoryConfig) -> Belief {
+        Belief {
+            w: LogOdds::new(c),
+            l: HashMap::new(),
+            seen: HashMap::new(),
+            update: 0,
+            holds: HashMap::new(),
+            segments: Vec::new(),
+            ends: HashMap::new(),
+        }
+    }
+
+    /// A sensed cell now holds itself.
+    pub(crate) fn hold(&mut self, c: u32) {
+        *self.holds.entry(c).or_default() += 1;
+    }
+
+    /// A redefined segment between `a` and `b` through `cells` holds each of them.
+    pub(crate) fn add_segment(&mut self, a: u32, b: u32, cells: Vec<u32>) {
+        for &c in &cells {
+            self.hold(c);
+        }
+        let id = self.segments.len();
+        self.segments.push(Some(cells));
+        self.ends.entry(a).or_default().push(id);
+        self.ends.entry(b).or_default().push(id);
+    }
+
+    /// Sensed cell `c` is forgotten: it and the segments ending at it let go of their cells.
+    /// Returns the cells that nothing holds any more (to leave the memory).
+    pub(crate) fn release(&mut self, c: u32) -> Vec<u32> {
+        let mut gone = Vec::new();
+        let mut drop = |holds: &mut HashMap<u32, u32>, x: u32| {
+            if let Some(h) = holds.get_mut(&x) {
+                *h -= 1;
+                if *h == 0 {
+                    holds.remove(&x);
+                    gone.push(x);
+                }
+            }
+        };
+        drop(&mut self.holds, c);
+        for id in self.ends.remove(&c).unwrap_or_default() {
+            if let Some(cells) = self.segments[id].take() {
+                for x in cells {
+                    drop(&mut self.holds, x);
+                }
+            }
+        }
+        gone
+    }
+}
