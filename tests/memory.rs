@@ -41,13 +41,13 @@ fn a_phantom_is_forgotten_after_the_misses_its_parameters_imply() {
     // within r_f, so redefinition joins them.
     let wall = Point::new(130.5, 100.5);
     let phantom = Point::new(130.5, 110.5);
-    m.update(&w, &[wall, phantom], v, heading, PASS);
+    m.update(&w, 0.0, &[wall, phantom], v, heading, PASS);
     assert!(
         m.is_obstacle(130, 110) && m.is_obstacle(130, 105),
         "joined by redefinition"
     );
     for k in 1..=3 {
-        m.update(&w, &[wall], v, heading, PASS);
+        m.update(&w, 0.0, &[wall], v, heading, PASS);
         let gone = !m.is_obstacle(130, 110);
         assert_eq!(gone, k == 3, "after {k} misses");
     }
@@ -56,9 +56,9 @@ fn a_phantom_is_forgotten_after_the_misses_its_parameters_imply() {
     assert!(m.is_obstacle(130, 100));
     // The paper's memory keeps the phantom for ever.
     let mut p = MemoryMap::with_model(&w, &MemoryConfig::default());
-    p.update(&w, &[wall, phantom], v, heading, PASS);
+    p.update(&w, 0.0, &[wall, phantom], v, heading, PASS);
     for _ in 0..10 {
-        p.update(&w, &[wall], v, heading, PASS);
+        p.update(&w, 0.0, &[wall], v, heading, PASS);
     }
     assert!(p.is_obstacle(130, 110) && p.is_obstacle(130, 105));
 }
@@ -68,18 +68,18 @@ fn only_what_the_sensor_looks_at_is_missed() {
     let w = world();
     let mut m = MemoryMap::with_model(&w, &logodds());
     let v = Point::new(100.0, 100.0);
-    m.update(&w, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
+    m.update(&w, 0.0, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
     // Facing away (heading west), the cell is behind the field of view: no miss.
     for _ in 0..10 {
-        m.update(&w, &[], v, std::f64::consts::PI, PASS);
+        m.update(&w, 0.0, &[], v, std::f64::consts::PI, PASS);
     }
     assert!(m.is_obstacle(130, 100));
     // Reported again after a forgetting, a cell comes back.
     for _ in 0..3 {
-        m.update(&w, &[], v, 0.0, PASS);
+        m.update(&w, 0.0, &[], v, 0.0, PASS);
     }
     assert!(!m.is_obstacle(130, 100));
-    m.update(&w, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
+    m.update(&w, 0.0, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
     assert!(m.is_obstacle(130, 100));
 }
 
@@ -107,4 +107,34 @@ fn bad_memory_parameters_are_named_with_the_file() {
         let e = StudyConfig::load(&path).unwrap_err().to_string();
         assert!(e.contains("m.toml") && e.contains(message), "{e}");
     }
+}
+
+#[test]
+fn with_a_decay_time_an_unconfirmed_cell_is_forgotten_even_out_of_view() {
+    let w = world();
+    let cfg = MemoryConfig {
+        decay_s: Some(2.0),
+        ..logodds()
+    };
+    let mut m = MemoryMap::with_model(&w, &cfg);
+    let v = Point::new(100.0, 100.0);
+    m.update(&w, 0.0, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
+    // Facing away: no misses, but no report either.
+    m.update(&w, 1.9, &[], v, std::f64::consts::PI, PASS);
+    assert!(m.is_obstacle(130, 100));
+    m.update(&w, 2.1, &[], v, std::f64::consts::PI, PASS);
+    assert!(!m.is_obstacle(130, 100));
+    // Confirmed in time, it stays.
+    m.update(&w, 3.0, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
+    m.update(&w, 4.5, &[Point::new(130.5, 100.5)], v, 0.0, PASS);
+    m.update(&w, 6.0, &[], v, std::f64::consts::PI, PASS);
+    assert!(m.is_obstacle(130, 100));
+    let bad = MemoryConfig {
+        decay_s: Some(-1.0),
+        ..logodds()
+    };
+    assert_eq!(
+        bad.validate().unwrap_err().to_string(),
+        "memory: decay_s must be a positive number, got -1"
+    );
 }

@@ -44,6 +44,10 @@ pub struct MemoryConfig {
     pub clamp_min: f64,
     /// The greatest (in (0.5, 1)).
     pub clamp_max: f64,
+    /// Forget a sensed cell that no report has confirmed for this long (s), in view or not
+    /// (off when absent).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decay_s: Option<f64>,
 }
 
 impl Default for MemoryConfig {
@@ -54,6 +58,7 @@ impl Default for MemoryConfig {
             p_miss: 0.4,
             clamp_min: 0.12,
             clamp_max: 0.97,
+            decay_s: None,
         }
     }
 }
@@ -85,6 +90,11 @@ impl MemoryConfig {
                 "clamp_min ({}) must lie in (0, 0.5) and clamp_max ({}) in (0.5, 1)",
                 self.clamp_min, self.clamp_max
             ));
+        }
+        if let Some(d) = self.decay_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            return bad(format!("decay_s must be a positive number, got {d}"));
         }
         Ok(())
     }
@@ -145,6 +155,10 @@ pub(crate) struct Belief {
     pub(crate) l: HashMap<u32, f64>,
     pub(crate) seen: HashMap<u32, u64>,
     pub(crate) update: u64,
+    /// With a decay time: when each cell was last reported, and the reports in time order.
+    pub(crate) decay_s: Option<f64>,
+    pub(crate) last_t: HashMap<u32, f64>,
+    pub(crate) reports: std::collections::VecDeque<(f64, u32)>,
     holds: HashMap<u32, u32>,
     segments: Vec<Option<Vec<u32>>>,
     ends: HashMap<u32, Vec<usize>>,
@@ -157,10 +171,41 @@ impl Belief {
             l: HashMap::new(),
             seen: HashMap::new(),
             update: 0,
+            decay_s: c.decay_s,
+            last_t: HashMap::new(),
+            reports: std::collections::VecDeque::new(),
             holds: HashMap::new(),
             segments: Vec::new(),
             ends: HashMap::new(),
         }
+    }
+
+    /// Records a report of `c` at time `t` (for the decay).
+    pub(crate) fn reported(&mut self, c: u32, t: f64) {
+        if self.decay_s.is_some() {
+            self.last_t.insert(c, t);
+            self.reports.push_back((t, c));
+        }
+    }
+
+    /// The cells whose last report is older than the decay time at `t`, oldest first.
+    pub(crate) fn expired(&mut self, t: f64) -> Vec<u32> {
+        let Some(decay) = self.decay_s else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        while let Some(&(t0, c)) = self.reports.front() {
+            if t - t0 <= decay {
+                break;
+            }
+            self.reports.pop_front();
+            if self.last_t.get(&c) == Some(&t0) {
+                self.last_t.remove(&c);
+                self.l.remove(&c);
+                out.push(c);
+            }
+        }
+        out
     }
 
     /// A sensed cell now holds itself.

@@ -228,6 +228,7 @@ impl MemoryMap {
     pub fn update(
         &mut self,
         world: &World,
+        t: f64,
         reports: &[Point],
         vehicle: Point,
         heading: f64,
@@ -251,6 +252,7 @@ impl MemoryMap {
             let l = bel.w.hit(bel.l.get(&c).copied().unwrap_or(0.0));
             bel.l.insert(c, l);
             bel.seen.insert(c, bel.update);
+            bel.reported(c, t);
             if l > 0.0 && !self.known.get(i, j) {
                 self.belief = Some(bel);
                 self.learn(world, c, vehicle, r_s, r_f);
@@ -285,6 +287,15 @@ impl MemoryMap {
             let l = bel.w.miss(bel.l.get(&c).copied().unwrap_or(0.0));
             bel.l.insert(c, l);
             if l <= 0.0 {
+                for gone in self.forget_sensed(w, c, &mut bel) {
+                    self.remove_mem(w, gone);
+                }
+            }
+        }
+        // Cells no report has confirmed for the decay time, wherever they are.
+        for c in bel.expired(t) {
+            let (i, j) = (c as usize % w, c as usize / w);
+            if self.known.get(i as i64, j as i64) {
                 for gone in self.forget_sensed(w, c, &mut bel) {
                     self.remove_mem(w, gone);
                 }

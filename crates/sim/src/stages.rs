@@ -100,6 +100,8 @@ pub(crate) struct Sensing {
     scratch: Vec<u32>,
     /// Smallest true clearance seen (m), capped at r_s.
     pub min_clear: f64,
+    /// The control step (s), for the memory's clock.
+    dt: f64,
 }
 
 impl Sensing {
@@ -142,6 +144,7 @@ impl Sensing {
             visible: Vec::new(),
             scratch: Vec::new(),
             min_clear: p.r_s,
+            dt: p.dt,
         }
     }
 
@@ -190,8 +193,9 @@ impl Sensing {
                         &mut reported,
                     );
                     if needs.memory {
+                        let t = steps as f64 * self.dt;
                         self.memory
-                            .update(world, &reported, believed, state.heading, pass);
+                            .update(world, t, &reported, believed, state.heading, pass);
                     }
                     self.visible = reported;
                     if !needs.visible {

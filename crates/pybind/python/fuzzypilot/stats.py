@@ -1,0 +1,85 @@
+"""Paired comparisons of planners flown on the same environments (docs/results.md).
+
+Two planners that flew the same environments are compared environment by environment, not by
+their failure rates' intervals: McNemar's exact test counts the environments where exactly one
+of them reached the target. With ``n01`` environments that ``a`` reached and ``b`` did not and
+``n10`` the other way, the two-sided p-value is that of ``min(n01, n10)`` successes in
+``n01 + n10`` fair coin tosses.
+
+    import fuzzypilot as fp
+    from fuzzypilot import stats
+    st = fp.montecarlo(runs=300, seed=5000, planners=["flc", "vfh"])
+    stats.mcnemar(st.runs, "flc", "vfh")        # {'n01': ..., 'n10': ..., 'p': ...}
+    stats.paired(st.runs, "flc")                  # one row per other planner and density
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Optional, Sequence
+
+
+def _binom_two_sided(k: int, n: int) -> float:
+    """P(X <= k) + P(X >= n - k) for X ~ Binomial(n, 1/2), k <= n / 2 (capped at 1)."""
+    if n == 0:
+        return 1.0
+    k = min(k, n - k)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2.0 ** n
+    return min(1.0, 2.0 * tail)
+
+
+def _outcomes(runs, planner: str, densities: Optional[Sequence[str]]) -> Dict[tuple, bool]:
+    """(density, env_index) -> reached, for one planner."""
+    out = {}
+    for d, i, p, o in zip(runs["density"], runs["env_index"], runs["planner"], runs["outcome"]):
+        if p == planner and (densities is None or d in densities):
+            out[(d, int(i))] = o == "reached"
+    return out
+
+
+def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> Dict[str, Any]:
+    """McNemar's exact test of planners ``a`` and ``b`` over the environments both flew (of
+    ``densities``, default all): ``n`` environments, ``n01`` reached by ``a`` only, ``n10`` by
+    ``b`` only, each one's failure rate, and the two-sided ``p``. Raises ``ValueError`` when
+    they share no environment."""
+    ra, rb = _outcomes(runs, a, densities), _outcomes(runs, b, densities)
+    keys = sorted(set(ra) & set(rb))
+    if not keys:
+        raise ValueError(f"planners `{a}` and `{b}` share no environment in this table")
+    n01 = sum(1 for k in keys if ra[k] and not rb[k])
+    n10 = sum(1 for k in keys if rb[k] and not ra[k])
+    n = len(keys)
+    return {
+        "a": a,
+        "b": b,
+        "n": n,
+        "n01": n01,
+        "n10": n10,
+        "fail_a": sum(1 for k in keys if not ra[k]) / n,
+        "fail_b": sum(1 for k in keys if not rb[k]) / n,
+        "p": _binom_two_sided(min(n01, n10), n01 + n10),
+    }
+
+
+def paired(runs, planner: str, others: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
+    """``planner`` against each of ``others`` (default: every other planner in the table but
+    ``optimal``), per density and over all: the rows of :func:`mcnemar`, with ``density``."""
+    names = list(dict.fromkeys(runs["planner"]))
+    others = [p for p in (others or names) if p not in (planner, "optimal")]
+    densities = list(dict.fromkeys(runs["density"]))
+    rows = []
+    for o in others:
+        for d in [*densities, None]:
+            r = mcnemar(runs, planner, o, None if d is None else [d])
+            rows.append({"density": d or "all", **r})
+    return rows
+
+
+def table(rows: List[Dict[str, Any]]) -> str:
+    """:func:`paired`'s rows as a Markdown table."""
+    out = ["| a | b | density | n | a fails | b fails | a only reached | b only reached | p |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| {r['a']} | {r['b']} | {r['density']} | {r['n']} | {100 * r['fail_a']:.1f} % | "
+                   f"{100 * r['fail_b']:.1f} % | {r['n01']} | {r['n10']} | {r['p']:.3g} |")
+    return "\n".join(out)

@@ -1,0 +1,37 @@
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+import fuzzypilot as fp
+from fuzzypilot import stats
+
+
+def test_the_exact_mcnemar_p_value_is_scipy_s_binomial_test():
+    for k, n in [(0, 0), (0, 5), (3, 10), (7, 10), (12, 40), (50, 100), (1, 200)]:
+        want = 1.0 if n == 0 else sps.binomtest(min(k, n - k), n, 0.5).pvalue
+        assert stats._binom_two_sided(k, n) == pytest.approx(want, rel=1e-12, abs=1e-300)
+
+
+def test_a_hand_built_table_counts_the_discordant_environments():
+    # Five environments: a reaches 0-3, b reaches 2-4. a only: 0, 1; b only: 4.
+    runs = {"density": ["simple"] * 10, "env_index": [0, 1, 2, 3, 4] * 2,
+            "planner": ["a"] * 5 + ["b"] * 5,
+            "outcome": ["reached"] * 4 + ["stuck"] + ["stuck", "collision"] + ["reached"] * 3}
+    r = stats.mcnemar(runs, "a", "b")
+    assert (r["n"], r["n01"], r["n10"]) == (5, 2, 1)
+    assert (r["fail_a"], r["fail_b"]) == (0.2, 0.4)
+    assert r["p"] == pytest.approx(1.0)  # one of three discordant pairs: no evidence
+    with pytest.raises(ValueError, match="share no environment"):
+        stats.mcnemar(runs, "a", "c")
+
+
+def test_paired_rows_of_a_study_agree_with_its_rates():
+    st = fp.montecarlo(runs=4, seed=11, planners=["flc", "apf"])
+    rows = stats.paired(st.runs, "flc")
+    assert [r["density"] for r in rows] == ["simple", "moderate", "complex", "all"]
+    every = rows[-1]
+    df = st.runs
+    fails = {p: np.mean(df[df.planner == p].outcome != "reached") for p in ("flc", "apf")}
+    assert every["n"] == 12
+    assert every["fail_a"] == pytest.approx(fails["flc"]) and every["fail_b"] == pytest.approx(fails["apf"])
+    assert "| flc | apf | all | 12 |" in stats.table(rows)
