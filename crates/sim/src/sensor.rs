@@ -575,3 +575,71 @@ pub fn sense(
         lower_bound: lower,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{MemoryConfig, MemoryModel, Scenario};
+    use proptest::prelude::*;
+
+    /// The memory's lists agree with its bit grids, each cell once; every redefined cell in
+    /// memory lies between sensed ones.
+    fn consistent(m: &MemoryMap, w: usize) -> Result<(), String> {
+        let mut in_mem = std::collections::HashSet::new();
+        let mut in_known = std::collections::HashSet::new();
+        for b in &m.blocks {
+            for &(c, _) in &b.mem {
+                if !in_mem.insert(c) {
+                    return Err(format!("cell {c} twice in the memory lists"));
+                }
+            }
+            for &c in &b.known {
+                if !in_known.insert(c) {
+                    return Err(format!("cell {c} twice in the known lists"));
+                }
+            }
+        }
+        for j in 0..m.mem.h {
+            for i in 0..m.mem.w {
+                let c = (j * w + i) as u32;
+                if m.mem.get(i as i64, j as i64) != in_mem.contains(&c) {
+                    return Err(format!("cell {c}: memory bit and lists disagree"));
+                }
+                if m.known.get(i as i64, j as i64) != in_known.contains(&c) {
+                    return Err(format!("cell {c}: known bit and lists disagree"));
+                }
+                if in_known.contains(&c) && !in_mem.contains(&c) {
+                    return Err(format!("sensed cell {c} is not in memory"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+        #[test]
+        fn log_odds_updates_keep_the_memory_consistent(
+            updates in proptest::collection::vec(
+                (proptest::collection::vec((60.0f64..140.0, 60.0f64..140.0), 0..12), -3.2f64..3.2),
+                1..25,
+            ),
+            decay in proptest::option::of(0.05f64..1.0),
+        ) {
+            let s = Scenario::from_json(
+                r#"{"world": {"width_m": 200, "height_m": 200}, "obstacles": [],
+                    "start": {"x": 100, "y": 100}, "targets": [{"x": 190, "y": 100}]}"#,
+            ).unwrap();
+            let world = World::build(&s);
+            let cfg = MemoryConfig { model: MemoryModel::LogOdds, decay_s: decay, ..MemoryConfig::default() };
+            let mut m = MemoryMap::with_model(&world, &cfg);
+            let pass = SensePass { r_s: 50.0, r_f: 25.0, fov_half: 1.5, learn: true };
+            for (k, (pts, heading)) in updates.iter().enumerate() {
+                let reports: Vec<Point> = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
+                m.update(&world, k as f64 * 0.1, &reports, Point::new(100.0, 100.0), *heading, pass);
+                prop_assert_eq!(consistent(&m, world.w()), Ok(()));
+            }
+        }
+    }
+}
