@@ -43,6 +43,9 @@ pub struct StudyConfig {
     pub controller: Option<PathBuf>,
     /// The FLC's route extension (off by default: the paper's FLC).
     pub flc_route: RouteConfig,
+    /// The FLC adapter's options (none by default: the paper's FLC).
+    #[serde(skip_serializing_if = "is_default_flc")]
+    pub flc: FlcConfig,
     /// A noisy sensor (off by default; docs/robustness.md).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensor_noise: Option<SensorNoise>,
@@ -59,6 +62,20 @@ pub struct StudyConfig {
     /// default: the optimal is the unjudged reference).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub map_error: Option<MapError>,
+}
+
+/// `[flc]`: options of the FLC adapter beyond the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlcConfig {
+    /// The least speed the FLC commands (m/s, within `[v_min, v_max]`), for flights in wind
+    /// (docs/robustness.md). Absent: the paper's speeds, "very slow" included.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_floor_mps: Option<f64>,
+}
+
+fn is_default_flc(f: &FlcConfig) -> bool {
+    *f == FlcConfig::default()
 }
 
 fn is_paper_memory(m: &MemoryConfig) -> bool {
@@ -111,6 +128,14 @@ impl StudyConfig {
         self.vfh.validate()?;
         self.tangentbug.validate()?;
         self.flc_route.validate()?;
+        if let Some(f) = self.flc.speed_floor_mps
+            && !(f.is_finite() && f >= 0.0 && f <= self.uav.v_max)
+        {
+            return Err(StudyError::Config(format!(
+                "flc: speed_floor_mps must lie within [0, v_max] = [0, {}], got {f}",
+                self.uav.v_max
+            )));
+        }
         require_positive("follower", &[("lookahead_m", self.follower.lookahead_m)])?;
         self.uncertainty().validate()?;
         if let Some(m) = &self.map_error {
@@ -140,7 +165,9 @@ impl StudyConfig {
 
     /// The FLC around `engine`, with the route extension when `[flc_route]` enables it.
     pub fn flc(&self, engine: Arc<Engine>) -> Result<FlcPlanner, StudyError> {
-        Ok(FlcPlanner::new(engine)?.with_route(self.flc_route)?)
+        Ok(FlcPlanner::new(engine)?
+            .with_route(self.flc_route)?
+            .with_speed_floor(self.flc.speed_floor_mps))
     }
 }
 

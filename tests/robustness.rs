@@ -229,3 +229,48 @@ fn a_wrong_map_with_no_error_and_the_margin_does_not_collide() {
     let rows = study(&bad, 10, 2, &[PlannerKind::Optimal]);
     assert!(rows.iter().any(|r| r.flight.outcome != Outcome::Reached));
 }
+
+#[test]
+fn a_speed_floor_keeps_the_flc_above_the_wind_and_a_bad_one_is_named() {
+    let dir = std::env::temp_dir().join(format!("fp-floor-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("floor.toml");
+    std::fs::write(
+        &path,
+        "[wind]\nmean_mps = 3.0\ndirection_deg = 90.0\n\n[flc]\nspeed_floor_mps = 5.0\n",
+    )
+    .unwrap();
+    let cfg = fuzzypilot::StudyConfig::load(&path).unwrap();
+    let s = fuzzypilot_sim::c_pocket(300.0, 100.0);
+    let r = fuzzypilot::Planners::new(&cfg)
+        .unwrap()
+        .fly(fuzzypilot::PlannerKind::Flc, &s, &World::build(&s), None)
+        .unwrap();
+    let least = r
+        .trajectory
+        .speed_cmd_mps
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    assert!(least >= 5.0, "{least}");
+    // The paper's FLC commands "very slow", v_min, in the same flight.
+    let paper = fuzzypilot::StudyConfig {
+        flc: Default::default(),
+        ..cfg
+    };
+    let r = fuzzypilot::Planners::new(&paper)
+        .unwrap()
+        .fly(fuzzypilot::PlannerKind::Flc, &s, &World::build(&s), None)
+        .unwrap();
+    assert!(r.trajectory.speed_cmd_mps.iter().any(|&v| v < 5.0));
+    std::fs::write(&path, "[flc]\nspeed_floor_mps = 50.0\n").unwrap();
+    let e = fuzzypilot::StudyConfig::load(&path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.ends_with(
+            "floor.toml: flc: speed_floor_mps must lie within [0, v_max] = [0, 10], got 50"
+        ),
+        "{e}"
+    );
+}

@@ -46,6 +46,8 @@ pub struct FlcPlanner {
     speed_out: usize,
     heading_out: usize,
     route: Option<MemoryRoute>,
+    /// The least speed it commands (m/s; `[flc] speed_floor_mps`): none in the paper.
+    speed_floor: f64,
 }
 
 impl FlcPlanner {
@@ -76,6 +78,7 @@ impl FlcPlanner {
             speed_out,
             heading_out,
             route: None,
+            speed_floor: 0.0,
         })
     }
 
@@ -97,6 +100,13 @@ impl FlcPlanner {
             None
         };
         Ok(self)
+    }
+
+    /// Never commands less than `floor` m/s (still within `[v_min, v_max]`): a vehicle in a
+    /// wind as fast as its "very slow" otherwise makes no headway. None: the paper's speeds.
+    pub fn with_speed_floor(mut self, floor: Option<f64>) -> Self {
+        self.speed_floor = floor.unwrap_or(0.0);
+        self
     }
 
     /// The route state, when the extension is on.
@@ -148,7 +158,11 @@ impl Planner for FlcPlanner {
         self.inputs.fill(obs, goal, distance, &mut self.x);
         self.engine.process(&self.x, &mut self.ws, &mut self.out);
         let p = obs.params;
-        let speed = (self.out[self.speed_out] * p.v_max).clamp(p.v_min, p.v_max);
+        let mut speed = self.out[self.speed_out] * p.v_max;
+        if self.speed_floor > 0.0 {
+            speed = speed.max(self.speed_floor);
+        }
+        let speed = speed.clamp(p.v_min, p.v_max);
         Command {
             speed,
             heading: obs.state.heading + self.out[self.heading_out].to_radians(),
