@@ -134,6 +134,37 @@ pub struct GeneratorConfig {
     /// Clearance of the route that must join start and targets (m); default `r_f / 2`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub route_clearance_m: Option<f64>,
+    /// `obstacle` (default): each obstacle's type is drawn on its own; `environment`: one type
+    /// drawn per environment for all its obstacles (the paper's "in each simulation, the
+    /// obstacle type", read literally; docs/reproduction.md).
+    #[serde(skip_serializing_if = "TypePer::is_default")]
+    pub type_per: TypePer,
+    /// Redraw until the obstacle area falls in the density's band (default). `false`: keep
+    /// the first draw whatever its area (the paper's "the obstacle area was not consistent
+    /// ... because ... they overlap", read literally).
+    #[serde(skip_serializing_if = "is_true")]
+    pub area_band: bool,
+}
+
+/// How obstacle types are drawn (`[generator] type_per`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum TypePer {
+    /// Each obstacle's type on its own.
+    #[default]
+    Obstacle,
+    /// One type for all the obstacles of an environment.
+    Environment,
+}
+
+impl TypePer {
+    fn is_default(&self) -> bool {
+        *self == TypePer::Obstacle
+    }
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Default for GeneratorConfig {
@@ -159,6 +190,8 @@ impl Default for GeneratorConfig {
             start_clearance_m: None,
             target_clearance_m: None,
             route_clearance_m: None,
+            type_per: TypePer::Obstacle,
+            area_band: true,
         }
     }
 }
@@ -367,6 +400,7 @@ pub fn generate(
     for attempt in 0..cfg.max_attempts {
         let mut obstacles = Vec::with_capacity(density.n_obstacles());
         let mut placements = 0usize;
+        let one_type = (cfg.type_per == TypePer::Environment).then(|| cfg.draw_type(&mut rng));
         while obstacles.len() < density.n_obstacles() {
             placements += 1;
             if placements > MAX_PLACEMENTS {
@@ -374,7 +408,10 @@ pub fn generate(
                     "no placement of an obstacle keeps start_clearance_m = {start_clearance} from the start within {MAX_PLACEMENTS} tries (seed {seed})"
                 )));
             }
-            let k = cfg.draw_type(&mut rng);
+            let k = match one_type {
+                Some(k) => k,
+                None => cfg.draw_type(&mut rng),
+            };
             let cx = rng.random_range(margin..w - margin);
             let cy = rng.random_range(margin..h - margin);
             let turns = rng.random_range(0..4u32);
@@ -386,7 +423,7 @@ pub fn generate(
         let world =
             World::from_polygons(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
         let oa = world.obstacle_area_frac;
-        if oa < lo || oa >= hi {
+        if cfg.area_band && (oa < lo || oa >= hi) {
             continue;
         }
         let reach = Reachability::new(&world, Point::new(start[0], start[1]), route_clearance);

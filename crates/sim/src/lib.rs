@@ -52,7 +52,7 @@ pub use flight::{
     FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_uncertain, fly_with_memory,
 };
 pub use generator::{
-    Density, Generated, GeneratorConfig, ObstacleType, Reachability, env_seed, generate,
+    Density, Generated, GeneratorConfig, ObstacleType, Reachability, TypePer, env_seed, generate,
     obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
