@@ -135,8 +135,10 @@ impl Planners {
             PlannerKind::Flc => Box::new(c.flc(self.engine.clone())?),
             PlannerKind::Apf => Box::new(ApfPlanner::new(c.apf)?),
             PlannerKind::Dwa => Box::new(DwaPlanner::new(c.dwa)?),
-            PlannerKind::Vfh => Box::new(VfhPlanner::new(c.vfh)?),
-            PlannerKind::TangentBug => Box::new(TangentBugPlanner::new(c.tangentbug)?),
+            PlannerKind::Vfh => Box::new(VfhPlanner::new(c.vfh)?.with_memory(&c.memory)),
+            PlannerKind::TangentBug => {
+                Box::new(TangentBugPlanner::new(c.tangentbug)?.with_memory(&c.memory))
+            }
             PlannerKind::Optimal => {
                 return Err(StudyError::Options(
                     "the optimal planner needs a route".into(),

@@ -98,6 +98,7 @@ impl Probe {
             params: &p,
             nearest,
             visible: &[],
+            sensed: true,
             memory: &self.memory,
             bounds: self.world.spec,
         };
@@ -250,6 +251,7 @@ fn the_closing_speed_follows_a_point_that_approaches() {
                 point: Point::new(x, 100.0),
             }),
             visible: &[],
+            sensed: true,
             memory: &memory,
             bounds: world.spec,
         };

@@ -1,10 +1,13 @@
 //! A reactive planner's own memory of what its sensor saw: the boundary points in view, kept on
 //! a grid of the planner's own cell size with a certainty count per cell (VFH's histogram grid;
 //! TangentBug's record of the boundary it follows). It is filled only from
-//! `Observation::visible`, never from the true world.
+//! `Observation::visible`, never from the true world. With `[memory] model = "logodds"` a
+//! cell also keeps a log-odds of occupancy: a sensor update that looks at it and does not
+//! report it is a miss, and a cell whose log-odds falls to 0 is forgotten (its count too), as
+//! in the FLC's memory map.
 
-use fuzzypilot_sim::WorldSpec;
-use fuzzypilot_sim::math::Point;
+use fuzzypilot_sim::math::{Point, Vec2};
+use fuzzypilot_sim::{LogOdds, MemoryConfig, MemoryModel, WorldSpec};
 
 /// Cells per bucket side: queries visit the buckets that overlap their disc.
 const BUCKET: usize = 8;
@@ -20,6 +23,28 @@ pub(crate) struct PointMemory {
     bh: usize,
     buckets: Vec<Vec<u32>>,
     scratch: Vec<u32>,
+    /// The log-odds model and each cell's belief (None: counts only, the default).
+    belief: Option<(LogOdds, Vec<f32>)>,
+}
+
+/// What the sensor looked at in an update: the vehicle's position and heading, the range and
+/// the half field of view (radians).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct View {
+    pub pos: Point,
+    pub heading: f64,
+    pub r_s: f64,
+    pub fov_half: f64,
+}
+
+/// The view of an observation whose sensor updated (None otherwise).
+pub(crate) fn view(obs: &fuzzypilot_sim::Observation<'_>) -> Option<View> {
+    obs.sensed.then(|| View {
+        pos: obs.state.pos,
+        heading: obs.state.heading,
+        r_s: obs.params.r_s,
+        fov_half: obs.params.fov_half_deg.to_radians(),
+    })
 }
 
 impl PointMemory {
@@ -34,7 +59,17 @@ impl PointMemory {
             bh: 0,
             buckets: Vec::new(),
             scratch: Vec::new(),
+            belief: None,
         }
+    }
+
+    /// An empty memory with the model of `[memory]`.
+    pub(crate) fn with_model(cell_m: f64, m: &MemoryConfig) -> Self {
+        let mut p = PointMemory::new(cell_m);
+        if m.model == MemoryModel::LogOdds {
+            p.belief = Some((LogOdds::new(m), Vec::new()));
+        }
+        p
     }
 
     fn size_to(&mut self, map: &WorldSpec) {
@@ -47,6 +82,9 @@ impl PointMemory {
             self.bw = w.div_ceil(BUCKET);
             self.bh = h.div_ceil(BUCKET);
             self.buckets = vec![Vec::new(); self.bw * self.bh];
+            if let Some((_, l)) = self.belief.as_mut() {
+                *l = vec![0.0; w * h];
+            }
         }
     }
 
@@ -73,6 +111,70 @@ impl PointMemory {
             }
             *v = v.saturating_add(inc).min(cap.max(1));
         }
+    }
+
+    /// [`PointMemory::observe`], then, on a step whose sensor updated (`view`), the log-odds
+    /// update: each reported cell a hit, each remembered cell in view that no report fell on a
+    /// miss; a cell whose belief falls to 0 is forgotten. Without the log-odds model this is
+    /// `observe`.
+    pub(crate) fn observe_in(
+        &mut self,
+        map: &WorldSpec,
+        points: &[Point],
+        inc: u8,
+        cap: u8,
+        view: Option<View>,
+    ) {
+        self.observe(map, points, inc, cap);
+        let Some(v) = view else { return };
+        let Some((w, mut l)) = self.belief.take() else {
+            return;
+        };
+        self.size_to(map);
+        if l.len() != self.w * self.h {
+            l = vec![0.0; self.w * self.h];
+        }
+        // `observe` left the distinct reported cells, sorted, in `scratch`.
+        let hits = if points.is_empty() {
+            Vec::new()
+        } else {
+            self.scratch.clone()
+        };
+        for &c in &hits {
+            l[c as usize] = w.hit(f64::from(l[c as usize])) as f32;
+        }
+        let (dir, cos_fov) = (
+            Vec2::new(v.heading.cos(), v.heading.sin()),
+            v.fov_half.cos(),
+        );
+        let mut gone = Vec::new();
+        self.for_each_within(v.pos, v.r_s, |q, _| {
+            let d = q - v.pos;
+            let n = d.norm();
+            if n > 0.0 && d.dot(&dir) < cos_fov * n {
+                return;
+            }
+            let (i, j) = ((q.x / self.cell_m) as usize, (q.y / self.cell_m) as usize);
+            gone.push((j * self.w + i) as u32);
+        });
+        for c in gone {
+            if hits.binary_search(&c).is_ok() {
+                continue;
+            }
+            let b = w.miss(f64::from(l[c as usize]));
+            l[c as usize] = b as f32;
+            if b <= 0.0 {
+                self.forget(c);
+                l[c as usize] = 0.0;
+            }
+        }
+        self.belief = Some((w, l));
+    }
+
+    fn forget(&mut self, c: u32) {
+        self.count[c as usize] = 0;
+        let (i, j) = (c as usize % self.w, c as usize / self.w);
+        self.buckets[(j / BUCKET) * self.bw + i / BUCKET].retain(|&k| k != c);
     }
 
     /// Calls `f(centre, count)` for every remembered cell whose centre is within `r` of `p`, in
@@ -148,5 +250,50 @@ mod tests {
         let mut all = 0;
         m.for_each_within(Point::new(50.0, 50.0), 200.0, |_, _| all += 1);
         assert_eq!(all, 2);
+    }
+
+    #[test]
+    fn with_log_odds_a_phantom_is_forgotten_after_three_updates_that_miss_it() {
+        let s = Scenario::from_json(
+            r#"{"world": {"width_m": 100, "height_m": 100}, "obstacles": [],
+                "start": {"x": 1, "y": 1}, "targets": [{"x": 90, "y": 90}]}"#,
+        )
+        .unwrap();
+        let cfg = MemoryConfig {
+            model: MemoryModel::LogOdds,
+            ..MemoryConfig::default()
+        };
+        let mut m = PointMemory::with_model(2.0, &cfg);
+        let view = Some(View {
+            pos: Point::new(50.0, 50.0),
+            heading: 0.0,
+            r_s: 30.0,
+            fov_half: std::f64::consts::FRAC_PI_2,
+        });
+        let (wall, phantom) = (Point::new(70.5, 50.5), Point::new(70.5, 60.5));
+        m.observe_in(&s.world, &[wall, phantom], 1, 3, view);
+        let remembered = |m: &PointMemory| {
+            let mut n = 0;
+            m.for_each_within(Point::new(50.0, 50.0), 40.0, |_, _| n += 1);
+            n
+        };
+        assert_eq!(remembered(&m), 2);
+        for k in 1..=3 {
+            // A step without a sensor update misses nothing.
+            m.observe_in(&s.world, &[wall], 1, 3, None);
+            m.observe_in(&s.world, &[wall], 1, 3, view);
+            assert_eq!(
+                remembered(&m),
+                if k < 3 { 2 } else { 1 },
+                "after {k} misses"
+            );
+        }
+        // The paper's counts keep it.
+        let mut p = PointMemory::with_model(2.0, &MemoryConfig::default());
+        p.observe_in(&s.world, &[wall, phantom], 1, 3, view);
+        for _ in 0..5 {
+            p.observe_in(&s.world, &[wall], 1, 3, view);
+        }
+        assert_eq!(remembered(&p), 2);
     }
 }

@@ -23,7 +23,7 @@ use fuzzypilot_sim::math::{Point, Vec2, heading_vec, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
-use crate::local_map::PointMemory;
+use crate::local_map::{PointMemory, view};
 
 /// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
 /// method itself has no gains, only these tolerances of a sampled sensor. The four
@@ -156,6 +156,13 @@ impl TangentBugPlanner {
             last_side: 1.0,
             target_index: 0,
         })
+    }
+
+    /// With the memory model of `[memory]` for its local map (the paper's counts by default;
+    /// `logodds` forgets what updates stop reporting).
+    pub fn with_memory(mut self, m: &fuzzypilot_sim::MemoryConfig) -> Self {
+        self.memory = PointMemory::with_model(self.cfg.cell_m, m);
+        self
     }
 
     fn scan(&mut self, pos: Point, target_dir: f64, r_s: f64) -> Scan {
@@ -306,7 +313,8 @@ impl Planner for TangentBugPlanner {
         let p = obs.params;
         let s = obs.state;
         let c = self.cfg;
-        self.memory.observe(&obs.bounds, obs.visible, 1, 1);
+        self.memory
+            .observe_in(&obs.bounds, obs.visible, 1, 1, view(obs));
         if obs.target_index != self.target_index {
             // A new target starts a new motion to goal.
             self.target_index = obs.target_index;

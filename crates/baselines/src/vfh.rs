@@ -26,7 +26,7 @@ use fuzzypilot_sim::math::wrap_angle;
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
-use crate::local_map::PointMemory;
+use crate::local_map::{PointMemory, view};
 use fuzzypilot_sim::require_count;
 
 /// VFH+ settings (`[vfh]`). The sector width and the wide-valley width are Ulrich and
@@ -160,6 +160,13 @@ impl VfhPlanner {
             binary: vec![false; n],
             previous: None,
         })
+    }
+
+    /// With the memory model of `[memory]` for its local map (the paper's counts by default;
+    /// `logodds` forgets what updates stop reporting).
+    pub fn with_memory(mut self, m: &fuzzypilot_sim::MemoryConfig) -> Self {
+        self.grid = PointMemory::with_model(self.cfg.cell_m, m);
+        self
     }
 
     fn sector_of(&self, angle: f64) -> usize {
@@ -301,7 +308,7 @@ impl Planner for VfhPlanner {
     fn command(&mut self, obs: &Observation<'_>) -> Command {
         let c = self.cfg;
         self.grid
-            .observe(&obs.bounds, obs.visible, 1, c.certainty_max);
+            .observe_in(&obs.bounds, obs.visible, 1, c.certainty_max, view(obs));
         let (heading, speed) = self.decide(obs);
         Command { speed, heading }
     }

@@ -289,6 +289,7 @@ fn fly_inner(
             params: &p,
             nearest,
             visible: &sensing.visible,
+            sensed: sensing.updated,
             memory: &sensing.memory,
             bounds: world.spec,
         };

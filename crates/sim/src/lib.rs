@@ -56,7 +56,7 @@ pub use generator::{
     obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
-pub use logodds::{MemoryConfig, MemoryModel};
+pub use logodds::{LogOdds, MemoryConfig, MemoryModel};
 pub use params::{
     MAX_CELL_OF_RF, MAX_STEP_OF_RF, UavParams, require_count, require_in_range, require_positive,
 };

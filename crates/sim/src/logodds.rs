@@ -116,9 +116,10 @@ impl MemoryConfig {
     }
 }
 
-/// The update arithmetic of one model's parameters.
+/// The update arithmetic of one model's parameters, for any memory that keeps log-odds (the
+/// FLC's memory map, the local maps of VFH+ and TangentBug).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LogOdds {
+pub struct LogOdds {
     hit: f64,
     miss: f64,
     lo: f64,
@@ -126,7 +127,8 @@ pub(crate) struct LogOdds {
 }
 
 impl LogOdds {
-    pub(crate) fn new(c: &MemoryConfig) -> LogOdds {
+    /// The arithmetic of `c`'s probabilities.
+    pub fn new(c: &MemoryConfig) -> LogOdds {
         LogOdds {
             hit: logit(c.p_hit),
             miss: logit(c.p_miss),
@@ -136,12 +138,12 @@ impl LogOdds {
     }
 
     /// The belief after a report.
-    pub(crate) fn hit(&self, l: f64) -> f64 {
+    pub fn hit(&self, l: f64) -> f64 {
         (l + self.hit).clamp(self.lo, self.hi)
     }
 
     /// The belief after an update that saw the cell and reported nothing there.
-    pub(crate) fn miss(&self, l: f64) -> f64 {
+    pub fn miss(&self, l: f64) -> f64 {
         (l + self.miss).clamp(self.lo, self.hi)
     }
 }

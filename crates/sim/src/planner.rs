@@ -23,6 +23,10 @@ pub struct Observation<'a> {
     pub nearest: Option<Nearest>,
     /// Boundary cells the sensor sees this step (filled only for planners that ask).
     pub visible: &'a [Point],
+    /// Whether the sensor updated this step (a noisy sensor reports at its own rate and keeps
+    /// its last report in between; the exact one skips passes far from every obstacle). A
+    /// memory that counts misses counts them only on such steps.
+    pub sensed: bool,
     /// The memory map (empty for planners that do not learn).
     pub memory: &'a MemoryMap,
     /// The map's bounds and cell size, which a real vehicle has from its mission. The true

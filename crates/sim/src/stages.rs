@@ -102,6 +102,8 @@ pub(crate) struct Sensing {
     pub min_clear: f64,
     /// The control step (s), for the memory's clock.
     dt: f64,
+    /// Did this step's `sense` update the sensor (a pass made, a report received)?
+    pub updated: bool,
 }
 
 impl Sensing {
@@ -145,6 +147,7 @@ impl Sensing {
             scratch: Vec::new(),
             min_clear: p.r_s,
             dt: p.dt,
+            updated: false,
         }
     }
 
@@ -164,7 +167,8 @@ impl Sensing {
         match &mut self.path {
             SensorPath::Noisy { seen } => {
                 let n = noise.expect("a noisy sensor path has a noise state");
-                if steps.is_multiple_of(n.sense_every) {
+                self.updated = steps.is_multiple_of(n.sense_every);
+                if self.updated {
                     let quiet = SensePass {
                         learn: false,
                         ..pass
@@ -205,7 +209,8 @@ impl Sensing {
                 self.nearest(world, believed, state.heading)
             }
             SensorPath::Exact { budget, travelled } => {
-                if *travelled < *budget {
+                self.updated = *travelled >= *budget;
+                if !self.updated {
                     self.visible.clear();
                     return None;
                 }
