@@ -35,3 +35,12 @@ def test_paired_rows_of_a_study_agree_with_its_rates():
     assert every["n"] == 12
     assert every["fail_a"] == pytest.approx(fails["flc"]) and every["fail_b"] == pytest.approx(fails["apf"])
     assert "| flc | apf | all | 12 |" in stats.table(rows)
+
+
+def test_map_runs_pair_by_map_and_problem():
+    runs = {"map": ["berlin"] * 4 + ["denver"] * 4, "problem": [0, 1, 0, 1, 0, 1, 0, 1],
+            "planner": ["a", "a", "b", "b"] * 2,
+            "outcome": ["reached", "stuck", "stuck", "stuck", "reached", "reached", "reached", "stuck"]}
+    rows = stats.paired(runs, "a")
+    assert [r["density"] for r in rows] == ["berlin", "denver", "all"]
+    assert (rows[-1]["n"], rows[-1]["n01"], rows[-1]["n10"]) == (4, 2, 0)

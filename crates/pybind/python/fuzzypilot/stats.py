@@ -28,20 +28,27 @@ def _binom_two_sided(k: int, n: int) -> float:
     return min(1.0, 2.0 * tail)
 
 
-def _outcomes(runs, planner: str, densities: Optional[Sequence[str]]) -> Dict[tuple, bool]:
-    """(density, env_index) -> reached, for one planner."""
+def _group(runs) -> str:
+    """The column that groups a runs table: `density` for a study, `map` for a map run."""
+    return "density" if "density" in runs else "map"
+
+
+def _outcomes(runs, planner: str, groups: Optional[Sequence[str]]) -> Dict[tuple, bool]:
+    """(density, env_index) or (map, problem) -> reached, for one planner."""
+    g = _group(runs)
+    index = runs["env_index"] if g == "density" else runs["problem"]
     out = {}
-    for d, i, p, o in zip(runs["density"], runs["env_index"], runs["planner"], runs["outcome"]):
-        if p == planner and (densities is None or d in densities):
+    for d, i, p, o in zip(runs[g], index, runs["planner"], runs["outcome"]):
+        if p == planner and (groups is None or d in groups):
             out[(d, int(i))] = o == "reached"
     return out
 
 
 def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> Dict[str, Any]:
     """McNemar's exact test of planners ``a`` and ``b`` over the environments both flew (of
-    ``densities``, default all): ``n`` environments, ``n01`` reached by ``a`` only, ``n10`` by
-    ``b`` only, each one's failure rate, and the two-sided ``p``. Raises ``ValueError`` when
-    they share no environment."""
+    ``densities``, default all; for the runs of ``fuzzypilot maps``, the problems of the maps
+    named): ``n`` environments, ``n01`` reached by ``a`` only, ``n10`` by ``b`` only, each one's
+    failure rate, and the two-sided ``p``. Raises ``ValueError`` when they share none."""
     ra, rb = _outcomes(runs, a, densities), _outcomes(runs, b, densities)
     keys = sorted(set(ra) & set(rb))
     if not keys:
@@ -63,10 +70,11 @@ def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> 
 
 def paired(runs, planner: str, others: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
     """``planner`` against each of ``others`` (default: every other planner in the table but
-    ``optimal``), per density and over all: the rows of :func:`mcnemar`, with ``density``."""
+    ``optimal``), per density (per map for map runs) and over all: the rows of
+    :func:`mcnemar`, with ``density`` (the map's name for map runs)."""
     names = list(dict.fromkeys(runs["planner"]))
     others = [p for p in (others or names) if p not in (planner, "optimal")]
-    densities = list(dict.fromkeys(runs["density"]))
+    densities = list(dict.fromkeys(runs[_group(runs)]))
     rows = []
     for o in others:
         for d in [*densities, None]:
