@@ -127,19 +127,17 @@ impl PointMemory {
     ) {
         self.observe(map, points, inc, cap);
         let Some(v) = view else { return };
+        // Sized first, so that the beliefs are sized with the counts.
+        self.size_to(map);
         let Some((w, mut l)) = self.belief.take() else {
             return;
         };
-        self.size_to(map);
-        if l.len() != self.w * self.h {
-            l = vec![0.0; self.w * self.h];
+        // `observe` left the distinct reported cells, sorted, in `scratch` (it leaves it
+        // untouched when nothing was reported).
+        if points.is_empty() {
+            self.scratch.clear();
         }
-        // `observe` left the distinct reported cells, sorted, in `scratch`.
-        let hits = if points.is_empty() {
-            Vec::new()
-        } else {
-            self.scratch.clone()
-        };
+        let hits = std::mem::take(&mut self.scratch);
         for &c in &hits {
             l[c as usize] = w.hit(f64::from(l[c as usize])) as f32;
         }
@@ -147,7 +145,7 @@ impl PointMemory {
             Vec2::new(v.heading.cos(), v.heading.sin()),
             v.fov_half.cos(),
         );
-        let mut gone = Vec::new();
+        let mut in_view = Vec::new();
         self.for_each_within(v.pos, v.r_s, |q, _| {
             let d = q - v.pos;
             let n = d.norm();
@@ -155,9 +153,9 @@ impl PointMemory {
                 return;
             }
             let (i, j) = ((q.x / self.cell_m) as usize, (q.y / self.cell_m) as usize);
-            gone.push((j * self.w + i) as u32);
+            in_view.push((j * self.w + i) as u32);
         });
-        for c in gone {
+        for c in in_view {
             if hits.binary_search(&c).is_ok() {
                 continue;
             }
@@ -168,6 +166,7 @@ impl PointMemory {
                 l[c as usize] = 0.0;
             }
         }
+        self.scratch = hits;
         self.belief = Some((w, l));
     }
 

@@ -235,13 +235,14 @@ impl MemoryMap {
         pass: SensePass,
     ) {
         let (r_s, r_f) = (pass.r_s, pass.r_f);
-        let Some(mut bel) = self.belief.take() else {
+        let Some(bel) = self.belief.as_mut() else {
             for &q in reports {
                 self.learn_point(world, q, vehicle, r_s, r_f);
             }
             return;
         };
         bel.update += 1;
+        let update = bel.update;
         let w = world.w();
         for &q in reports {
             let (i, j) = world.cell_of(q);
@@ -249,14 +250,13 @@ impl MemoryMap {
                 continue;
             }
             let c = (j as usize * w + i as usize) as u32;
+            let bel = self.belief_mut();
             let l = bel.w.hit(bel.l.get(&c).copied().unwrap_or(0.0));
             bel.l.insert(c, l);
-            bel.seen.insert(c, bel.update);
+            bel.seen.insert(c, update);
             bel.reported(c, t);
             if l > 0.0 && !self.known.get(i, j) {
-                self.belief = Some(bel);
                 self.learn(world, c, vehicle, r_s, r_f);
-                bel = self.belief.take().expect("put back above");
             }
         }
         // Misses: the sensed cells in view that this update reported nothing at.
@@ -266,6 +266,7 @@ impl MemoryMap {
             pass.fov_half.cos(),
             r_s * r_s,
         );
+        let seen = &self.belief.as_ref().expect("a log-odds memory").seen;
         let (bi0, bi1, bj0, bj1) = world.blocks_around(vehicle, r_s);
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
@@ -277,48 +278,48 @@ impl MemoryMap {
                     let d2 = v.norm_squared();
                     let d = d2.sqrt();
                     let in_view = d2 <= r2 && (d == 0.0 || v.dot(&dir) >= cos_fov * d);
-                    if in_view && bel.seen.get(&c) != Some(&bel.update) {
+                    if in_view && seen.get(&c) != Some(&update) {
                         missed.push(c);
                     }
                 }
             }
         }
         for c in missed {
+            let bel = self.belief_mut();
             let l = bel.w.miss(bel.l.get(&c).copied().unwrap_or(0.0));
             bel.l.insert(c, l);
             if l <= 0.0 {
-                for gone in self.forget_sensed(w, c, &mut bel) {
-                    self.remove_mem(w, gone);
-                }
+                self.forget(w, c);
             }
         }
         // Cells no report has confirmed for the decay time, wherever they are.
-        for c in bel.expired(t) {
-            let (i, j) = (c as usize % w, c as usize / w);
-            if self.known.get(i as i64, j as i64) {
-                for gone in self.forget_sensed(w, c, &mut bel) {
-                    self.remove_mem(w, gone);
-                }
+        for c in self.belief_mut().expired(t) {
+            if self
+                .known
+                .get((c as usize % w) as i64, (c as usize / w) as i64)
+            {
+                self.forget(w, c);
             }
         }
-        self.belief = Some(bel);
     }
 
-    /// Sensed cell `c` leaves what the vehicle knows; returns the memory cells nothing holds.
-    fn forget_sensed(&mut self, w: usize, c: u32, bel: &mut Belief) -> Vec<u32> {
+    fn belief_mut(&mut self) -> &mut Belief {
+        self.belief.as_mut().expect("a log-odds memory")
+    }
+
+    /// Sensed cell `c` leaves what the vehicle knows, and the memory cells that nothing holds
+    /// any more (it, the segments it anchored) leave the memory.
+    fn forget(&mut self, w: usize, c: u32) {
         let (i, j) = (c as usize % w, c as usize / w);
         self.known.unset(i, j);
         let b = (j / BLOCK) * self.bw + i / BLOCK;
         self.block_mut(b).known.retain(|&k| k != c);
-        bel.release(c)
-    }
-
-    /// Cell `c` is no obstacle in memory any more.
-    fn remove_mem(&mut self, w: usize, c: u32) {
-        let (i, j) = (c as usize % w, c as usize / w);
-        self.mem.unset(i, j);
-        let b = (j / BLOCK) * self.bw + i / BLOCK;
-        self.block_mut(b).mem.retain(|&(k, _)| k != c);
+        for x in self.belief_mut().release(c) {
+            let (i, j) = (x as usize % w, x as usize / w);
+            self.mem.unset(i, j);
+            let b = (j / BLOCK) * self.bw + i / BLOCK;
+            self.block_mut(b).mem.retain(|&(k, _)| k != x);
+        }
     }
 
     /// Calls `f(point, distance, bearing)` for every memory obstacle cell (its centre) within

@@ -154,6 +154,8 @@ struct ViewScan {
 pub struct Inputs {
     slots: Vec<(Input, f64)>,
     scan: bool,
+    /// Does an input read the closing speed (estimated, and its state kept, only then)?
+    closing_read: bool,
     /// The nearest obstacle point at the last step, with the time.
     last: Option<(f64, Point)>,
     /// The smoothed closing speed.
@@ -170,6 +172,7 @@ impl Inputs {
             .collect::<Result<Vec<_>, SimError>>()?;
         Ok(Inputs {
             scan: slots.iter().any(|(i, _)| i.needs_scan()),
+            closing_read: slots.iter().any(|(i, _)| *i == Input::ClosingSpeed),
             slots,
             last: None,
             closing: 0.0,
@@ -197,7 +200,11 @@ impl Inputs {
             wrap_angle(v.y.atan2(v.x) - s.heading).to_degrees()
         };
         let scan = self.scan.then(|| self.view_scan(obs));
-        let closing = self.closing_speed(obs);
+        let closing = if self.closing_read {
+            self.closing_speed(obs)
+        } else {
+            0.0
+        };
         for (slot, &(input, far)) in x.iter_mut().zip(&self.slots) {
             *slot = match input {
                 Input::ObstacleDistance => obs.nearest.map_or(far, |n| n.distance),
