@@ -176,8 +176,16 @@ fn rows_of(table: &Bound<'_, PyDict>) -> PyResult<Vec<RunRow>> {
         outcome.len(),
         mode.len(),
         index.len(),
+        seed.len(),
         steps.len(),
+        targets.len(),
         dist.len(),
+        effort.len(),
+        d_o.len(),
+        j.len(),
+        area.len(),
+        time.len(),
+        clear.len(),
     ];
     if lens.iter().any(|&l| l != n) {
         return Err(ParameterError::new_err(

@@ -63,6 +63,8 @@ def test_runs_files_go_through_the_cli_s_output_code(cli, tmp_path):
     assert "flc" in text
     with pytest.raises(fp.ParameterError, match="no column `planner`"):
         fp._core.sort_runs({c: v for c, v in table.items() if c != "planner"})
+    with pytest.raises(fp.ParameterError, match="columns differ in length"):
+        fp._core.sort_runs({**table, "time_s": table["time_s"][:-1]})
     with pytest.raises(fp.ParameterError, match="unknown outcome `lost`"):
         fp._core.sort_runs({**table, "outcome": ["lost"] * len(table["outcome"])})
 
