@@ -148,19 +148,29 @@ impl LogOdds {
     }
 }
 
-/// What the log-odds memory keeps beside the cells: each reported cell's belief, the update
-/// that last reported it, how many things hold each memory cell (its own report, and each
-/// redefined segment through it), and the segments with their ends.
+/// What the log-odds memory knows of one reported cell.
+#[derive(Debug, Clone, Copy, Default)]
+struct CellBelief {
+    /// Its log-odds of occupancy.
+    l: f64,
+    /// The update that last reported it.
+    seen: u64,
+    /// When (s).
+    last_t: f64,
+}
+
+/// What the log-odds memory keeps beside the cells: each reported cell's belief, how many
+/// things hold each memory cell (its own report, and each redefined segment through it), and
+/// the segments with their ends.
 #[derive(Debug, Clone)]
 pub(crate) struct Belief {
-    pub(crate) w: LogOdds,
-    pub(crate) l: HashMap<u32, f64>,
-    pub(crate) seen: HashMap<u32, u64>,
-    pub(crate) update: u64,
-    /// With a decay time: when each cell was last reported, and the reports in time order.
-    pub(crate) decay_s: Option<f64>,
-    pub(crate) last_t: HashMap<u32, f64>,
-    pub(crate) reports: std::collections::VecDeque<(f64, u32)>,
+    w: LogOdds,
+    cells: HashMap<u32, CellBelief>,
+    /// The updates so far (the current one's number).
+    update: u64,
+    /// With a decay time: the reports in time order.
+    decay_s: Option<f64>,
+    reports: std::collections::VecDeque<(f64, u32)>,
     holds: HashMap<u32, u32>,
     segments: Vec<Option<Vec<u32>>>,
     ends: HashMap<u32, Vec<usize>>,
@@ -170,11 +180,9 @@ impl Belief {
     pub(crate) fn new(c: &MemoryConfig) -> Belief {
         Belief {
             w: LogOdds::new(c),
-            l: HashMap::new(),
-            seen: HashMap::new(),
+            cells: HashMap::new(),
             update: 0,
             decay_s: c.decay_s,
-            last_t: HashMap::new(),
             reports: std::collections::VecDeque::new(),
             holds: HashMap::new(),
             segments: Vec::new(),
@@ -182,15 +190,38 @@ impl Belief {
         }
     }
 
-    /// Records a report of `c` at time `t` (for the decay).
-    pub(crate) fn reported(&mut self, c: u32, t: f64) {
-        if self.decay_s.is_some() {
-            self.last_t.insert(c, t);
-            self.reports.push_back((t, c));
-        }
+    /// A new sensor update begins; returns its number.
+    pub(crate) fn begin_update(&mut self) -> u64 {
+        self.update += 1;
+        self.update
     }
 
-    /// The cells whose last report is older than the decay time at `t`, oldest first.
+    /// A report of `c` at time `t` in the current update; returns the cell's log-odds.
+    pub(crate) fn hit(&mut self, c: u32, t: f64) -> f64 {
+        let e = self.cells.entry(c).or_default();
+        e.l = self.w.hit(e.l);
+        e.seen = self.update;
+        e.last_t = t;
+        if self.decay_s.is_some() {
+            self.reports.push_back((t, c));
+        }
+        e.l
+    }
+
+    /// Was `c` reported in the current update?
+    pub(crate) fn reported_now(&self, c: u32) -> bool {
+        self.cells.get(&c).is_some_and(|e| e.seen == self.update)
+    }
+
+    /// An update that looked at `c` and reported nothing there; returns its log-odds.
+    pub(crate) fn miss(&mut self, c: u32) -> f64 {
+        let e = self.cells.entry(c).or_default();
+        e.l = self.w.miss(e.l);
+        e.l
+    }
+
+    /// The cells whose last report is older than the decay time at `t`, oldest first (their
+    /// beliefs reset to unknown).
     pub(crate) fn expired(&mut self, t: f64) -> Vec<u32> {
         let Some(decay) = self.decay_s else {
             return Vec::new();
@@ -201,9 +232,8 @@ impl Belief {
                 break;
             }
             self.reports.pop_front();
-            if self.last_t.get(&c) == Some(&t0) {
-                self.last_t.remove(&c);
-                self.l.remove(&c);
+            if self.cells.get(&c).is_some_and(|e| e.last_t == t0) {
+                self.cells.remove(&c);
                 out.push(c);
             }
         }

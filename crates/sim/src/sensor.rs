@@ -241,8 +241,7 @@ impl MemoryMap {
             }
             return;
         };
-        bel.update += 1;
-        let update = bel.update;
+        bel.begin_update();
         let w = world.w();
         for &q in reports {
             let (i, j) = world.cell_of(q);
@@ -250,11 +249,7 @@ impl MemoryMap {
                 continue;
             }
             let c = (j as usize * w + i as usize) as u32;
-            let bel = self.belief_mut();
-            let l = bel.w.hit(bel.l.get(&c).copied().unwrap_or(0.0));
-            bel.l.insert(c, l);
-            bel.seen.insert(c, update);
-            bel.reported(c, t);
+            let l = self.belief_mut().hit(c, t);
             if l > 0.0 && !self.known.get(i, j) {
                 self.learn(world, c, vehicle, r_s, r_f);
             }
@@ -266,7 +261,7 @@ impl MemoryMap {
             pass.fov_half.cos(),
             r_s * r_s,
         );
-        let seen = &self.belief.as_ref().expect("a log-odds memory").seen;
+        let bel = self.belief.as_ref().expect("a log-odds memory");
         let (bi0, bi1, bj0, bj1) = world.blocks_around(vehicle, r_s);
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
@@ -278,17 +273,14 @@ impl MemoryMap {
                     let d2 = v.norm_squared();
                     let d = d2.sqrt();
                     let in_view = d2 <= r2 && (d == 0.0 || v.dot(&dir) >= cos_fov * d);
-                    if in_view && seen.get(&c) != Some(&update) {
+                    if in_view && !bel.reported_now(c) {
                         missed.push(c);
                     }
                 }
             }
         }
         for c in missed {
-            let bel = self.belief_mut();
-            let l = bel.w.miss(bel.l.get(&c).copied().unwrap_or(0.0));
-            bel.l.insert(c, l);
-            if l <= 0.0 {
+            if self.belief_mut().miss(c) <= 0.0 {
                 self.forget(w, c);
             }
         }
