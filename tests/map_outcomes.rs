@@ -8,6 +8,7 @@ use fuzzypilot::{PlannerKind, Planners, StudyConfig};
 use fuzzypilot_sim::maps::{parse_movingai, parse_scen};
 use fuzzypilot_sim::{FailureMode, Outcome};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 /// An 8 x 8 map from `blocked` (row-major, 64 cells), with the cells of the start (1, 1) and the
 /// goal (6, 6) kept free.
@@ -46,8 +47,32 @@ fn fly_all(blocked: &[bool]) -> Vec<fuzzypilot::MapRow> {
     run_problem(&map, &problems[0], &spec, &Planners::new(&cfg).unwrap()).unwrap()
 }
 
+/// Every row of a problem is bounded in steps and carries a named outcome: a reached flight no
+/// failure mode, any other flight one, and the optimal reference `NoRoute` when it has no route.
+fn check_named(rows: &[fuzzypilot::MapRow]) -> Result<(), TestCaseError> {
+    prop_assert_eq!(rows.len(), PlannerKind::ALL.len());
+    for r in rows {
+        let f = &r.flight;
+        // Bounded: 200 s at dt = 0.05 s.
+        prop_assert!(f.steps <= 4000, "{:?}", r);
+        match (r.planner, f.outcome) {
+            (_, Outcome::Reached) => prop_assert!(f.failure_mode.is_none(), "{:?}", r),
+            (PlannerKind::Optimal, _) => {
+                prop_assert_eq!(f.failure_mode, Some(FailureMode::NoRoute));
+            }
+            (_, _) => prop_assert!(f.failure_mode.is_some(), "{:?}", r),
+        }
+    }
+    Ok(())
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, .. ProptestConfig::default() })]
+    // A fixed seed: the same maps on every run, so that CI cannot fail on a draw nobody saw.
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        rng_seed: RngSeed::Fixed(28),
+        .. ProptestConfig::default()
+    })]
 
     #[test]
     fn every_planner_ends_in_a_named_outcome(
@@ -55,27 +80,27 @@ proptest! {
         draws in proptest::collection::vec(0.0f64..1.0, 64),
     ) {
         let blocked: Vec<bool> = draws.iter().map(|&u| u < density).collect();
-        let rows = fly_all(&blocked);
-        prop_assert_eq!(rows.len(), PlannerKind::ALL.len());
-        let optimal = &rows[0];
-        for r in &rows {
-            let f = &r.flight;
-            // Bounded: 200 s at dt = 0.05 s.
-            prop_assert!(f.steps <= 4000, "{:?}", r);
-            match (r.planner, f.outcome) {
-                (PlannerKind::Optimal, Outcome::Reached) => prop_assert!(f.failure_mode.is_none()),
-                (PlannerKind::Optimal, _) => {
-                    prop_assert_eq!(f.failure_mode, Some(FailureMode::NoRoute));
-                }
-                (_, Outcome::Reached) => {
-                    prop_assert!(f.failure_mode.is_none());
-                    // A flight reaches only what a route reaches.
-                    prop_assert_eq!(optimal.flight.outcome, Outcome::Reached);
-                }
-                (_, _) => prop_assert!(f.failure_mode.is_some(), "{:?}", r),
-            }
-        }
+        check_named(&fly_all(&blocked))?;
     }
+}
+
+/// A goal cell walled in on four sides, open only through two corners that touch: the optimal
+/// reference has no route to the goal point, yet a flight may end within the goal radius from
+/// the next cell and count as reached (DWA does). A random draw found this; an earlier version
+/// of the property wrongly asserted that no flight reaches where no route goes.
+#[test]
+fn a_goal_behind_touching_corners_has_no_route_but_may_be_reached_within_its_radius() {
+    let rows_text = [
+        "@.......", "@S......", "@@@..@..", "@@.....@", "@.......", "@..@@.@@", "@@...@G.",
+        ".@@@..@.",
+    ];
+    let blocked: Vec<bool> = rows_text
+        .iter()
+        .flat_map(|r| r.chars().map(|c| c == '@'))
+        .collect();
+    let rows = fly_all(&blocked);
+    assert_eq!(rows[0].flight.failure_mode, Some(FailureMode::NoRoute));
+    check_named(&rows).unwrap();
 }
 
 #[test]

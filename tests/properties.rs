@@ -98,7 +98,12 @@ fn scenario() -> impl Strategy<Value = Scenario> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+    // A fixed seed: the same cases on every run (CI must not fail on a draw nobody saw).
+    #![proptest_config(ProptestConfig {
+        cases: 40,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(40),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn every_planner_ends_in_an_outcome_within_the_vehicle_limits(s in scenario()) {

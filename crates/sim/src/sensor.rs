@@ -610,7 +610,12 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+        // A fixed seed: the same cases on every run (CI must not fail on a draw nobody saw).
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(64),
+            ..ProptestConfig::default()
+        })]
 
         #[test]
         fn log_odds_updates_keep_the_memory_consistent(
