@@ -84,6 +84,7 @@ fn scenario() -> impl Strategy<Value = Scenario> {
                     .into_iter()
                     .map(|vertices| Obstacle { vertices })
                     .collect(),
+                moving: vec![],
                 start: Start {
                     x: sx,
                     y: sy,

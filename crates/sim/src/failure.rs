@@ -51,11 +51,13 @@ pub enum FailureMode {
     Detour,
     /// The optimal planner's believed map (`[map_error]`) had no route.
     NoRoute,
+    /// Collision with a moving obstacle.
+    Moving,
 }
 
 impl FailureMode {
     /// Every mode, in table order.
-    pub const ALL: [FailureMode; 9] = [
+    pub const ALL: [FailureMode; 10] = [
         FailureMode::Border,
         FailureMode::HeadOn,
         FailureMode::Wedge,
@@ -65,6 +67,7 @@ impl FailureMode {
         FailureMode::Patrol,
         FailureMode::Detour,
         FailureMode::NoRoute,
+        FailureMode::Moving,
     ];
 
     /// The CSV / JSON spelling.
@@ -79,6 +82,7 @@ impl FailureMode {
             FailureMode::Patrol => "patrol",
             FailureMode::Detour => "detour",
             FailureMode::NoRoute => "no_route",
+            FailureMode::Moving => "moving",
         }
     }
 }
@@ -305,6 +309,7 @@ mod tests {
                 cell_m: 1.0,
             },
             obstacles: vec![],
+            moving: vec![],
             start: Start {
                 x: 500.0,
                 y: 500.0,

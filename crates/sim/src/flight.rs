@@ -7,7 +7,9 @@ use crate::dynamics::{Command, State, limit_command, step};
 use crate::error::SimError;
 use crate::failure::{FailureMode, PoseTail, classify_poses};
 use crate::grid::World;
+use crate::logodds::MemoryConfig;
 use crate::math::Point;
+use crate::moving::{Threats, Track};
 use crate::params::require_positive;
 use crate::planner::{Observation, Planner};
 use crate::scenario::Scenario;
@@ -169,6 +171,14 @@ pub struct FlightResult {
     pub failure_mode: Option<FailureMode>,
     /// The trajectory (empty when not recorded).
     pub trajectory: Trajectory,
+    /// Each moving obstacle's reference point per recorded row (aligned with
+    /// `trajectory.t`; absent in a static world).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub moving: Vec<Track>,
+    /// Closest approach of the vehicle to a moving obstacle's true shape (m; absent in a
+    /// static world).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_moving_clearance_m: Option<f64>,
 }
 
 impl FlightResult {
@@ -187,6 +197,8 @@ impl FlightResult {
             min_clearance_m: 0.0,
             failure_mode: None,
             trajectory: Trajectory::default(),
+            moving: Vec::new(),
+            min_moving_clearance_m: None,
         }
     }
 }
@@ -209,7 +221,7 @@ pub fn fly_with_memory(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
-    fly_inner(scenario, world, planner, cfg, None)
+    fly_inner(scenario, world, planner, cfg, None, &MemoryConfig::default())
 }
 
 /// Like [`fly_with_memory`] under the uncertainty models of `u` (docs/robustness.md), drawn
@@ -234,10 +246,49 @@ pub fn fly_uncertain(
 ) -> Result<(FlightResult, MemoryMap), SimError> {
     u.validate()?;
     if !u.any() {
-        return fly_inner(scenario, world, planner, cfg, None);
+        return fly_inner(scenario, world, planner, cfg, None, &u.memory);
     }
     let mut noise = NoiseState::new(*u, seed, scenario.uav.dt);
-    fly_inner(scenario, world, planner, cfg, Some(&mut noise))
+    fly_inner(scenario, world, planner, cfg, Some(&mut noise), &u.memory)
+}
+
+/// The moving obstacles' part of a flight: their state, tracks and closest approach.
+struct Moving {
+    threats: Threats,
+    tracks: Vec<Track>,
+    min_clear: f64,
+}
+
+impl Moving {
+    fn new(s: &Scenario, start: Point) -> Moving {
+        let threats = Threats::new(s);
+        Moving {
+            min_clear: threats.clearance(start),
+            threats,
+            tracks: Vec::new(),
+        }
+    }
+
+    /// Steps the obstacles with the vehicle's step `p0 -> p1` (a pursuer steers at `p0`) and
+    /// says whether they touched it (swept over the step).
+    fn step(&mut self, dt: f64, p0: Point, p1: Point, judged: bool) -> bool {
+        if self.threats.is_empty() {
+            return false;
+        }
+        self.threats.step(dt, p0);
+        self.min_clear = self.min_clear.min(self.threats.clearance(p1));
+        if judged && self.threats.swept_hit(p0, p1).is_some() {
+            self.min_clear = 0.0;
+            return true;
+        }
+        false
+    }
+
+    fn record(&mut self) {
+        if !self.threats.is_empty() {
+            self.threats.record(&mut self.tracks);
+        }
+    }
 }
 
 fn fly_inner(
@@ -246,12 +297,13 @@ fn fly_inner(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
     mut noise: Option<&mut NoiseState>,
+    memory: &MemoryConfig,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
     cfg.validate()?;
     let p = scenario.uav;
     p.validate()?;
     let judged = planner.judged_for_collisions();
-    let mut sensing = Sensing::new(scenario, world, planner.needs(), noise.as_deref());
+    let mut sensing = Sensing::new(scenario, world, planner.needs(), noise.as_deref(), memory);
     let mut mission = Mission::new(scenario, cfg);
     let mut state = State {
         pos: Point::new(scenario.start.x, scenario.start.y),
@@ -260,6 +312,8 @@ fn fly_inner(
         turn_rate: 0.0,
         accel: 0.0,
     };
+    let mut moving = Moving::new(scenario, state.pos);
+    let mut hit_moving = false;
     let mut metrics = Metrics::default();
     let mut traj = Trajectory::default();
     let mut tail = PoseTail::new(cfg, p.dt);
@@ -275,7 +329,14 @@ fn fly_inner(
             Some(n) => n.believed(state.pos, p.dt),
             None => state.pos,
         };
-        let nearest = sensing.sense(world, &state, believed, metrics.steps, noise.as_deref_mut());
+        let nearest = sensing.sense(
+            world,
+            &state,
+            believed,
+            metrics.steps,
+            noise.as_deref_mut(),
+            &moving.threats,
+        );
         // Decide: the planner sees what the vehicle knows, never the true map.
         let seen_state = State {
             pos: believed,
@@ -303,13 +364,18 @@ fn fly_inner(
         // Record, then judge the new pose for a collision.
         if cfg.record {
             traj.push(t, &state, next.turn_rate, cmd);
+            moving.record();
         }
+        hit_moving = moving.step(p.dt, state.pos, next.pos, judged);
         tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());
         let ds = (next.pos - state.pos).norm();
         sensing.moved(ds);
         metrics.add(ds, next.turn_rate);
         t = metrics.steps as f64 * p.dt;
         state = next;
+        if hit_moving {
+            break Outcome::Collision;
+        }
         if judged && world.blocked(state.pos) {
             sensing.min_clear = 0.0;
             break Outcome::Collision;
@@ -321,11 +387,15 @@ fn fly_inner(
             heading: state.heading,
         };
         traj.push(t, &state, 0.0, hold);
+        moving.record();
     }
     tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());
-    let failure_mode = judged
-        .then(|| classify_poses(scenario, world, outcome, &tail, cfg))
-        .flatten();
+    let failure_mode = match hit_moving {
+        true => Some(FailureMode::Moving),
+        false => judged
+            .then(|| classify_poses(scenario, world, outcome, &tail, cfg))
+            .flatten(),
+    };
     let result = FlightResult {
         planner: planner.name().to_string(),
         outcome,
@@ -339,6 +409,8 @@ fn fly_inner(
         min_clearance_m: sensing.min_clear,
         failure_mode,
         trajectory: traj,
+        min_moving_clearance_m: (!moving.threats.is_empty()).then_some(moving.min_clear),
+        moving: moving.tracks,
     };
     Ok((result, sensing.memory))
 }

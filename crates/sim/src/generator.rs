@@ -458,6 +458,7 @@ pub fn generate(
         let scenario = Scenario {
             world: cfg.world,
             obstacles,
+            moving: vec![],
             start: cfg.start,
             targets,
             retask: vec![],

@@ -34,6 +34,7 @@ mod grid;
 mod logodds;
 pub mod maps;
 pub mod math;
+mod moving;
 mod params;
 mod planner;
 mod route;
@@ -57,6 +58,7 @@ pub use generator::{
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
 pub use logodds::{LogOdds, MemoryConfig, MemoryModel};
+pub use moving::{Motion, MovingObstacle, Threats, Track};
 pub use params::{
     MAX_CELL_OF_RF, MAX_STEP_OF_RF, UavParams, require_count, require_in_range, require_positive,
 };

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 use crate::math::Point;
+use crate::moving::{MovingObstacle, Threats};
 use crate::params::UavParams;
 
 /// The map: a `width_m` x `height_m` rectangle of square cells; its border is a wall.
@@ -193,6 +194,9 @@ pub struct Scenario {
     /// Obstacles (may overlap).
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// Moving obstacles (SPEC section 6.2; absent: a static world).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub moving: Vec<MovingObstacle>,
     /// Initial state.
     pub start: Start,
     /// Targets, visited in order.
@@ -335,10 +339,17 @@ impl Scenario {
             .map_err(|e| SimError::Scenario(format!("{}: {e}", path.display())))
     }
 
-    /// Parses and validates scenario JSON.
+    /// Parses and validates scenario JSON; a parse error names the field's path (for
+    /// example `moving[0].motion.constant.velocity`) and the line.
     pub fn from_json(text: &str) -> Result<Scenario, SimError> {
-        let s: Scenario =
-            serde_json::from_str(text).map_err(|e| SimError::Scenario(e.to_string()))?;
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let s: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            match path.as_str() {
+                "." | "" => SimError::Scenario(e.into_inner().to_string()),
+                _ => SimError::Scenario(format!("{path}: {}", e.into_inner())),
+            }
+        })?;
         s.validate()?;
         Ok(s)
     }
@@ -367,11 +378,21 @@ impl Scenario {
             validate_polygon(&name, &o.vertices)?;
             self.world.check_vertices(&name, &o.vertices)?;
         }
+        for (i, m) in self.moving.iter().enumerate() {
+            m.validate(i, &self.world)?;
+        }
         finite("start.x", self.start.x)?;
         finite("start.y", self.start.y)?;
         finite("start.heading_deg", self.start.heading_deg)?;
         finite("start.speed_mps", self.start.speed_mps)?;
         self.check_point("start", self.start.x, self.start.y)?;
+        let start = Point::new(self.start.x, self.start.y);
+        if !self.moving.is_empty() && Threats::new(self).clearance(start) <= 0.0 {
+            return Err(SimError::Scenario(format!(
+                "start ({}, {}) is inside a moving obstacle at t = 0",
+                self.start.x, self.start.y
+            )));
+        }
         self.uav
             .check_world("", self.world.cell_m, self.start.speed_mps)?;
         if self.targets.is_empty() {

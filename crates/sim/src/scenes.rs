@@ -33,6 +33,7 @@ pub fn c_pocket(mouth: f64, depth: f64) -> Scenario {
             cell_m: 1.0,
         },
         obstacles: vec![Obstacle { vertices }],
+        moving: vec![],
         start: Start {
             x: 200.0,
             y: yc,

@@ -6,7 +6,9 @@
 use crate::dynamics::State;
 use crate::flight::{FlightConfig, Outcome};
 use crate::grid::World;
+use crate::logodds::MemoryConfig;
 use crate::math::Point;
+use crate::moving::Threats;
 use crate::planner::SensorNeeds;
 use crate::scenario::{Retask, Scenario, Target};
 use crate::sensor::{MemoryMap, Nearest, SensePass, sense};
@@ -77,12 +79,18 @@ impl<'a> Mission<'a> {
 
 /// How the sensor reaches the vehicle's memory.
 enum SensorPath {
-    /// The exact sensor, skipped while no obstacle can be in range: `budget` metres may be
-    /// flown before the next pass, `travelled` have been.
+    /// The exact sensor over a static world, skipped while no obstacle can be in range:
+    /// `budget` metres may be flown before the next pass, `travelled` have been.
     Exact { budget: f64, travelled: f64 },
-    /// A noisy sensor or position estimate: every update reports into the believed frame
-    /// (false detections defeat skipping far-from-obstacle passes).
-    Noisy { seen: Vec<Point> },
+    /// Reports: a noisy sensor or position estimate, or moving obstacles. Every update is a
+    /// list of points (the static cells in view, then the moving obstacles' cells), through
+    /// the noise models when there are any, from which the memory updates. Without noise the
+    /// static scan keeps the exact sensor's skip budget (false detections defeat skipping).
+    Reports {
+        seen: Vec<Point>,
+        budget: f64,
+        travelled: f64,
+    },
 }
 
 /// The sensing stage: one pass of the sensor over the world, what the vehicle remembers, and
@@ -114,10 +122,11 @@ impl Sensing {
         world: &World,
         needs: SensorNeeds,
         noise: Option<&NoiseState>,
+        memory: &MemoryConfig,
     ) -> Sensing {
         let p = s.uav;
-        let noisy =
-            noise.is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
+        let reports = !s.moving.is_empty()
+            || noise.is_some_and(|n| n.u.sensor_noise.is_some() || n.u.position_noise.is_some());
         Sensing {
             pass: SensePass {
                 r_s: p.r_s,
@@ -127,8 +136,12 @@ impl Sensing {
             },
             needs,
             margin: if needs.memory { 0.5 * p.r_f } else { 0.0 },
-            path: if noisy {
-                SensorPath::Noisy { seen: Vec::new() }
+            path: if reports {
+                SensorPath::Reports {
+                    seen: Vec::new(),
+                    budget: 0.0,
+                    travelled: 0.0,
+                }
             } else {
                 SensorPath::Exact {
                     budget: 0.0,
@@ -136,9 +149,9 @@ impl Sensing {
                 }
             },
             memory: if needs.memory {
-                match noise {
-                    Some(n) if noisy => MemoryMap::with_model(world, &n.u.memory),
-                    _ => MemoryMap::new(world),
+                match reports {
+                    true => MemoryMap::with_model(world, memory),
+                    false => MemoryMap::new(world),
                 }
             } else {
                 MemoryMap::empty()
@@ -161,77 +174,110 @@ impl Sensing {
         believed: Point,
         steps: u64,
         noise: Option<&mut NoiseState>,
+        threats: &Threats,
     ) -> Option<Nearest> {
         let pass = self.pass;
-        let needs = self.needs;
-        match &mut self.path {
-            SensorPath::Noisy { seen } => {
-                let n = noise.expect("a noisy sensor path has a noise state");
-                self.updated = steps.is_multiple_of(n.sense_every);
-                if self.updated {
-                    let quiet = SensePass {
-                        learn: false,
-                        ..pass
-                    };
-                    let s = sense(
-                        world,
-                        None,
-                        state.pos,
-                        state.heading,
-                        quiet,
-                        Some(seen),
-                        &mut self.scratch,
-                    );
-                    if let Some(c) = s.clearance {
-                        self.min_clear = self.min_clear.min(c);
-                    }
-                    let mut reported = std::mem::take(&mut self.visible);
-                    n.report(
-                        seen,
-                        state.pos,
-                        believed,
-                        state.heading,
-                        pass.r_s,
-                        pass.fov_half,
-                        world.spec.cell_m,
-                        &mut reported,
-                    );
-                    if needs.memory {
-                        let t = steps as f64 * self.dt;
-                        self.memory
-                            .update(world, t, &reported, believed, state.heading, pass);
-                    }
-                    self.visible = reported;
-                    if !needs.visible {
-                        self.visible.clear();
-                    }
-                }
-                self.nearest(world, believed, state.heading)
+        if let SensorPath::Exact { budget, travelled } = &mut self.path {
+            self.updated = *travelled >= *budget;
+            if !self.updated {
+                self.visible.clear();
+                return None;
             }
-            SensorPath::Exact { budget, travelled } => {
-                self.updated = *travelled >= *budget;
-                if !self.updated {
-                    self.visible.clear();
-                    return None;
-                }
-                let vis = needs.visible.then_some(&mut self.visible);
-                let mem = needs.memory.then_some(&mut self.memory);
-                let s = sense(
-                    world,
-                    mem,
-                    state.pos,
-                    state.heading,
-                    pass,
-                    vis,
-                    &mut self.scratch,
-                );
-                if let Some(c) = s.clearance {
-                    self.min_clear = self.min_clear.min(c);
-                }
-                *budget = (s.lower_bound - pass.r_s - self.margin).max(0.0);
-                *travelled = 0.0;
-                self.nearest(world, state.pos, state.heading)
+            let vis = self.needs.visible.then_some(&mut self.visible);
+            let mem = self.needs.memory.then_some(&mut self.memory);
+            let s = sense(
+                world,
+                mem,
+                state.pos,
+                state.heading,
+                pass,
+                vis,
+                &mut self.scratch,
+            );
+            if let Some(c) = s.clearance {
+                self.min_clear = self.min_clear.min(c);
             }
+            *budget = (s.lower_bound - pass.r_s - self.margin).max(0.0);
+            *travelled = 0.0;
+            return self.nearest(world, state.pos, state.heading);
+        }
+        self.updated = noise
+            .as_deref()
+            .is_none_or(|n| steps.is_multiple_of(n.sense_every));
+        if self.updated {
+            self.report(world, state, believed, steps, noise, threats);
+        }
+        self.nearest(world, believed, state.heading)
+    }
+
+    /// One update of the reports path: scan, report, remember.
+    fn report(
+        &mut self,
+        world: &World,
+        state: &State,
+        believed: Point,
+        steps: u64,
+        noise: Option<&mut NoiseState>,
+        threats: &Threats,
+    ) {
+        let pass = self.pass;
+        let SensorPath::Reports {
+            seen,
+            budget,
+            travelled,
+        } = &mut self.path
+        else {
+            unreachable!("report runs on the reports path")
+        };
+        if noise.is_some() || *travelled >= *budget {
+            let quiet = SensePass {
+                learn: false,
+                ..pass
+            };
+            let s = sense(
+                world,
+                None,
+                state.pos,
+                state.heading,
+                quiet,
+                Some(seen),
+                &mut self.scratch,
+            );
+            if let Some(c) = s.clearance {
+                self.min_clear = self.min_clear.min(c);
+            }
+            *budget = (s.lower_bound - pass.r_s).max(0.0);
+            *travelled = 0.0;
+        } else {
+            // Nothing static is within range until the budget is spent.
+            seen.clear();
+        }
+        threats.cells_in_view(state.pos, state.heading, pass.r_s, pass.fov_half, seen);
+        let mut reported = std::mem::take(&mut self.visible);
+        match noise {
+            Some(n) => n.report(
+                seen,
+                state.pos,
+                believed,
+                state.heading,
+                pass.r_s,
+                pass.fov_half,
+                world.spec.cell_m,
+                &mut reported,
+            ),
+            None => {
+                reported.clear();
+                reported.extend_from_slice(seen);
+            }
+        }
+        if self.needs.memory {
+            let t = steps as f64 * self.dt;
+            self.memory
+                .update(world, t, &reported, believed, state.heading, pass);
+        }
+        self.visible = reported;
+        if !self.needs.visible {
+            self.visible.clear();
         }
     }
 
@@ -246,8 +292,10 @@ impl Sensing {
 
     /// The vehicle moved `ds` metres (spends the exact sensor's skip budget).
     pub fn moved(&mut self, ds: f64) {
-        if let SensorPath::Exact { travelled, .. } = &mut self.path {
-            *travelled += ds;
+        match &mut self.path {
+            SensorPath::Exact { travelled, .. } | SensorPath::Reports { travelled, .. } => {
+                *travelled += ds
+            }
         }
     }
 }

@@ -245,6 +245,7 @@ impl GridMap {
         Ok(Scenario {
             world,
             obstacles,
+            moving: vec![],
             start: Start {
                 x: sx,
                 y: sy,
