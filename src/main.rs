@@ -13,7 +13,7 @@ use fuzzypilot::{
     run_study, summarize,
 };
 use fuzzypilot_fuzzy::{Engine, Format};
-use fuzzypilot_sim::{Density, Scenario, World, generate};
+use fuzzypilot_sim::{Density, Scenario, World};
 use indicatif::{ProgressBar, ProgressStyle};
 
 #[derive(Parser)]
@@ -404,7 +404,7 @@ fn real_main() -> Result<()> {
             config,
         } => {
             let cfg = load_config(&config)?;
-            let g = generate(Density::parse(&density)?, seed, &cfg.generator, &cfg.uav)?;
+            let g = cfg.generate(Density::parse(&density)?, seed)?;
             write_out(&out, &g.scenario.to_json())
         }
         Cmd::Run {

@@ -174,6 +174,7 @@ pub fn run_problem(
         map_error: None,
         seed: 0,
         area: map.blocked_fraction(),
+        moving: false,
     };
     let key = MapKey {
         map: map.name(),

@@ -33,13 +33,15 @@ pub fn parse_rows<K: RowKey>(text: &str, source: &str) -> Result<Vec<Row<K>>, St
     let mut rdr = csv::Reader::from_reader(complete_lines(text).as_bytes());
     let bad = |line: usize, e: csv::Error| StudyError::Io(format!("{source}: row {line}: {e}"));
     let headers = rdr.headers().map_err(|e| bad(1, e))?.clone();
+    let moving_columns = headers.iter().any(|h| h == "min_moving_clearance_m");
     let mut rows = Vec::new();
     for (i, rec) in rdr.records().enumerate() {
         let line = i + 2;
         let rec = rec.map_err(|e| bad(line, e))?;
         let key: K = rec.deserialize(Some(&headers)).map_err(|e| bad(line, e))?;
         let p: PlannerColumn = rec.deserialize(Some(&headers)).map_err(|e| bad(line, e))?;
-        let flight: Flown = rec.deserialize(Some(&headers)).map_err(|e| bad(line, e))?;
+        let mut flight: Flown = rec.deserialize(Some(&headers)).map_err(|e| bad(line, e))?;
+        flight.moving_columns = moving_columns;
         rows.push(Row {
             key,
             planner: p.planner,

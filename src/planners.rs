@@ -103,6 +103,8 @@ pub struct Problem<'a> {
     pub seed: u64,
     /// Obstacle area fraction of the problem's world.
     pub area: f64,
+    /// Its rows carry the moving obstacles' columns (a study with `[moving]`).
+    pub moving: bool,
 }
 
 /// The planners of a study, built from a config (cheap: the engine is shared).
@@ -209,6 +211,8 @@ impl Planners {
             min_clearance_m: r.min_clearance_m,
             targets_reached: r.targets_reached,
             failure_mode,
+            min_moving_clearance_m: r.min_moving_clearance_m,
+            moving_columns: p.moving,
         };
         let no_route = || {
             let none = FlightResult::not_flown("optimal");

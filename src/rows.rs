@@ -39,6 +39,14 @@ pub struct Flown {
     /// Why a failed flight failed (empty for reached flights and the optimal reference);
     /// the rules are in `fuzzypilot_sim::classify_failure`, applied by the flight itself.
     pub failure_mode: Option<FailureMode>,
+    /// Closest approach to a moving obstacle (m; empty where the problem has none or nothing
+    /// was flown). A column only in studies with moving obstacles.
+    #[serde(default)]
+    pub min_moving_clearance_m: Option<f64>,
+    /// Whether the row is written with the moving obstacles' column (set by the study, and
+    /// on reading by the header), so that a static study's file keeps its columns.
+    #[serde(skip)]
+    pub moving_columns: bool,
 }
 
 /// What names a problem in its rows: the columns before `planner`, and any it adds after
@@ -153,6 +161,9 @@ impl<K: RowKey> Serialize for Row<K> {
         s.serialize_field("steps", &f.steps)?;
         s.serialize_field("time_s", &f.time_s)?;
         s.serialize_field("min_clearance_m", &f.min_clearance_m)?;
+        if f.moving_columns {
+            s.serialize_field("min_moving_clearance_m", &f.min_moving_clearance_m)?;
+        }
         s.serialize_field("targets_reached", &f.targets_reached)?;
         s.serialize_field("failure_mode", &f.failure_mode)?;
         s.end()

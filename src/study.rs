@@ -9,8 +9,9 @@ use fuzzypilot_baselines::{
 };
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, GeneratorConfig, MemoryConfig, PositionNoise, RouteConfig,
-    SensorNoise, UavParams, Uncertainty, Wind, env_seed, generate, require_positive,
+    Density, FlcPlanner, FlightConfig, Generated, GeneratorConfig, MemoryConfig, MovingConfig,
+    PositionNoise, RouteConfig, SensorNoise, UavParams, Uncertainty, Wind, env_seed, generate,
+    require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -62,6 +63,9 @@ pub struct StudyConfig {
     /// default: the optimal is the unjudged reference).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub map_error: Option<MapError>,
+    /// Moving obstacles added to every generated environment (off by default; docs/moving.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving: Option<MovingConfig>,
 }
 
 /// `[flc]`: options of the FLC adapter beyond the paper.
@@ -141,7 +145,20 @@ impl StudyConfig {
         if let Some(m) = &self.map_error {
             m.validate()?;
         }
+        if let Some(m) = &self.moving {
+            m.validate()?;
+        }
         Ok(())
+    }
+
+    /// Environment `seed` of `density`, with the threats of `[moving]` when it is on.
+    pub fn generate(&self, density: Density, seed: u64) -> Result<Generated, StudyError> {
+        let mut g = generate(density, seed, &self.generator, &self.uav)?;
+        if let Some(m) = &self.moving {
+            g.scenario.moving = m.draw(&g.scenario, density, seed)?;
+            g.scenario.validate()?;
+        }
+        Ok(g)
     }
 
     /// The uncertainty models of every flight.
@@ -223,7 +240,7 @@ pub fn run_environment(
 ) -> Result<Vec<RunRow>, StudyError> {
     let cfg = planners.config();
     let seed = env_seed(spec.seed, density, index);
-    let g = generate(density, seed, &cfg.generator, &cfg.uav)?;
+    let g = cfg.generate(density, seed)?;
     let route = optimal_path(&g.scenario).ok();
     let problem = Problem {
         scenario: &g.scenario,
@@ -232,6 +249,7 @@ pub fn run_environment(
         map_error: cfg.map_error.as_ref(),
         seed,
         area: g.world.obstacle_area_frac,
+        moving: cfg.moving.is_some(),
     };
     let key = EnvKey {
         density,

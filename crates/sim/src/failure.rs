@@ -355,6 +355,8 @@ mod tests {
             min_clearance_m: 0.0,
             failure_mode: None,
             trajectory: tr,
+            moving: Vec::new(),
+            min_moving_clearance_m: None,
         }
     }
 

@@ -42,6 +42,7 @@ mod scenario;
 mod scenes;
 mod sensor;
 mod stages;
+mod threat_draw;
 mod uncertainty;
 mod vocabulary;
 
@@ -70,5 +71,6 @@ pub use scenario::{
 };
 pub use scenes::c_pocket;
 pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
+pub use threat_draw::{MotionMix, MovingConfig, PerDensity};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};
 pub use vocabulary::{CLOSING_JUMP_M, CLOSING_TAU_S, Input, Inputs, SECTOR_DEG};

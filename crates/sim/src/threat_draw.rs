@@ -1,0 +1,228 @@
+//! `[moving]`: moving obstacles drawn for a generated environment (docs/moving.md). The draw
+//! has its own random stream, seeded from the environment's seed, so the static part of an
+//! environment is the same with and without threats, and a threat never depends on the
+//! thread that drew it.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::generator::Density;
+use crate::math::Point;
+use crate::moving::{Motion, MovingObstacle};
+use crate::scenario::Scenario;
+
+/// Threats per density.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerDensity {
+    /// Simple environments.
+    pub simple: usize,
+    /// Moderate environments.
+    pub moderate: usize,
+    /// Complex environments.
+    pub complex: usize,
+}
+
+/// Relative weights of the motions a threat is drawn with.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionMix {
+    /// A constant velocity in a uniform direction.
+    pub constant: f64,
+    /// A looped patrol through three uniform points.
+    pub waypoints: f64,
+    /// A random walk.
+    pub random_walk: f64,
+    /// Pursuit of the vehicle.
+    pub pursuit: f64,
+}
+
+impl Default for MotionMix {
+    fn default() -> Self {
+        MotionMix {
+            constant: 1.0,
+            waypoints: 1.0,
+            random_walk: 1.0,
+            pursuit: 0.0,
+        }
+    }
+}
+
+/// `[moving]`: how many threats each generated environment gets, and of what kind. Threats
+/// are discs of a uniform radius in `radius_m`, at a uniform speed in `speed_mps`, starting
+/// uniformly on the map, at least `keep_clear_m` plus their radius from the vehicle's start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MovingConfig {
+    /// Threats per environment, per density.
+    pub count: PerDensity,
+    /// Speed range `[lo, hi]` (m/s).
+    #[serde(default = "default_speed")]
+    pub speed_mps: [f64; 2],
+    /// Radius range `[lo, hi]` (m).
+    #[serde(default = "default_radius")]
+    pub radius_m: [f64; 2],
+    /// No threat starts nearer the vehicle's start than this plus its radius (m).
+    #[serde(default = "default_keep_clear")]
+    pub keep_clear_m: f64,
+    /// A random walk's heading diffusion (deg per square root of a second).
+    #[serde(default = "default_sigma")]
+    pub turn_sigma_deg: f64,
+    /// Weights of the motions.
+    #[serde(default)]
+    pub mix: MotionMix,
+}
+
+fn default_speed() -> [f64; 2] {
+    [2.0, 6.0]
+}
+fn default_radius() -> [f64; 2] {
+    [10.0, 25.0]
+}
+fn default_keep_clear() -> f64 {
+    150.0
+}
+fn default_sigma() -> f64 {
+    20.0
+}
+
+fn bad(what: String) -> SimError {
+    SimError::Params(format!("moving: {what}"))
+}
+
+fn range(name: &str, r: [f64; 2]) -> Result<(), SimError> {
+    if !(r[0].is_finite() && r[1].is_finite() && r[0] >= 0.0 && r[0] <= r[1]) {
+        return Err(bad(format!(
+            "{name} must be [lo, hi] with 0 <= lo <= hi, finite, got [{}, {}]",
+            r[0], r[1]
+        )));
+    }
+    Ok(())
+}
+
+impl MovingConfig {
+    /// The threat count of `d`.
+    pub fn count(&self, d: Density) -> usize {
+        match d {
+            Density::Simple => self.count.simple,
+            Density::Moderate => self.count.moderate,
+            Density::Complex => self.count.complex,
+        }
+    }
+
+    /// Checks the section; messages name the key.
+    pub fn validate(&self) -> Result<(), SimError> {
+        for d in Density::ALL {
+            if self.count(d) > 100 {
+                return Err(bad(format!(
+                    "count.{} must be at most 100, got {}",
+                    d.as_str(),
+                    self.count(d)
+                )));
+            }
+        }
+        range("speed_mps", self.speed_mps)?;
+        range("radius_m", self.radius_m)?;
+        if self.radius_m[0] <= 0.0 {
+            return Err(bad("radius_m must be positive".into()));
+        }
+        crate::params::require_in_range(
+            "moving",
+            &[
+                ("keep_clear_m", self.keep_clear_m, f64::INFINITY),
+                ("turn_sigma_deg", self.turn_sigma_deg, f64::INFINITY),
+            ],
+        )?;
+        let m = self.mix;
+        let w = [m.constant, m.waypoints, m.random_walk, m.pursuit];
+        if w.iter().any(|x| !(x.is_finite() && *x >= 0.0)) || w.iter().sum::<f64>() <= 0.0 {
+            return Err(bad(
+                "mix weights must be finite, non-negative, and not all zero".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The threats of an environment of `density` drawn from `seed` (the environment's seed)
+    /// for scenario `s` (its map and start).
+    pub fn draw(
+        &self,
+        s: &Scenario,
+        density: Density,
+        seed: u64,
+    ) -> Result<Vec<MovingObstacle>, SimError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7EA7_5EED_D1CE);
+        let w = s.world;
+        let start = Point::new(s.start.x, s.start.y);
+        let uniform = |rng: &mut ChaCha8Rng, r: [f64; 2]| r[0] + (r[1] - r[0]) * rng.random::<f64>();
+        let mut out = Vec::new();
+        for k in 0..self.count(density) {
+            let radius = uniform(&mut rng, self.radius_m);
+            let speed = uniform(&mut rng, self.speed_mps);
+            if 2.0 * radius >= w.width_m.min(w.height_m) {
+                return Err(bad(format!(
+                    "radius_m: a {radius} m disc does not fit the {} x {} m map",
+                    w.width_m, w.height_m
+                )));
+            }
+            let on_map = |rng: &mut ChaCha8Rng| {
+                [
+                    radius + (w.width_m - 2.0 * radius) * rng.random::<f64>(),
+                    radius + (w.height_m - 2.0 * radius) * rng.random::<f64>(),
+                ]
+            };
+            let clear = self.keep_clear_m + radius;
+            let Some(at) = (0..1000)
+                .map(|_| on_map(&mut rng))
+                .find(|p| (Point::new(p[0], p[1]) - start).norm() >= clear)
+            else {
+                return Err(bad(format!(
+                    "keep_clear_m: no start for threat {k} lies {clear} m from the vehicle's start"
+                )));
+            };
+            let motion = match self.pick(&mut rng) {
+                0 => {
+                    let a = std::f64::consts::TAU * rng.random::<f64>();
+                    Motion::Constant {
+                        velocity: [speed * a.cos(), speed * a.sin()],
+                    }
+                }
+                1 => Motion::Waypoints {
+                    points: (0..3).map(|_| on_map(&mut rng)).collect(),
+                    speed_mps: speed,
+                    r#loop: true,
+                },
+                2 => Motion::RandomWalk {
+                    speed_mps: speed,
+                    turn_sigma_deg: self.turn_sigma_deg,
+                    seed: rng.random(),
+                },
+                _ => Motion::Pursuit { speed_mps: speed },
+            };
+            out.push(MovingObstacle {
+                circle_m: Some(radius),
+                vertices: None,
+                start: at,
+                motion,
+            });
+        }
+        Ok(out)
+    }
+
+    /// A motion index drawn by the mix's weights.
+    fn pick(&self, rng: &mut ChaCha8Rng) -> usize {
+        let m = self.mix;
+        let w = [m.constant, m.waypoints, m.random_walk, m.pursuit];
+        let mut u = rng.random::<f64>() * w.iter().sum::<f64>();
+        for (k, x) in w.iter().enumerate() {
+            if u < *x {
+                return k;
+            }
+            u -= x;
+        }
+        // Rounding at the top end: the last motion with weight.
+        w.iter().rposition(|x| *x > 0.0).unwrap_or(0)
+    }
+}
