@@ -45,6 +45,58 @@ pub struct CellStats {
     pub excess_histogram: Vec<usize>,
     /// Failed runs per failure mode (`fuzzypilot_sim::classify_failure`), modes with none left out.
     pub failure_modes: BTreeMap<&'static str, usize>,
+    /// In studies with moving obstacles: collisions split, time to target, closest approach.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving: Option<MovingStats>,
+}
+
+/// A cell's statistics of a study with moving obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MovingStats {
+    /// Collisions with the static world.
+    pub static_collisions: usize,
+    /// Collisions with a moving obstacle.
+    pub moving_collisions: usize,
+    /// Mean flight time of the reached runs (s).
+    pub mean_time_to_target_s: Option<f64>,
+    /// Median closest approach to a moving obstacle over the runs that had one (m).
+    pub median_min_moving_clearance_m: Option<f64>,
+}
+
+fn moving_stats(rows: &[&RunRow]) -> Option<MovingStats> {
+    if !rows.iter().any(|r| r.flight.moving_columns) {
+        return None;
+    }
+    let moving = rows
+        .iter()
+        .filter(|r| r.flight.failure_mode == Some(FailureMode::Moving))
+        .count();
+    let collisions = rows
+        .iter()
+        .filter(|r| r.flight.outcome == Outcome::Collision)
+        .count();
+    let times: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.flight.outcome == Outcome::Reached)
+        .map(|r| r.flight.time_s)
+        .collect();
+    let mut clear: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r.flight.min_moving_clearance_m)
+        .collect();
+    clear.sort_by(f64::total_cmp);
+    let median = match clear.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(clear[n / 2]),
+        n => Some(0.5 * (clear[n / 2 - 1] + clear[n / 2])),
+    };
+    Some(MovingStats {
+        static_collisions: collisions - moving,
+        moving_collisions: moving,
+        mean_time_to_target_s: (!times.is_empty())
+            .then(|| times.iter().sum::<f64>() / times.len() as f64),
+        median_min_moving_clearance_m: median,
+    })
 }
 
 /// Wilson score interval at 95 %.
@@ -117,6 +169,7 @@ fn stats(density: String, planner: PlannerKind, rows: &[&RunRow]) -> CellStats {
             })
             .filter(|(_, k)| *k > 0)
             .collect(),
+        moving: moving_stats(rows),
     }
 }
 
@@ -323,7 +376,12 @@ pub fn render_tables(s: &Summary) -> String {
         "Failure modes (failed runs per mode; docs/reproduction.md has the rules)"
     );
     let _ = write!(o, "{:<pw$} {:<9}", "planner", "density");
-    for m in FailureMode::ALL {
+    let moving = s.overall.iter().any(|c| c.moving.is_some());
+    let modes: Vec<FailureMode> = FailureMode::ALL
+        .into_iter()
+        .filter(|m| moving || *m != FailureMode::Moving)
+        .collect();
+    for m in &modes {
         let _ = write!(o, " {:>8}", m.as_str());
     }
     let _ = writeln!(o);
@@ -332,10 +390,44 @@ pub fn render_tables(s: &Summary) -> String {
             continue;
         }
         let _ = write!(o, "{:<pw$} {:<9}", c.planner.as_str(), c.density);
-        for m in FailureMode::ALL {
+        for m in &modes {
             let _ = write!(o, " {:>8}", c.failure_modes.get(m.as_str()).unwrap_or(&0));
         }
         let _ = writeln!(o);
     }
+    if moving {
+        render_moving(&mut o, s, pw);
+    }
     o
+}
+
+/// The moving obstacles' table: collisions split, time to target, closest approach.
+fn render_moving(o: &mut String, s: &Summary, pw: usize) {
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "Moving obstacles (collisions static | moving; mean time to target of reached runs; median closest approach)"
+    );
+    let _ = writeln!(
+        o,
+        "{:<pw$} {:<9} {:>8} {:>17} {:>14} {:>16}",
+        "planner", "density", "failed", "collisions s | m", "time to tgt", "closest approach"
+    );
+    let opt = |x: Option<f64>, unit: &str| x.map_or("-".into(), |v| format!("{v:.1} {unit}"));
+    for c in s.cells.iter().chain(s.overall.iter()) {
+        let Some(m) = &c.moving else { continue };
+        if c.planner == PlannerKind::Optimal {
+            continue;
+        }
+        let _ = writeln!(
+            o,
+            "{:<pw$} {:<9} {:>8} {:>17} {:>14} {:>16}",
+            c.planner.as_str(),
+            c.density,
+            pct(c.failure_rate),
+            format!("{} | {}", m.static_collisions, m.moving_collisions),
+            opt(m.mean_time_to_target_s, "s"),
+            opt(m.median_min_moving_clearance_m, "m"),
+        );
+    }
 }

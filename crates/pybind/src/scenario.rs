@@ -188,6 +188,15 @@ pub(crate) fn simulate<'py>(
         d.set_item("optimality", r.optimality)?;
         d.set_item("min_clearance_m", r.min_clearance_m)?;
         d.set_item("failure_mode", r.failure_mode.map(|m| m.as_str()))?;
+        d.set_item("min_moving_clearance_m", r.min_moving_clearance_m)?;
+        let tracks = pyo3::types::PyList::empty(py);
+        for k in r.moving {
+            let t = PyDict::new(py);
+            t.set_item("x", k.x.into_pyarray(py))?;
+            t.set_item("y", k.y.into_pyarray(py))?;
+            tracks.append(t)?;
+        }
+        d.set_item("moving", tracks)?;
         let t = PyDict::new(py);
         let tr = r.trajectory;
         for (name, col) in [

@@ -115,6 +115,13 @@ fn columns<'py>(py: Python<'py>, rows: &[RunRow]) -> PyResult<Bound<'py, PyDict>
         "min_clearance_m",
         col(rows, |r| r.flight.min_clearance_m).into_pyarray(py),
     )?;
+    // Only in studies with moving obstacles, as in runs.csv.
+    if rows.iter().any(|r| r.flight.moving_columns) {
+        d.set_item(
+            "min_moving_clearance_m",
+            col(rows, |r| r.flight.min_moving_clearance_m.unwrap_or(f64::NAN)).into_pyarray(py),
+        )?;
+    }
     d.set_item(
         "targets_reached",
         col(rows, |r| r.flight.targets_reached as u64).into_pyarray(py),
@@ -170,7 +177,16 @@ fn rows_of(table: &Bound<'_, PyDict>) -> PyResult<Vec<RunRow>> {
         float("time_s")?,
         float("min_clearance_m")?,
     );
+    let moving = match table.contains("min_moving_clearance_m")? {
+        true => Some(float("min_moving_clearance_m")?),
+        false => None,
+    };
     let n = density.len();
+    if moving.as_ref().is_some_and(|m| m.len() != n) {
+        return Err(ParameterError::new_err(
+            "the runs table's columns differ in length",
+        ));
+    }
     let lens = [
         planner.len(),
         outcome.len(),
@@ -222,6 +238,8 @@ fn rows_of(table: &Bound<'_, PyDict>) -> PyResult<Vec<RunRow>> {
                     min_clearance_m: clear[i],
                     targets_reached: targets[i] as usize,
                     failure_mode,
+                    min_moving_clearance_m: moving.as_ref().and_then(|m| opt(m[i])),
+                    moving_columns: moving.is_some(),
                 },
             })
         })

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional, Sequence, Union
+from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -92,6 +92,11 @@ class Result:
     #: targets or is the unjudged optimal reference.
     failure_mode: Optional[str]
     trajectory: Dict[str, np.ndarray] = field(repr=False)
+    #: Each moving obstacle's reference point (``x``, ``y`` numpy columns aligned with
+    #: ``trajectory["t"]``); empty in a static world.
+    moving: List[Dict[str, np.ndarray]] = field(default_factory=list, repr=False)
+    #: Closest approach to a moving obstacle (m); None in a static world.
+    min_moving_clearance_m: Optional[float] = None
 
 
 def simulate(scenario: Scenario, planner: str = "flc", config: Optional[PathLike] = None,

@@ -67,6 +67,7 @@ def trajectory(scenario, result=None, *, sensor_every: Optional[float] = None,
         for i in range(0, len(tr["t"]), k):
             h = tr["heading_deg"][i]
             ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), r_s, h - fov, h + fov, color="tab:cyan", alpha=0.15, lw=0))
+    _threat_tracks(ax, scenario, rs)
     sx, sy, _, _ = scenario.start
     ax.plot([sx], [sy], "k^", ms=8, label="start", zorder=5)
     t = scenario.targets
@@ -80,6 +81,76 @@ def trajectory(scenario, result=None, *, sensor_every: Optional[float] = None,
     ax.legend(loc="best", fontsize=8)
     if title:
         ax.set_title(title)
+    return fig
+
+
+def _moving(scenario) -> list:
+    """The scenario's moving obstacles as written in its JSON."""
+    return json.loads(scenario.to_json()).get("moving", [])
+
+
+def _threat_patch(m: dict, x: float, y: float, **kw):
+    from matplotlib.patches import Circle, Polygon as MplPolygon
+
+    if m.get("circle_m") is not None:
+        return Circle((x, y), m["circle_m"], **kw)
+    return MplPolygon(np.asarray(m["vertices"]) + [x, y], closed=True, **kw)
+
+
+def _threat_tracks(ax, scenario, results: list) -> None:
+    """Each threat's track in the first flight (dashed) and its shape where it ended."""
+    moving = _moving(scenario)
+    tracks = results[0].moving if results and results[0].moving else []
+    for k, (m, tr) in enumerate(zip(moving, tracks)):
+        ax.plot(tr["x"], tr["y"], ls="--", lw=0.8, color="tab:purple", zorder=3,
+                label="threat tracks" if k == 0 else None)
+        ax.add_patch(_threat_patch(m, tr["x"][-1], tr["y"][-1], color="tab:purple", alpha=0.45, lw=0))
+
+
+def animation(scenario, results, path, *, fps: int = 20, every: float = 1.0, tail: float = 30.0):
+    """Writes a GIF of the flights (``results``: a Result or a list), with each vehicle's
+    sensor sector and the threats where they are, one frame per ``every`` seconds of flight
+    (matplotlib's animation with the Pillow writer). Returns the Figure."""
+    plt = _plt()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.patches import Wedge
+
+    rs = _results(results)
+    if not rs:
+        raise ValueError("animation needs at least one flight")
+    fig = trajectory(scenario, None)
+    ax = fig.axes[0]
+    uav = json.loads(scenario.to_json()).get("uav", {})
+    r_s, fov = uav.get("r_s", 50.0), uav.get("fov_half_deg", 90.0)
+    t0 = rs[0].trajectory["t"]
+    dt = t0[1] - t0[0] if len(t0) > 1 else 1.0
+    step = max(1, int(round(every / dt)))
+    n = max(len(r.trajectory["t"]) for r in rs)
+    frames = list(range(0, n, step)) + [n - 1]
+    moving = _moving(scenario)
+    artists: list = []
+
+    def draw(k):
+        for a in artists:
+            a.remove()
+        artists.clear()
+        lo = max(0, k - int(tail / dt))
+        for r in rs:
+            tr, i = r.trajectory, min(k, len(r.trajectory["t"]) - 1)
+            c = PLANNER_COLORS.get(r.planner)
+            artists += ax.plot(tr["x"][lo:i + 1], tr["y"][lo:i + 1], color=c, lw=1.2)
+            h = tr["heading_deg"][i]
+            artists.append(ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), r_s, h - fov, h + fov,
+                                              color=c, alpha=0.15, lw=0)))
+        tracks = rs[0].moving or []
+        for m, tr in zip(moving, tracks):
+            i = min(k, len(tr["x"]) - 1)
+            artists.append(ax.add_patch(_threat_patch(m, tr["x"][i], tr["y"][i],
+                                                      color="tab:purple", alpha=0.6, lw=0)))
+        ax.set_title(f"t = {t0[min(k, len(t0) - 1)]:.0f} s")
+        return artists
+
+    FuncAnimation(fig, draw, frames=frames, blit=False).save(str(path), writer=PillowWriter(fps=fps))
     return fig
 
 

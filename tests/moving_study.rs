@@ -1,0 +1,144 @@
+//! Moving obstacles in studies (issue 25): the preset's planners avoid a 25 m disc that crosses
+//! or meets their route; `[moving]` draws threats that start clear of the vehicle and leave the
+//! static environment as it was; the column `min_moving_clearance_m` appears only in such
+//! studies, is read back, and the study stays the same whatever the thread count.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use fuzzypilot::output::{parse_rows, write_rows};
+use fuzzypilot::{PlannerKind, Planners, RunRow, StudyConfig, StudySpec, run_study};
+use fuzzypilot_sim::{Density, Outcome, Scenario, World, env_seed};
+
+fn preset() -> StudyConfig {
+    StudyConfig::load(Path::new("examples/moving.toml")).unwrap()
+}
+
+fn scene(moving: &str) -> Scenario {
+    Scenario::from_json(&format!(
+        r#"{{"world": {{"width_m": 1000, "height_m": 1000}}, "moving": [{moving}],
+        "start": {{"x": 100, "y": 500, "heading_deg": 0}}, "targets": [{{"x": 900, "y": 500}}]}}"#
+    ))
+    .unwrap()
+}
+
+/// When a planner's undisturbed flight passes x = 500.
+fn time_at_500(planners: &Planners, kind: PlannerKind) -> f64 {
+    let s = scene("");
+    let r = planners.fly(kind, &s, &World::build(&s), None).unwrap();
+    let tr = &r.trajectory;
+    let k = tr.x.iter().position(|&x| x >= 500.0).unwrap();
+    tr.t[k]
+}
+
+#[test]
+fn preset_planners_avoid_a_disc_timed_to_meet_them_head_on_or_crossing() {
+    // The disc is first sensed at r_s = 50 m from its edge, closing at up to 12 m/s: about
+    // 4 s, enough for every planner's turn radius (v / omega_max, about 20 m) to clear 25 m.
+    let planners = Planners::new(&preset()).unwrap();
+    let local = [
+        PlannerKind::Flc,
+        PlannerKind::Apf,
+        PlannerKind::Dwa,
+        PlannerKind::Vfh,
+        PlannerKind::TangentBug,
+    ];
+    for kind in local {
+        let t = time_at_500(&planners, kind);
+        for v in [2.0, 3.0] {
+            let head_on = format!(
+                r#"{{"circle_m": 25, "start": [{}, 500], "motion": {{"constant": {{"velocity": [{}, 0]}}}}}}"#,
+                500.0 + v * t,
+                -v
+            );
+            let crossing = format!(
+                r#"{{"circle_m": 25, "start": [500, {}], "motion": {{"constant": {{"velocity": [0, {v}]}}}}}}"#,
+                500.0 - v * t
+            );
+            for m in [head_on, crossing] {
+                let s = scene(&m);
+                let r = planners.fly(kind, &s, &World::build(&s), None).unwrap();
+                assert_eq!(r.outcome, Outcome::Reached, "{kind:?} {m}: {:?}", r.failure_mode);
+                let c = r.min_moving_clearance_m.unwrap();
+                assert!(c > 0.0, "{kind:?} {m}: closest approach {c}");
+                // Undisturbed, it would have met the disc: the test is not vacuous.
+                assert!(t > 10.0, "{kind:?} reaches x = 500 at {t} s");
+            }
+        }
+    }
+}
+
+fn study(cfg: &StudyConfig, threads: usize) -> Vec<RunRow> {
+    let spec = StudySpec {
+        runs: 2,
+        densities: Density::ALL.to_vec(),
+        planners: PlannerKind::ALL.to_vec(),
+        seed: 9,
+        first: 0,
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| run_study(&spec, cfg, &BTreeSet::new(), |_| Ok(())))
+        .unwrap()
+}
+
+#[test]
+fn a_moving_study_has_its_column_reads_back_and_ignores_the_thread_count() {
+    let cfg = preset();
+    let rows = study(&cfg, 1);
+    assert_eq!(rows, study(&cfg, 2));
+    assert!(rows.iter().all(|r| r.flight.moving_columns));
+    assert!(rows.iter().all(|r| r.flight.min_moving_clearance_m.is_some()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("runs.csv");
+    write_rows(&path, &rows).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.lines().next().unwrap().contains(",min_moving_clearance_m,"));
+    assert_eq!(parse_rows::<fuzzypilot::rows::EnvKey>(&text, "runs.csv").unwrap(), rows);
+    // A static study writes no such column.
+    let plain = study(&StudyConfig::default(), 2);
+    write_rows(&path, &plain).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(!text.contains("moving"));
+}
+
+#[test]
+fn drawn_threats_start_clear_of_the_vehicle_and_leave_the_static_world_alone() {
+    let cfg = preset();
+    let m = cfg.moving.unwrap();
+    for d in Density::ALL {
+        for i in 0..5 {
+            let seed = env_seed(3, d, i);
+            let with = cfg.generate(d, seed).unwrap();
+            let without = StudyConfig::default().generate(d, seed).unwrap();
+            assert_eq!(with.scenario.obstacles, without.scenario.obstacles);
+            assert_eq!(with.scenario.moving.len(), m.count(d));
+            let s = &with.scenario;
+            for t in &s.moving {
+                let r = t.circle_m.unwrap();
+                let d0 = (t.start[0] - s.start.x).hypot(t.start[1] - s.start.y);
+                assert!(d0 >= m.keep_clear_m + r, "{d0}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_moving_sections_are_named() {
+    let bad = |text: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.toml");
+        std::fs::write(&p, text).unwrap();
+        StudyConfig::load(&p).unwrap_err().to_string()
+    };
+    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nspeed_mps = [5, 2]\n");
+    assert!(e.contains("moving: speed_mps must be [lo, hi]"), "{e}");
+    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nmix = { constant = 0, waypoints = 0, random_walk = 0 }\n");
+    assert!(e.contains("mix weights"), "{e}");
+    let e = bad("[moving]\ncount = { simple = 1, moderate = 1 }\n");
+    assert!(e.contains("missing field `complex`"), "{e}");
+    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nkeep_clear_m = -1\n");
+    assert!(e.contains("keep_clear_m"), "{e}");
+}
