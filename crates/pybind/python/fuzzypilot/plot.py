@@ -138,7 +138,7 @@ def animation(scenario, results, path, *, fps: int = 20, every: float = 1.0, tai
         for r in rs:
             tr, i = r.trajectory, min(k, len(r.trajectory["t"]) - 1)
             c = PLANNER_COLORS.get(r.planner)
-            artists += ax.plot(tr["x"][lo:i + 1], tr["y"][lo:i + 1], color=c, lw=1.2)
+            artists.extend(ax.plot(tr["x"][lo:i + 1], tr["y"][lo:i + 1], color=c, lw=1.2))
             h = tr["heading_deg"][i]
             artists.append(ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), r_s, h - fov, h + fov,
                                               color=c, alpha=0.15, lw=0)))
