@@ -107,7 +107,7 @@ enum Cmd {
         /// Scenario JSON.
         #[arg(long)]
         scenario: PathBuf,
-        /// flc, apf, dwa, vfh, tangentbug or optimal.
+        /// flc, apf, dwa, vfh, tangentbug, orca or optimal.
         #[arg(long, default_value = "flc")]
         planner: String,
         /// Output file (stdout when absent).

@@ -5,8 +5,8 @@
 use std::sync::Arc;
 
 use fuzzypilot_baselines::{
-    ApfPlanner, DwaPlanner, MapError, OptimalPath, PathFollower, TangentBugPlanner, VfhPlanner,
-    optimal_path,
+    ApfPlanner, DwaPlanner, MapError, OptimalPath, OrcaPlanner, PathFollower, TangentBugPlanner,
+    VfhPlanner, optimal_path,
 };
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
@@ -34,17 +34,20 @@ pub enum PlannerKind {
     Vfh,
     /// TangentBug (beyond the paper).
     TangentBug,
+    /// ORCA, velocity obstacles on tracked clusters of sensed cells (beyond the paper).
+    Orca,
 }
 
 impl PlannerKind {
     /// All, in table order.
-    pub const ALL: [PlannerKind; 6] = [
+    pub const ALL: [PlannerKind; 7] = [
         PlannerKind::Optimal,
         PlannerKind::Flc,
         PlannerKind::Apf,
         PlannerKind::Dwa,
         PlannerKind::Vfh,
         PlannerKind::TangentBug,
+        PlannerKind::Orca,
     ];
 
     /// The paper's three: the default of `montecarlo`.
@@ -59,6 +62,7 @@ impl PlannerKind {
             PlannerKind::Dwa => "dwa",
             PlannerKind::Vfh => "vfh",
             PlannerKind::TangentBug => "tangentbug",
+            PlannerKind::Orca => "orca",
         }
     }
 
@@ -72,6 +76,7 @@ impl PlannerKind {
             PlannerKind::Dwa => "tab:red",
             PlannerKind::Vfh => "tab:purple",
             PlannerKind::TangentBug => "tab:brown",
+            PlannerKind::Orca => "tab:pink",
         }
     }
 
@@ -81,8 +86,10 @@ impl PlannerKind {
             .into_iter()
             .find(|k| k.as_str() == s)
             .ok_or_else(|| {
+                let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
                 StudyError::Options(format!(
-                    "unknown planner `{s}` (expected flc, apf, dwa, vfh, tangentbug or optimal)"
+                    "unknown planner `{s}` (expected one of {})",
+                    names.join(", ")
                 ))
             })
     }
@@ -141,6 +148,7 @@ impl Planners {
             PlannerKind::TangentBug => {
                 Box::new(TangentBugPlanner::new(c.tangentbug)?.with_memory(&c.memory))
             }
+            PlannerKind::Orca => Box::new(OrcaPlanner::new(c.orca)?),
             PlannerKind::Optimal => {
                 return Err(StudyError::Options(
                     "the optimal planner needs a route".into(),

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use fuzzypilot_baselines::{
-    ApfConfig, DwaConfig, MapError, TangentBugConfig, VfhConfig, optimal_path,
+    ApfConfig, DwaConfig, MapError, OrcaConfig, TangentBugConfig, VfhConfig, optimal_path,
 };
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
@@ -36,6 +36,8 @@ pub struct StudyConfig {
     pub vfh: VfhConfig,
     /// TangentBug settings (beyond the paper).
     pub tangentbug: TangentBugConfig,
+    /// ORCA settings (beyond the paper).
+    pub orca: OrcaConfig,
     /// Environment generator.
     pub generator: GeneratorConfig,
     /// Path follower of the optimal reference.
@@ -131,6 +133,7 @@ impl StudyConfig {
         self.dwa.validate()?;
         self.vfh.validate()?;
         self.tangentbug.validate()?;
+        self.orca.validate()?;
         self.flc_route.validate()?;
         if let Some(f) = self.flc.speed_floor_mps
             && !(f.is_finite() && f >= 0.0 && f <= self.uav.v_max)

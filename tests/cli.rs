@@ -422,7 +422,7 @@ fn the_local_planners_fly_in_run_and_their_bad_settings_are_named() {
     );
     assert!(
         stderr(&o)
-            .contains("unknown planner `rrt` (expected flc, apf, dwa, vfh, tangentbug or optimal)")
+            .contains("unknown planner `rrt` (expected one of optimal, flc, apf, dwa, vfh, tangentbug, orca)")
     );
 }
 

@@ -42,6 +42,7 @@ fn preset_planners_avoid_a_disc_timed_to_meet_them_head_on_or_crossing() {
         PlannerKind::Dwa,
         PlannerKind::Vfh,
         PlannerKind::TangentBug,
+        PlannerKind::Orca,
     ];
     for kind in local {
         let t = time_at_500(&planners, kind);

@@ -176,7 +176,7 @@ fn bad_options_and_configs_are_named() {
     }
     assert_eq!(
         PlannerKind::parse("rrt").unwrap_err().to_string(),
-        "unknown planner `rrt` (expected flc, apf, dwa, vfh, tangentbug or optimal)"
+        "unknown planner `rrt` (expected one of optimal, flc, apf, dwa, vfh, tangentbug, orca)"
     );
 }
 

@@ -18,6 +18,6 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     };
     let planners = Planners::new(&cfg).expect("the default config is valid");
     for kind in [PlannerKind::Flc, PlannerKind::Apf, PlannerKind::Optimal] {
-        let _ = planners.fly(kind, &s, &world, false);
+        let _ = planners.fly(kind, &s, &world, None);
     }
 });

@@ -6,7 +6,8 @@
 //! pure-pursuit [`PathFollower`] to measure its control effort. Beyond the paper, the local
 //! planners a robotics stack would offer instead, on the same vehicle and sensor: the dynamic
 //! window approach ([`DwaPlanner`]), VFH+ ([`VfhPlanner`]) and TangentBug
-//! ([`TangentBugPlanner`]).
+//! ([`TangentBugPlanner`]); and, for moving obstacles, ORCA ([`OrcaPlanner`]) fed by a
+//! [`Tracker`] of the sensed cells.
 //!
 //! ```
 //! use fuzzypilot_baselines::{optimal_path, PathFollower};
@@ -40,7 +41,9 @@ mod follower;
 mod grid_route;
 mod local_map;
 mod map_error;
+mod orca;
 mod tangentbug;
+mod tracker;
 mod vfh;
 mod visibility;
 
@@ -49,6 +52,8 @@ pub use dwa::{DwaConfig, DwaPlanner};
 pub use follower::PathFollower;
 pub use grid_route::{GridRoute, any_angle_path, line_of_sight, octile_length};
 pub use map_error::MapError;
+pub use orca::{OrcaConfig, OrcaPlanner};
 pub use tangentbug::{TangentBugConfig, TangentBugPlanner};
+pub use tracker::{Cluster, Tracker, TrackerConfig};
 pub use vfh::{VfhConfig, VfhPlanner};
 pub use visibility::{FreeSpace, OptimalError, OptimalPath, optimal_path};

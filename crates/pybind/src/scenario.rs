@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use fuzzypilot::{PlannerKind, Planners, StudyConfig, StudyError};
-use fuzzypilot_sim::{Density, Scenario as ScenarioModel, World, generate as sim_generate};
+use fuzzypilot_sim::{Density, Scenario as ScenarioModel, World};
 use numpy::{IntoPyArray, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -121,9 +121,10 @@ pub(crate) fn generate(
     guard(|| {
         let d = Density::parse(density).map_err(sim_err)?;
         let cfg = load_config(config)?;
+        // The config's `[moving]` adds threats, as in a study.
         let g = py
-            .detach(move || sim_generate(d, seed, &cfg.generator, &cfg.uav))
-            .map_err(sim_err)?;
+            .detach(move || cfg.generate(d, seed))
+            .map_err(study_err)?;
         Ok(Scenario {
             inner: g.scenario,
             route: None,
