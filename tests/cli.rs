@@ -420,10 +420,9 @@ fn the_local_planners_fly_in_run_and_their_bad_settings_are_named() {
         &["run", "--scenario", s.to_str().unwrap(), "--planner", "rrt"],
         None,
     );
-    assert!(
-        stderr(&o)
-            .contains("unknown planner `rrt` (expected one of optimal, flc, apf, dwa, vfh, tangentbug, orca)")
-    );
+    assert!(stderr(&o).contains(
+        "unknown planner `rrt` (expected one of optimal, flc, apf, dwa, vfh, tangentbug, orca)"
+    ));
 }
 
 #[test]

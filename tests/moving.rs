@@ -43,7 +43,13 @@ fn scene(moving: &str) -> Scenario {
 }
 
 fn straight(s: &Scenario) -> FlightResult {
-    fly(s, &World::build(s), &mut Straight { memory: false }, &FlightConfig::default()).unwrap()
+    fly(
+        s,
+        &World::build(s),
+        &mut Straight { memory: false },
+        &FlightConfig::default(),
+    )
+    .unwrap()
 }
 
 /// The flight ends on a moving obstacle at the first step whose end is at or past `t_hit`.
@@ -72,7 +78,11 @@ fn a_crossing_obstacle_is_hit_where_the_routes_meet() {
         r#"{"circle_m": 10, "start": [360, 410], "motion": {"constant": {"velocity": [0, 2]}}}"#,
     );
     // |(100 + 6.5 t - 360, 500 - 410 - 2 t)| = 10: the first root.
-    let (a, b, c) = (6.5f64 * 6.5 + 4.0, 2.0 * (-260.0 * 6.5 - 90.0 * 2.0), 260.0f64 * 260.0 + 8100.0 - 100.0);
+    let (a, b, c) = (
+        6.5f64 * 6.5 + 4.0,
+        2.0 * (-260.0 * 6.5 - 90.0 * 2.0),
+        260.0f64 * 260.0 + 8100.0 - 100.0,
+    );
     let t = (-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
     assert!((t - 40.0).abs() < 3.0, "{t}");
     assert_hit_at(&straight(&s), t);
@@ -81,14 +91,19 @@ fn a_crossing_obstacle_is_hit_where_the_routes_meet() {
 #[test]
 fn a_faster_pursuer_catches_the_vehicle_at_the_right_step() {
     // Behind it on its line: 50 - 5 m closing at 10 - 6.5 m/s.
-    let s = scene(r#"{"circle_m": 5, "start": [50, 500], "motion": {"pursuit": {"speed_mps": 10}}}"#);
+    let s =
+        scene(r#"{"circle_m": 5, "start": [50, 500], "motion": {"pursuit": {"speed_mps": 10}}}"#);
     assert_hit_at(&straight(&s), 45.0 / 3.5);
     // A slower one never does.
-    let s = scene(r#"{"circle_m": 5, "start": [50, 500], "motion": {"pursuit": {"speed_mps": 6}}}"#);
+    let s =
+        scene(r#"{"circle_m": 5, "start": [50, 500], "motion": {"pursuit": {"speed_mps": 6}}}"#);
     let r = straight(&s);
     assert_eq!(r.outcome, Outcome::Reached);
     // It falls back by 0.5 m/s from a 45 m gap.
-    assert!((r.min_moving_clearance_m.unwrap() - 45.0).abs() < 1e-6, "{r:?}");
+    assert!(
+        (r.min_moving_clearance_m.unwrap() - 45.0).abs() < 1e-6,
+        "{r:?}"
+    );
 }
 
 #[test]
@@ -128,7 +143,11 @@ fn tracks_are_aligned_with_the_trajectory_and_reflect_at_the_border() {
             t if t <= 102.5 => 10.0 + 20.0 * (t - 53.5),
             _ => break,
         };
-        assert!((tr.x[k] - want).abs() < 1e-6, "t = {t}: {} vs {want}", tr.x[k]);
+        assert!(
+            (tr.x[k] - want).abs() < 1e-6,
+            "t = {t}: {} vs {want}",
+            tr.x[k]
+        );
         assert_eq!(tr.y[k], 100.0);
     }
 }
@@ -145,7 +164,10 @@ fn a_patrol_visits_its_points_and_stops_at_the_last_without_loop() {
         th.step(0.05, [0.0, 0.0].into()); // 10 s: the first point
     }
     let (x, y) = at(&th);
-    assert!((x - 600.0).abs() < 1e-9 && (y - 100.0).abs() < 1e-9, "{x} {y}");
+    assert!(
+        (x - 600.0).abs() < 1e-9 && (y - 100.0).abs() < 1e-9,
+        "{x} {y}"
+    );
     for _ in 0..400 {
         th.step(0.05, [0.0, 0.0].into()); // 20 s more: stopped at the last
     }
@@ -208,7 +230,12 @@ fn the_sensor_reports_a_moving_shape_in_view_and_the_paper_memory_keeps_its_trai
     };
     let (_, lo) = fly_uncertain(&s, &World::build(&s), &mut p, &cfg, &u, 0).unwrap();
     eprintln!("known: paper {} log-odds {}", paper.n_known(), lo.n_known());
-    assert!(lo.n_known() < paper.n_known() / 2, "{} vs {}", lo.n_known(), paper.n_known());
+    assert!(
+        lo.n_known() < paper.n_known() / 2,
+        "{} vs {}",
+        lo.n_known(),
+        paper.n_known()
+    );
 }
 
 fn error(moving: &str) -> String {
@@ -265,7 +292,10 @@ fn bad_moving_obstacles_are_named_by_their_field_path() {
     let e = error(&format!(
         r#"{{{c}, "motion": {{"pursuit": {{"speed_mps": 3}}}}}}, {{{c}, "motion": {{"pursuit": {{"speed_mps": "fast"}}}}}}"#
     ));
-    assert!(e.starts_with("moving[1].motion.pursuit.speed_mps: invalid type"), "{e}");
+    assert!(
+        e.starts_with("moving[1].motion.pursuit.speed_mps: invalid type"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -275,4 +305,34 @@ fn a_static_scenario_writes_no_moving_fields() {
     let r = straight(&s);
     let json = serde_json::to_string(&r).unwrap();
     assert!(!json.contains("moving"), "{json}");
+}
+
+#[test]
+fn the_tracker_estimates_a_threat_velocity_from_sensed_cells_alone() {
+    use fuzzypilot_baselines::{Tracker, TrackerConfig, View};
+    // The sensor's report of a disc moving at (1.5, -2) m/s, wholly in view of a vehicle at
+    // (100, 500) facing east: the tracker sees only those cells.
+    let s = scene(
+        r#"{"circle_m": 8, "start": [130, 520], "motion": {"constant": {"velocity": [1.5, -2]}}}"#,
+    );
+    let mut threats = Threats::new(&s);
+    let view = View {
+        pos: [100.0, 500.0].into(),
+        heading: 0.0,
+        r_s: 50.0,
+        fov_half: std::f64::consts::FRAC_PI_2,
+    };
+    let mut tracker = Tracker::new(TrackerConfig::default());
+    let mut cells = Vec::new();
+    for k in 0..60 {
+        cells.clear();
+        threats.cells_in_view(view.pos, view.heading, view.r_s, view.fov_half, &mut cells);
+        tracker.update(k as f64 * 0.05, &cells, view);
+        threats.step(0.05, view.pos);
+    }
+    let (disc,) = (&tracker.clusters()[0],);
+    assert_eq!(tracker.clusters().len(), 1);
+    let v = tracker.reported_velocity(disc);
+    // Cells move in whole cells: within a quarter of a metre per second.
+    assert!((v.x - 1.5).abs() < 0.25 && (v.y + 2.0).abs() < 0.25, "{v}");
 }

@@ -59,7 +59,12 @@ fn preset_planners_avoid_a_disc_timed_to_meet_them_head_on_or_crossing() {
             for m in [head_on, crossing] {
                 let s = scene(&m);
                 let r = planners.fly(kind, &s, &World::build(&s), None).unwrap();
-                assert_eq!(r.outcome, Outcome::Reached, "{kind:?} {m}: {:?}", r.failure_mode);
+                assert_eq!(
+                    r.outcome,
+                    Outcome::Reached,
+                    "{kind:?} {m}: {:?}",
+                    r.failure_mode
+                );
                 let c = r.min_moving_clearance_m.unwrap();
                 assert!(c > 0.0, "{kind:?} {m}: closest approach {c}");
                 // Undisturbed, it would have met the disc: the test is not vacuous.
@@ -91,13 +96,24 @@ fn a_moving_study_has_its_column_reads_back_and_ignores_the_thread_count() {
     let rows = study(&cfg, 1);
     assert_eq!(rows, study(&cfg, 2));
     assert!(rows.iter().all(|r| r.flight.moving_columns));
-    assert!(rows.iter().all(|r| r.flight.min_moving_clearance_m.is_some()));
+    assert!(
+        rows.iter()
+            .all(|r| r.flight.min_moving_clearance_m.is_some())
+    );
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("runs.csv");
     write_rows(&path, &rows).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.lines().next().unwrap().contains(",min_moving_clearance_m,"));
-    assert_eq!(parse_rows::<fuzzypilot::rows::EnvKey>(&text, "runs.csv").unwrap(), rows);
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .contains(",min_moving_clearance_m,")
+    );
+    assert_eq!(
+        parse_rows::<fuzzypilot::rows::EnvKey>(&text, "runs.csv").unwrap(),
+        rows
+    );
     // A static study writes no such column.
     let plain = study(&StudyConfig::default(), 2);
     write_rows(&path, &plain).unwrap();
@@ -134,9 +150,12 @@ fn bad_moving_sections_are_named() {
         std::fs::write(&p, text).unwrap();
         StudyConfig::load(&p).unwrap_err().to_string()
     };
-    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nspeed_mps = [5, 2]\n");
+    let e =
+        bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nspeed_mps = [5, 2]\n");
     assert!(e.contains("moving: speed_mps must be [lo, hi]"), "{e}");
-    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nmix = { constant = 0, waypoints = 0, random_walk = 0 }\n");
+    let e = bad(
+        "[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nmix = { constant = 0, waypoints = 0, random_walk = 0 }\n",
+    );
     assert!(e.contains("mix weights"), "{e}");
     let e = bad("[moving]\ncount = { simple = 1, moderate = 1 }\n");
     assert!(e.contains("missing field `complex`"), "{e}");

@@ -54,6 +54,6 @@ pub use grid_route::{GridRoute, any_angle_path, line_of_sight, octile_length};
 pub use map_error::MapError;
 pub use orca::{OrcaConfig, OrcaPlanner};
 pub use tangentbug::{TangentBugConfig, TangentBugPlanner};
-pub use tracker::{Cluster, Tracker, TrackerConfig};
+pub use tracker::{Cluster, Tracker, TrackerConfig, View};
 pub use vfh::{VfhConfig, VfhPlanner};
 pub use visibility::{FreeSpace, OptimalError, OptimalPath, optimal_path};

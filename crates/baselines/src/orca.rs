@@ -21,12 +21,12 @@ use fuzzypilot_sim::math::Point;
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
-use crate::tracker::{Tracker, TrackerConfig};
+use crate::tracker::{Tracker, TrackerConfig, View};
 use fuzzypilot_sim::require_count;
 
 /// ORCA settings (`[orca]`). `radius_m` and `time_horizon_s` were chosen on the tuning seed
-/// (1000, 50 environments per density, `examples/moving.toml`) from a grid of horizons 2-8 s
-/// and radii 8-40 m, by failures: r_f (25 m) and 4 s; docs/moving.md has the grid.
+/// (1000, 50 environments per density, `examples/moving.toml`) from a grid of horizons 3-5 s
+/// and radii 20-30 m, by failures: 30 m and 3 s; docs/moving.md has the grid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OrcaConfig {
@@ -47,8 +47,8 @@ pub struct OrcaConfig {
 impl Default for OrcaConfig {
     fn default() -> Self {
         OrcaConfig {
-            radius_m: 25.0,
-            time_horizon_s: 4.0,
+            radius_m: 30.0,
+            time_horizon_s: 3.0,
             max_neighbours: 48,
             link_m: 2.5,
             max_track_radius_m: 30.0,
@@ -163,7 +163,13 @@ impl Planner for OrcaPlanner {
     fn command(&mut self, obs: &Observation<'_>) -> Command {
         let (s, p) = (obs.state, obs.params);
         if obs.sensed {
-            self.tracker.update(obs.t, obs.visible);
+            let view = View {
+                pos: s.pos,
+                heading: s.heading,
+                r_s: p.r_s,
+                fov_half: p.fov_half_deg.to_radians(),
+            };
+            self.tracker.update(obs.t, obs.visible, view);
         }
         self.gather(s.pos, obs.bounds.cell_m);
         let me = Agent {
@@ -175,8 +181,11 @@ impl Planner for OrcaPlanner {
         let to = obs.target - s.pos;
         let d = to.norm().max(1e-9);
         let preferred = v(to.x / d * p.v_max, to.y / d * p.v_max);
-        let others: Vec<Cow<'_, Agent>> =
-            self.neighbours.iter().map(|(_, a)| Cow::Borrowed(a)).collect();
+        let others: Vec<Cow<'_, Agent>> = self
+            .neighbours
+            .iter()
+            .map(|(_, a)| Cow::Borrowed(a))
+            .collect();
         let opts = AvoidanceOptions {
             obstacle_margin: 0.0,
             time_horizon: self.cfg.time_horizon_s as f32,
@@ -212,15 +221,19 @@ mod tests {
     #[test]
     fn bad_settings_name_the_key() {
         let e = |c: OrcaConfig| c.validate().unwrap_err().to_string();
-        assert!(e(OrcaConfig {
-            time_horizon_s: 0.0,
-            ..Default::default()
-        })
-        .contains("orca: time_horizon_s"));
-        assert!(e(OrcaConfig {
-            smoothing: 2.0,
-            ..Default::default()
-        })
-        .contains("smoothing must be at most 1"));
+        assert!(
+            e(OrcaConfig {
+                time_horizon_s: 0.0,
+                ..Default::default()
+            })
+            .contains("orca: time_horizon_s")
+        );
+        assert!(
+            e(OrcaConfig {
+                smoothing: 2.0,
+                ..Default::default()
+            })
+            .contains("smoothing must be at most 1")
+        );
     }
 }

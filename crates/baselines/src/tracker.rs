@@ -1,12 +1,13 @@
 //! Obstacle velocities estimated from what the sensor reports, never from the truth: the cells
 //! in view at each sensor update are joined into clusters (cells within `link_m` of each
 //! other), each small cluster is matched to the nearest track of the update before, and a
-//! track's velocity follows its centroid's displacement, smoothed. A cluster wider than
-//! `max_radius_m` is a wall seen in part: its centroid slides as the view moves, so it is
-//! given no velocity.
+//! track's velocity follows its centroid's displacement over at least `baseline_s`, smoothed.
 //!
-//! A partly seen disc's centroid also shifts as the view changes, so estimates are biased
-//! towards the vehicle's own motion; tracks younger than `min_age` updates report no velocity.
+//! The sensor sees every outline cell in range and in view (no occlusion), so a shape wholly
+//! in view has the centroid of its outline. A cluster that touches the edge of the view (its
+//! range or its field of view) is cut by it and its centroid slides as the view moves: it
+//! gives no measurement, and its track starts its baseline again. A cluster wider than
+//! `max_radius_m` is a wall seen in part, given no velocity.
 
 use fuzzypilot_sim::math::{Point, Vec2};
 
@@ -23,6 +24,23 @@ pub struct Cluster {
     pub points: Vec<Point>,
     /// Updates it has been tracked for.
     pub age: u32,
+    /// Velocity measurements made (a track reports a velocity after one).
+    pub measured: u32,
+    /// Where the current baseline started: (time, centroid).
+    anchor: Option<(f64, Point)>,
+}
+
+/// What the sensor saw from: position, heading, range and half field of view (radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// The vehicle's position.
+    pub pos: Point,
+    /// Its heading (rad).
+    pub heading: f64,
+    /// The sensor's range (m).
+    pub r_s: f64,
+    /// The sensor's half field of view (rad).
+    pub fov_half: f64,
 }
 
 /// Settings of the tracker.
@@ -35,10 +53,11 @@ pub struct TrackerConfig {
     /// A cluster matches a track whose centroid is within this distance per second of the
     /// time between updates, plus `link_m` (m/s).
     pub gate_mps: f64,
-    /// Weight of a new displacement in the velocity estimate.
+    /// Weight of a new measurement in the velocity estimate.
     pub smoothing: f64,
-    /// Updates before a track reports a velocity.
-    pub min_age: u32,
+    /// Least time a measurement spans (s): cells move in whole cells, so a longer baseline
+    /// averages the steps of the outline.
+    pub baseline_s: f64,
 }
 
 impl Default for TrackerConfig {
@@ -47,8 +66,8 @@ impl Default for TrackerConfig {
             link_m: 2.5,
             max_radius_m: 30.0,
             gate_mps: 20.0,
-            smoothing: 0.3,
-            min_age: 3,
+            smoothing: 0.5,
+            baseline_s: 0.5,
         }
     }
 }
@@ -84,8 +103,8 @@ impl Tracker {
         &self.clusters
     }
 
-    /// One sensor update at time `t` with the cells in view.
-    pub fn update(&mut self, t: f64, visible: &[Point]) {
+    /// One sensor update at time `t` with the cells in view seen from `view`.
+    pub fn update(&mut self, t: f64, visible: &[Point], view: View) {
         let mut next = self.cluster(visible);
         let dt = self.last_t.map_or(0.0, |l| t - l);
         let c = self.cfg;
@@ -103,24 +122,54 @@ impl Tracker {
                 .map(|(k, o)| (k, (o.centre - n.centre).norm()))
                 .filter(|(_, d)| *d <= gate)
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-            if let Some((k, _)) = best {
-                taken[k] = true;
-                let o = &self.clusters[k];
-                let measured = (n.centre - o.centre) / dt;
-                n.age = o.age + 1;
-                n.velocity = match o.age {
-                    0 => measured,
-                    _ => o.velocity * (1.0 - c.smoothing) + measured * c.smoothing,
-                };
-            }
+            let cut = self.cut(n, &view);
+            let Some((k, _)) = best else {
+                n.anchor = (!cut).then_some((t, n.centre));
+                continue;
+            };
+            taken[k] = true;
+            let o = &self.clusters[k];
+            n.age = o.age + 1;
+            n.velocity = o.velocity;
+            n.measured = o.measured;
+            n.anchor = match (cut, o.anchor) {
+                (true, _) => None,
+                (false, None) => Some((t, n.centre)),
+                (false, Some((ta, ca))) if t - ta >= c.baseline_s => {
+                    let m = (n.centre - ca) / (t - ta);
+                    n.velocity = match o.measured {
+                        0 => m,
+                        _ => o.velocity * (1.0 - c.smoothing) + m * c.smoothing,
+                    };
+                    n.measured += 1;
+                    Some((t, n.centre))
+                }
+                (false, a) => a,
+            };
         }
         self.clusters = next;
         self.last_t = Some(t);
     }
 
-    /// The velocity a cluster reports to a planner: none for walls and young tracks.
+    /// Does cluster `n` touch the edge of the view (within `link_m` of the range or of the
+    /// field of view's sides)?
+    fn cut(&self, n: &Cluster, v: &View) -> bool {
+        let link = self.cfg.link_m;
+        n.points.iter().any(|p| {
+            let d = (p - v.pos).norm();
+            if d >= v.r_s - link {
+                return true;
+            }
+            let bearing =
+                fuzzypilot_sim::math::wrap_angle((p.y - v.pos.y).atan2(p.x - v.pos.x) - v.heading);
+            // The distance from the side of the view, along the arc.
+            d > 0.0 && (v.fov_half - bearing.abs()) * d <= link
+        })
+    }
+
+    /// The velocity a cluster reports to a planner: none for walls and unmeasured tracks.
     pub fn reported_velocity(&self, c: &Cluster) -> Vec2 {
-        if c.radius > self.cfg.max_radius_m || c.age < self.cfg.min_age {
+        if c.radius > self.cfg.max_radius_m || c.measured == 0 {
             Vec2::zeros()
         } else {
             c.velocity
@@ -183,6 +232,8 @@ impl Tracker {
                     velocity: Vec2::zeros(),
                     points,
                     age: 0,
+                    measured: 0,
+                    anchor: None,
                 }
             })
             .collect()
@@ -206,11 +257,17 @@ mod tests {
     fn a_moving_ring_is_tracked_at_its_speed_and_a_wall_gets_none() {
         let mut t = Tracker::new(TrackerConfig::default());
         let wall: Vec<Point> = (0..80).map(|k| Point::new(k as f64, 50.0)).collect();
+        let view = View {
+            pos: Point::new(40.0, -200.0),
+            heading: std::f64::consts::FRAC_PI_2,
+            r_s: 1000.0,
+            fov_half: std::f64::consts::FRAC_PI_2,
+        };
         for k in 0..40 {
             let time = k as f64 * 0.05;
             let mut pts = ring(Point::new(10.0 + 3.0 * time, -4.0 * time), 6.0);
             pts.extend(&wall);
-            t.update(time, &pts);
+            t.update(time, &pts, view);
         }
         assert_eq!(t.clusters().len(), 2);
         let ring = t.clusters().iter().find(|c| c.radius < 10.0).unwrap();

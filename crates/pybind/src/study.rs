@@ -119,7 +119,10 @@ fn columns<'py>(py: Python<'py>, rows: &[RunRow]) -> PyResult<Bound<'py, PyDict>
     if rows.iter().any(|r| r.flight.moving_columns) {
         d.set_item(
             "min_moving_clearance_m",
-            col(rows, |r| r.flight.min_moving_clearance_m.unwrap_or(f64::NAN)).into_pyarray(py),
+            col(rows, |r| {
+                r.flight.min_moving_clearance_m.unwrap_or(f64::NAN)
+            })
+            .into_pyarray(py),
         )?;
     }
     d.set_item(

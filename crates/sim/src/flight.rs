@@ -221,7 +221,14 @@ pub fn fly_with_memory(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
-    fly_inner(scenario, world, planner, cfg, None, &MemoryConfig::default())
+    fly_inner(
+        scenario,
+        world,
+        planner,
+        cfg,
+        None,
+        &MemoryConfig::default(),
+    )
 }
 
 /// Like [`fly_with_memory`] under the uncertainty models of `u` (docs/robustness.md), drawn

@@ -184,7 +184,10 @@ impl MovingObstacle {
                 if points.len() < 2 {
                     return Err(err(
                         path,
-                        format!("a patrol needs at least two waypoints, got {}", points.len()),
+                        format!(
+                            "a patrol needs at least two waypoints, got {}",
+                            points.len()
+                        ),
                     ));
                 }
                 for (k, p) in points.iter().enumerate() {
@@ -384,7 +387,13 @@ impl Mover {
                 points,
                 speed_mps,
                 r#loop,
-            } => patrol(&mut self.pos, &mut self.leg, points, speed_mps * dt, *r#loop),
+            } => patrol(
+                &mut self.pos,
+                &mut self.leg,
+                points,
+                speed_mps * dt,
+                *r#loop,
+            ),
         }
     }
 }
@@ -394,17 +403,17 @@ impl Mover {
 fn patrol(pos: &mut Point, leg: &mut Option<usize>, points: &[[f64; 2]], mut s: f64, looped: bool) {
     if looped {
         // A step longer than the whole cycle goes round it whole times first.
-            let n = points.len();
-            let cycle: f64 = (0..n)
-                .map(|k| {
-                    let (a, b) = (points[k], points[(k + 1) % n]);
-                    (a[0] - b[0]).hypot(a[1] - b[1])
-                })
-                .sum();
-            if s > cycle {
-                s %= cycle;
-            }
+        let n = points.len();
+        let cycle: f64 = (0..n)
+            .map(|k| {
+                let (a, b) = (points[k], points[(k + 1) % n]);
+                (a[0] - b[0]).hypot(a[1] - b[1])
+            })
+            .sum();
+        if s > cycle {
+            s %= cycle;
         }
+    }
     // Each pass reaches a point or spends the step, and a cycle has positive length.
     for _ in 0..=2 * points.len() + 1 {
         let Some(k) = *leg else { return };
@@ -531,8 +540,12 @@ impl Threats {
             if (m.pos - pos).norm() > r_s + m.body.reach {
                 continue;
             }
-            let lo = (m.pos + m.body.lo).coords.sup(&(pos.coords - Vec2::new(r_s, r_s)));
-            let hi = (m.pos + m.body.hi).coords.inf(&(pos.coords + Vec2::new(r_s, r_s)));
+            let lo = (m.pos + m.body.lo)
+                .coords
+                .sup(&(pos.coords - Vec2::new(r_s, r_s)));
+            let hi = (m.pos + m.body.hi)
+                .coords
+                .inf(&(pos.coords + Vec2::new(r_s, r_s)));
             let span = |a: f64, b: f64, n: usize| {
                 let i0 = (a / cell).floor().max(0.0) as usize;
                 let i1 = ((b / cell).floor().max(0.0) as usize).min(n.saturating_sub(1));
@@ -545,7 +558,8 @@ impl Threats {
                     && j >= 0
                     && (i as usize) < w
                     && (j as usize) < h
-                    && m.body.contains(cell_center(i as usize, j as usize, cell) - m.pos)
+                    && m.body
+                        .contains(cell_center(i as usize, j as usize, cell) - m.pos)
             };
             for j in j0..=j1 {
                 for i in i0..=i1 {

@@ -156,7 +156,8 @@ impl MovingConfig {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7EA7_5EED_D1CE);
         let w = s.world;
         let start = Point::new(s.start.x, s.start.y);
-        let uniform = |rng: &mut ChaCha8Rng, r: [f64; 2]| r[0] + (r[1] - r[0]) * rng.random::<f64>();
+        let uniform =
+            |rng: &mut ChaCha8Rng, r: [f64; 2]| r[0] + (r[1] - r[0]) * rng.random::<f64>();
         let mut out = Vec::new();
         for k in 0..self.count(density) {
             let radius = uniform(&mut rng, self.radius_m);
