@@ -42,6 +42,7 @@ fn main() {
                 map_error: None,
                 seed,
                 area: g.world.obstacle_area_frac,
+                moving: false,
             };
             let key = EnvKey {
                 density,

@@ -201,7 +201,8 @@ impl Planner for OrcaPlanner {
         );
         let (vx, vy) = (f64::from(out.x), f64::from(out.y));
         let speed = vx.hypot(vy);
-        if !(speed > 1e-6) {
+        // A null (or NaN) velocity keeps the heading.
+        if speed.is_nan() || speed <= 1e-6 {
             return Command {
                 speed: p.v_min,
                 heading: s.heading,
