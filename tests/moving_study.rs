@@ -162,3 +162,32 @@ fn bad_moving_sections_are_named() {
     let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nkeep_clear_m = -1\n");
     assert!(e.contains("keep_clear_m"), "{e}");
 }
+
+#[test]
+fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
+    let cfg = StudyConfig::load(Path::new("examples/moving_crossing.toml")).unwrap();
+    let m = cfg.moving.unwrap();
+    for i in 0..5 {
+        let g = cfg.generate(Density::Moderate, env_seed(5, Density::Moderate, i)).unwrap();
+        let s = &g.scenario;
+        let (a, b) = ([s.start.x, s.start.y], [s.targets[0].x, s.targets[0].y]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let dir = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        for t in &s.moving {
+            let fuzzypilot_sim::Motion::Constant { velocity: v } = t.motion else {
+                panic!("a crossing threat moves at a constant velocity");
+            };
+            // At right angles to the route.
+            assert!((v[0] * dir[0] + v[1] * dir[1]).abs() < 1e-9);
+            // It reaches the route after the time a cruising vehicle takes to the same point.
+            let rel = [t.start[0] - a[0], t.start[1] - a[1]];
+            let along = rel[0] * dir[0] + rel[1] * dir[1];
+            let off = (rel[0] * dir[1] - rel[1] * dir[0]).abs();
+            let speed = v[0].hypot(v[1]);
+            let t_threat = off / speed;
+            let t_vehicle = along / m.crossing_speed_mps;
+            assert!((t_threat - t_vehicle).abs() < 1e-6, "{t_threat} vs {t_vehicle}");
+            assert!(along >= 0.2 * len - 1e-9 && along <= 0.8 * len + 1e-9);
+        }
+    }
+}

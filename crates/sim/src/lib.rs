@@ -71,6 +71,6 @@ pub use scenario::{
 };
 pub use scenes::c_pocket;
 pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
-pub use threat_draw::{MotionMix, MovingConfig, PerDensity};
+pub use threat_draw::{MotionMix, MovingConfig, PerDensity, Placement};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};
 pub use vocabulary::{CLOSING_JUMP_M, CLOSING_TAU_S, Input, Inputs, SECTOR_DEG};

@@ -50,9 +50,24 @@ impl Default for MotionMix {
     }
 }
 
+/// Where drawn threats start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// Uniformly on the map, at least `keep_clear_m` plus the radius from the start, with a
+    /// motion drawn from `mix`.
+    #[default]
+    Uniform,
+    /// After DynaBARN: each threat crosses the straight route to the first target at right
+    /// angles, at a uniform point of its middle 60 %, from a uniform side, at constant speed,
+    /// timed to be on the route when a vehicle flying the route at `crossing_speed_mps` is
+    /// there (`mix` is not used).
+    Crossing,
+}
+
 /// `[moving]`: how many threats each generated environment gets, and of what kind. Threats
-/// are discs of a uniform radius in `radius_m`, at a uniform speed in `speed_mps`, starting
-/// uniformly on the map, at least `keep_clear_m` plus their radius from the vehicle's start.
+/// are discs of a uniform radius in `radius_m`, at a uniform speed in `speed_mps`, placed by
+/// `placement`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MovingConfig {
@@ -73,6 +88,16 @@ pub struct MovingConfig {
     /// Weights of the motions.
     #[serde(default)]
     pub mix: MotionMix,
+    /// Where threats start.
+    #[serde(default)]
+    pub placement: Placement,
+    /// The vehicle speed a crossing is timed for (m/s).
+    #[serde(default = "default_crossing_speed")]
+    pub crossing_speed_mps: f64,
+}
+
+fn default_crossing_speed() -> f64 {
+    8.9
 }
 
 fn default_speed() -> [f64; 2] {
@@ -135,6 +160,7 @@ impl MovingConfig {
                 ("turn_sigma_deg", self.turn_sigma_deg, f64::INFINITY),
             ],
         )?;
+        crate::params::require_positive("moving", &[("crossing_speed_mps", self.crossing_speed_mps)])?;
         let m = self.mix;
         let w = [m.constant, m.waypoints, m.random_walk, m.pursuit];
         if w.iter().any(|x| !(x.is_finite() && *x >= 0.0)) || w.iter().sum::<f64>() <= 0.0 {
@@ -174,6 +200,10 @@ impl MovingConfig {
                     radius + (w.height_m - 2.0 * radius) * rng.random::<f64>(),
                 ]
             };
+            if self.placement == Placement::Crossing {
+                out.push(self.crossing(&mut rng, s, radius, speed, k)?);
+                continue;
+            }
             let clear = self.keep_clear_m + radius;
             let Some(at) = (0..1000)
                 .map(|_| on_map(&mut rng))
@@ -210,6 +240,52 @@ impl MovingConfig {
             });
         }
         Ok(out)
+    }
+
+    /// A threat crossing the route to the first target (see [`Placement::Crossing`]).
+    fn crossing(
+        &self,
+        rng: &mut ChaCha8Rng,
+        s: &Scenario,
+        radius: f64,
+        speed: f64,
+        k: usize,
+    ) -> Result<MovingObstacle, SimError> {
+        let (a, t) = (
+            Point::new(s.start.x, s.start.y),
+            Point::new(s.targets[0].x, s.targets[0].y),
+        );
+        let route = t - a;
+        let len = route.norm();
+        let dir = route / len;
+        let normal = crate::math::Vec2::new(-dir.y, dir.x);
+        let w = s.world;
+        for _ in 0..1000 {
+            let u = 0.2 + 0.6 * rng.random::<f64>();
+            let side = if rng.random::<bool>() { 1.0 } else { -1.0 };
+            let meet = a + route * u;
+            // Where it must start to be on the route when the vehicle is.
+            let off = speed * (u * len / self.crossing_speed_mps);
+            let p = meet + normal * (side * off);
+            let inside = p.x >= radius
+                && p.y >= radius
+                && p.x <= w.width_m - radius
+                && p.y <= w.height_m - radius;
+            if inside && (p - a).norm() >= self.keep_clear_m + radius {
+                let v = -normal * (side * speed);
+                return Ok(MovingObstacle {
+                    circle_m: Some(radius),
+                    vertices: None,
+                    start: [p.x, p.y],
+                    motion: Motion::Constant {
+                        velocity: [v.x, v.y],
+                    },
+                });
+            }
+        }
+        Err(bad(format!(
+            "speed_mps: no crossing start on the map for threat {k} at {speed} m/s"
+        )))
     }
 
     /// A motion index drawn by the mix's weights.
