@@ -1,12 +1,12 @@
 //! One sensor pass, one whole FLC flight, one environment generation.
 use criterion::{Criterion, criterion_group, criterion_main};
 use fuzzypilot_baselines::{
-    ApfConfig, ApfPlanner, DwaConfig, DwaPlanner, TangentBugConfig, TangentBugPlanner, VfhConfig,
-    VfhPlanner,
+    ApfConfig, ApfPlanner, DwaConfig, DwaPlanner, OrcaConfig, OrcaPlanner, TangentBugConfig,
+    TangentBugPlanner, VfhConfig, VfhPlanner,
 };
 use fuzzypilot_sim::{
     Density, FlcPlanner, FlightConfig, GeneratorConfig, Planner, RouteConfig, SensePass, UavParams,
-    env_seed, fly, generate, sense,
+    Uncertainty, env_seed, fly, fly_uncertain, generate, sense,
 };
 use std::hint::black_box;
 
@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
     // Every reactive planner on the same environment: time per flight / steps = per-step
     // cost (docs/performance.md).
     type Make = fn() -> Box<dyn Planner>;
-    let makers: [(&str, Make); 4] = [
+    let makers: [(&str, Make); 5] = [
         ("apf", || {
             Box::new(ApfPlanner::new(ApfConfig::default()).unwrap())
         }),
@@ -64,6 +64,9 @@ fn bench(c: &mut Criterion) {
         ("tangentbug", || {
             Box::new(TangentBugPlanner::new(TangentBugConfig::default()).unwrap())
         }),
+        ("orca", || {
+            Box::new(OrcaPlanner::new(OrcaConfig::default()).unwrap())
+        }),
     ];
     for (name, make) in makers {
         let r = fly(&g.scenario, &g.world, make().as_mut(), &fc).unwrap();
@@ -73,6 +76,28 @@ fn bench(c: &mut Criterion) {
         );
         c.bench_function(&format!("flight/{name}_moderate_0"), |b| {
             b.iter(|| fly(&g.scenario, &g.world, make().as_mut(), &fc).unwrap())
+        });
+    }
+    // The same environment with examples/moving.toml's 15 threats and log-odds memory: the
+    // moving study's per-flight cost beside the static one (docs/performance.md).
+    let moving =
+        fuzzypilot::StudyConfig::load(std::path::Path::new("examples/moving.toml")).unwrap();
+    let gm = moving
+        .generate(Density::Moderate, env_seed(0, Density::Moderate, 0))
+        .unwrap();
+    let u = Uncertainty {
+        memory: moving.memory,
+        ..Uncertainty::default()
+    };
+    let flc: Make = || Box::new(FlcPlanner::paper());
+    for (name, make) in [("flc", flc), makers[3], makers[4]] {
+        let (r, _) = fly_uncertain(&gm.scenario, &gm.world, make().as_mut(), &fc, &u, 0).unwrap();
+        eprintln!(
+            "benchmark moving {name} flight: {} steps, outcome {:?}",
+            r.steps, r.outcome
+        );
+        c.bench_function(&format!("flight_moving/{name}_moderate_0"), |b| {
+            b.iter(|| fly_uncertain(&gm.scenario, &gm.world, make().as_mut(), &fc, &u, 0).unwrap())
         });
     }
     let pass = SensePass {

@@ -168,7 +168,9 @@ fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
     let cfg = StudyConfig::load(Path::new("examples/moving_crossing.toml")).unwrap();
     let m = cfg.moving.unwrap();
     for i in 0..5 {
-        let g = cfg.generate(Density::Moderate, env_seed(5, Density::Moderate, i)).unwrap();
+        let g = cfg
+            .generate(Density::Moderate, env_seed(5, Density::Moderate, i))
+            .unwrap();
         let s = &g.scenario;
         let (a, b) = ([s.start.x, s.start.y], [s.targets[0].x, s.targets[0].y]);
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
@@ -186,7 +188,10 @@ fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
             let speed = v[0].hypot(v[1]);
             let t_threat = off / speed;
             let t_vehicle = along / m.crossing_speed_mps;
-            assert!((t_threat - t_vehicle).abs() < 1e-6, "{t_threat} vs {t_vehicle}");
+            assert!(
+                (t_threat - t_vehicle).abs() < 1e-6,
+                "{t_threat} vs {t_vehicle}"
+            );
             assert!(along >= 0.2 * len - 1e-9 && along <= 0.8 * len + 1e-9);
         }
     }

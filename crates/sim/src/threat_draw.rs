@@ -160,7 +160,10 @@ impl MovingConfig {
                 ("turn_sigma_deg", self.turn_sigma_deg, f64::INFINITY),
             ],
         )?;
-        crate::params::require_positive("moving", &[("crossing_speed_mps", self.crossing_speed_mps)])?;
+        crate::params::require_positive(
+            "moving",
+            &[("crossing_speed_mps", self.crossing_speed_mps)],
+        )?;
         let m = self.mix;
         let w = [m.constant, m.waypoints, m.random_walk, m.pursuit];
         if w.iter().any(|x| !(x.is_finite() && *x >= 0.0)) || w.iter().sum::<f64>() <= 0.0 {
