@@ -84,3 +84,10 @@ def test_bad_moving_obstacles_raise_with_the_field_path(moving, message):
     with pytest.raises(fp.ScenarioError) as e:
         scenario([moving])
     assert message in str(e.value)
+
+
+def test_generate_with_a_moving_config_adds_threats_and_keeps_the_static_world():
+    plain = json.loads(fp.generate("complex", 11).to_json())
+    moving = json.loads(fp.generate("complex", 11, config=ROOT / "examples/moving.toml").to_json())
+    assert moving["obstacles"] == plain["obstacles"]
+    assert len(moving["moving"]) == 20 and "moving" not in plain
