@@ -73,8 +73,8 @@ def test_planner_names_order_and_colours_come_from_the_registry():
     from fuzzypilot import campaign, plot
 
     names = [n for n, _ in fp._core.planners()]
-    assert names == ["optimal", "flc", "apf", "dwa", "vfh", "tangentbug"]
-    assert plot.PLANNER_COLORS["flc"] == "tab:blue" and len(set(plot.PLANNER_COLORS.values())) == 6
+    assert names == ["optimal", "flc", "apf", "dwa", "vfh", "tangentbug", "orca"]
+    assert plot.PLANNER_COLORS["flc"] == "tab:blue" and len(set(plot.PLANNER_COLORS.values())) == 7
     assert campaign.PLANNERS == ("optimal", "flc", "apf")
     assert campaign.DENSITIES == ("simple", "moderate", "complex")
 

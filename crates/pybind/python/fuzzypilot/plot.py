@@ -102,9 +102,9 @@ def _threat_tracks(ax, scenario, results: list) -> None:
     moving = _moving(scenario)
     tracks = results[0].moving if results and results[0].moving else []
     for k, (m, tr) in enumerate(zip(moving, tracks)):
-        ax.plot(tr["x"], tr["y"], ls="--", lw=0.8, color="tab:purple", zorder=3,
+        ax.plot(tr["x"], tr["y"], ls="--", lw=0.8, color="tab:olive", zorder=3,
                 label="threat tracks" if k == 0 else None)
-        ax.add_patch(_threat_patch(m, tr["x"][-1], tr["y"][-1], color="tab:purple", alpha=0.45, lw=0))
+        ax.add_patch(_threat_patch(m, tr["x"][-1], tr["y"][-1], color="tab:olive", alpha=0.45, lw=0))
 
 
 def animation(scenario, results, path, *, fps: int = 20, every: float = 1.0, tail: float = 30.0):
@@ -146,7 +146,7 @@ def animation(scenario, results, path, *, fps: int = 20, every: float = 1.0, tai
         for m, tr in zip(moving, tracks):
             i = min(k, len(tr["x"]) - 1)
             artists.append(ax.add_patch(_threat_patch(m, tr["x"][i], tr["y"][i],
-                                                      color="tab:purple", alpha=0.6, lw=0)))
+                                                      color="tab:olive", alpha=0.6, lw=0)))
         ax.set_title(f"t = {t0[min(k, len(t0) - 1)]:.0f} s")
         return artists
 
