@@ -167,32 +167,38 @@ fn bad_moving_sections_are_named() {
 fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
     let cfg = StudyConfig::load(Path::new("examples/moving_crossing.toml")).unwrap();
     let m = cfg.moving.unwrap();
-    for i in 0..5 {
-        let g = cfg
-            .generate(Density::Moderate, env_seed(5, Density::Moderate, i))
-            .unwrap();
+    for i in 0..3 {
+        let g = cfg.generate(Density::Moderate, env_seed(5, Density::Moderate, i)).unwrap();
         let s = &g.scenario;
         let (a, b) = ([s.start.x, s.start.y], [s.targets[0].x, s.targets[0].y]);
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
         let dir = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
-        for t in &s.moving {
-            let fuzzypilot_sim::Motion::Constant { velocity: v } = t.motion else {
-                panic!("a crossing threat moves at a constant velocity");
+        // Signed distance from the route's line, and the distance along it.
+        let off = |p: [f64; 2]| (p[0] - a[0]) * dir[1] - (p[1] - a[1]) * dir[0];
+        let along = |p: [f64; 2]| (p[0] - a[0]) * dir[0] + (p[1] - a[1]) * dir[1];
+        for (k, t) in s.moving.iter().enumerate() {
+            let fuzzypilot_sim::Motion::Waypoints { points, speed_mps, .. } = &t.motion else {
+                panic!("a crossing threat patrols");
             };
-            // At right angles to the route.
-            assert!((v[0] * dir[0] + v[1] * dir[1]).abs() < 1e-9);
-            // It reaches the route after the time a cruising vehicle takes to the same point.
-            let rel = [t.start[0] - a[0], t.start[1] - a[1]];
-            let along = rel[0] * dir[0] + rel[1] * dir[1];
-            let off = (rel[0] * dir[1] - rel[1] * dir[0]).abs();
-            let speed = v[0].hypot(v[1]);
-            let t_threat = off / speed;
-            let t_vehicle = along / m.crossing_speed_mps;
-            assert!(
-                (t_threat - t_vehicle).abs() < 1e-6,
-                "{t_threat} vs {t_vehicle}"
-            );
-            assert!(along >= 0.2 * len - 1e-9 && along <= 0.8 * len + 1e-9);
+            // A patrol across the route, at right angles, span to either side.
+            let x = along(t.start);
+            assert!((along(points[0]) - x).abs() < 1e-6 && (along(points[1]) - x).abs() < 1e-6);
+            assert!(off(points[0]).abs() <= m.crossing_span_m + 1e-6);
+            assert!(off(points[0]) * off(points[1]) < 0.0, "one point on each side");
+            assert!(x >= 0.2 * len - 1e-6 && x <= 0.8 * len + 1e-6);
+            // On the route when a vehicle cruising from the start reaches the same point.
+            let one = Scenario {
+                moving: vec![t.clone()],
+                ..s.clone()
+            };
+            let mut th = fuzzypilot_sim::Threats::new(&one);
+            let steps = (x / m.crossing_speed_mps / 0.05).round() as usize;
+            for _ in 0..steps {
+                th.step(0.05, [0.0, 0.0].into());
+            }
+            let p = th.position(0);
+            let d = off([p.x, p.y]).abs();
+            assert!(d <= speed_mps * 0.05 + 1e-6, "threat {k}: {d} m off the route");
         }
     }
 }

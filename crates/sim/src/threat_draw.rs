@@ -58,10 +58,11 @@ pub enum Placement {
     /// motion drawn from `mix`.
     #[default]
     Uniform,
-    /// After DynaBARN: each threat crosses the straight route to the first target at right
-    /// angles, at a uniform point of its middle 60 %, from a uniform side, at constant speed,
-    /// timed to be on the route when a vehicle flying the route at `crossing_speed_mps` is
-    /// there (`mix` is not used).
+    /// After DynaBARN: each threat patrols back and forth across the straight route to the
+    /// first target, at right angles, `crossing_span_m` to either side (less where the map
+    /// ends) of a uniform point of the route's middle 60 %, at its speed, in the phase that
+    /// puts it on the route when a vehicle flying the route at `crossing_speed_mps` is there
+    /// (`mix` is not used).
     Crossing,
 }
 
@@ -94,6 +95,13 @@ pub struct MovingConfig {
     /// The vehicle speed a crossing is timed for (m/s).
     #[serde(default = "default_crossing_speed")]
     pub crossing_speed_mps: f64,
+    /// How far to either side of the route a crossing threat patrols (m).
+    #[serde(default = "default_crossing_span")]
+    pub crossing_span_m: f64,
+}
+
+fn default_crossing_span() -> f64 {
+    200.0
 }
 
 fn default_crossing_speed() -> f64 {
@@ -263,31 +271,52 @@ impl MovingConfig {
         let dir = route / len;
         let normal = crate::math::Vec2::new(-dir.y, dir.x);
         let w = s.world;
+        // How far from `p` along `d` the disc stays on the map.
+        let reach = |p: Point, d: crate::math::Vec2| {
+            let axis = |x: f64, dx: f64, size: f64| match dx {
+                dx if dx > 0.0 => (size - radius - x) / dx,
+                dx if dx < 0.0 => (radius - x) / dx,
+                _ => f64::INFINITY,
+            };
+            axis(p.x, d.x, w.width_m).min(axis(p.y, d.y, w.height_m))
+        };
         for _ in 0..1000 {
             let u = 0.2 + 0.6 * rng.random::<f64>();
-            let side = if rng.random::<bool>() { 1.0 } else { -1.0 };
             let meet = a + route * u;
-            // Where it must start to be on the route when the vehicle is.
-            let off = speed * (u * len / self.crossing_speed_mps);
-            let p = meet + normal * (side * off);
-            let inside = p.x >= radius
-                && p.y >= radius
-                && p.x <= w.width_m - radius
-                && p.y <= w.height_m - radius;
-            if inside && (p - a).norm() >= self.keep_clear_m + radius {
-                let v = -normal * (side * speed);
-                return Ok(MovingObstacle {
-                    circle_m: Some(radius),
-                    vertices: None,
-                    start: [p.x, p.y],
-                    motion: Motion::Constant {
-                        velocity: [v.x, v.y],
-                    },
-                });
+            // Each side's span, shortened where the map ends; the threat must clear the route.
+            let sm = self.crossing_span_m.min(reach(meet, -normal));
+            let sp = self.crossing_span_m.min(reach(meet, normal));
+            if sm < 2.0 * radius || sp < 2.0 * radius {
+                continue;
             }
+            let (minus, plus) = (meet - normal * sm, meet + normal * sp);
+            // The patrol as a cycle of length 2 L: s = 0 at `minus`, out to `plus` at L, back.
+            // It is on the route at s = sm (going out) or L + sp (coming back).
+            let l = sm + sp;
+            let s_meet = if rng.random::<bool>() { sm } else { l + sp };
+            let t_meet = u * len / self.crossing_speed_mps;
+            let s0 = (s_meet - speed * t_meet).rem_euclid(2.0 * l);
+            let (at, points) = if s0 < l {
+                (minus + normal * s0, [plus, minus])
+            } else {
+                (plus - normal * (s0 - l), [minus, plus])
+            };
+            if (at - a).norm() < self.keep_clear_m + radius {
+                continue;
+            }
+            return Ok(MovingObstacle {
+                circle_m: Some(radius),
+                vertices: None,
+                start: [at.x, at.y],
+                motion: Motion::Waypoints {
+                    points: points.iter().map(|p| [p.x, p.y]).collect(),
+                    speed_mps: speed,
+                    r#loop: true,
+                },
+            });
         }
         Err(bad(format!(
-            "speed_mps: no crossing start on the map for threat {k} at {speed} m/s"
+            "crossing_span_m: no crossing of the route fits the map for threat {k}"
         )))
     }
 

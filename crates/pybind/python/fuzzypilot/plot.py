@@ -98,9 +98,11 @@ def _threat_patch(m: dict, x: float, y: float, **kw):
 
 
 def _threat_tracks(ax, scenario, results: list) -> None:
-    """Each threat's track in the first flight (dashed) and its shape where it ended."""
+    """Each threat's track (dashed) in the longest flight (a pursuer's track depends on the
+    flight), and its shape where that flight ended."""
     moving = _moving(scenario)
-    tracks = results[0].moving if results and results[0].moving else []
+    flown = [r for r in results if r.moving]
+    tracks = max(flown, key=lambda r: len(r.trajectory["t"])).moving if flown else []
     for k, (m, tr) in enumerate(zip(moving, tracks)):
         ax.plot(tr["x"], tr["y"], ls="--", lw=0.8, color="tab:olive", zorder=3,
                 label="threat tracks" if k == 0 else None)
@@ -109,8 +111,9 @@ def _threat_tracks(ax, scenario, results: list) -> None:
 
 def animation(scenario, results, path, *, fps: int = 20, every: float = 1.0, tail: float = 30.0):
     """Writes a GIF of the flights (``results``: a Result or a list), with each vehicle's
-    sensor sector and the threats where they are, one frame per ``every`` seconds of flight
-    (matplotlib's animation with the Pillow writer). Returns the Figure."""
+    sensor sector and the threats where they are (as in the longest flight), one frame per
+    ``every`` seconds of flight (matplotlib's animation with the Pillow writer). Returns the
+    Figure."""
     plt = _plt()
     from matplotlib.animation import FuncAnimation, PillowWriter
     from matplotlib.patches import Wedge
@@ -142,7 +145,8 @@ def animation(scenario, results, path, *, fps: int = 20, every: float = 1.0, tai
             h = tr["heading_deg"][i]
             artists.append(ax.add_patch(Wedge((tr["x"][i], tr["y"][i]), r_s, h - fov, h + fov,
                                               color=c, alpha=0.15, lw=0)))
-        tracks = rs[0].moving or []
+        flown = [r for r in rs if r.moving]
+        tracks = max(flown, key=lambda r: len(r.trajectory["t"])).moving if flown else []
         for m, tr in zip(moving, tracks):
             i = min(k, len(tr["x"]) - 1)
             artists.append(ax.add_patch(_threat_patch(m, tr["x"][i], tr["y"][i],
