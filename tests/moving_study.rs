@@ -161,6 +161,10 @@ fn bad_moving_sections_are_named() {
     assert!(e.contains("missing field `complex`"), "{e}");
     let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nkeep_clear_m = -1\n");
     assert!(e.contains("keep_clear_m"), "{e}");
+    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nplacement = \"crossing\"\ncrossing_speed_mps = 0\n");
+    assert!(e.contains("moving: crossing_speed_mps"), "{e}");
+    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nplacement = \"diagonal\"\n");
+    assert!(e.contains("unknown variant `diagonal`"), "{e}");
 }
 
 #[test]

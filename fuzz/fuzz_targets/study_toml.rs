@@ -1,7 +1,8 @@
 #![no_main]
-// Study TOML -> config validation -> one environment from the generator: never a panic.
+// Study TOML -> config validation -> one environment from the generator, with the threats
+// of `[moving]` when it is there: never a panic, and drawn threats are a valid scenario.
 use fuzzypilot::StudyConfig;
-use fuzzypilot_sim::{Density, generate};
+use fuzzypilot_sim::Density;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
@@ -15,5 +16,7 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         return;
     }
     cfg.generator.max_attempts = cfg.generator.max_attempts.min(3);
-    let _ = generate(Density::Simple, 1, &cfg.generator, &cfg.uav);
+    if let Ok(g) = cfg.generate(Density::Simple, 1) {
+        g.scenario.validate().expect("a generated scenario is valid");
+    }
 });
