@@ -33,9 +33,8 @@ fn time_at_500(planners: &Planners, kind: PlannerKind) -> f64 {
 
 #[test]
 fn preset_planners_avoid_a_disc_timed_to_meet_them_head_on_or_crossing() {
-    // The disc is first sensed at r_s = 50 m from its edge, closing at up to 12 m/s: about
+    // The disc is first sensed at r_s = 50 m from its edge, closing at up to 13 m/s: about
     // 4 s, enough for every planner's turn radius (v / omega_max, about 20 m) to clear 25 m.
-    let planners = Planners::new(&preset()).unwrap();
     let local = [
         PlannerKind::Flc,
         PlannerKind::Apf,
@@ -44,7 +43,17 @@ fn preset_planners_avoid_a_disc_timed_to_meet_them_head_on_or_crossing() {
         PlannerKind::TangentBug,
         PlannerKind::Orca,
     ];
-    for kind in local {
+    avoid_timed_discs(&preset(), &local);
+    // The FLC with the closing-speed rules too.
+    let closing = StudyConfig::load(Path::new("examples/moving_closing.toml")).unwrap();
+    let flc = closing.flc(closing.engine().unwrap()).unwrap();
+    assert!(flc.input_names().contains(&"closing_speed"), "{:?}", flc.input_names());
+    avoid_timed_discs(&closing, &[PlannerKind::Flc]);
+}
+
+fn avoid_timed_discs(cfg: &StudyConfig, kinds: &[PlannerKind]) {
+    let planners = Planners::new(cfg).unwrap();
+    for &kind in kinds {
         let t = time_at_500(&planners, kind);
         for v in [2.0, 3.0] {
             let head_on = format!(
