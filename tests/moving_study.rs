@@ -3,11 +3,12 @@
 //! static environment as it was; the column `min_moving_clearance_m` appears only in such
 //! studies, is read back, and the study stays the same whatever the thread count.
 
-use std::collections::BTreeSet;
+mod common;
+
 use std::path::Path;
 
 use fuzzypilot::output::{parse_rows, write_rows};
-use fuzzypilot::{PlannerKind, Planners, RunRow, StudyConfig, StudySpec, run_study};
+use fuzzypilot::{PlannerKind, Planners, RunRow, StudyConfig};
 use fuzzypilot_sim::{Density, Outcome, Scenario, World, env_seed};
 
 fn preset() -> StudyConfig {
@@ -35,19 +36,17 @@ fn time_at_500(planners: &Planners, kind: PlannerKind) -> f64 {
 fn preset_planners_avoid_a_disc_timed_to_meet_them_head_on_or_crossing() {
     // The disc is first sensed at r_s = 50 m from its edge, closing at up to 13 m/s: about
     // 4 s, enough for every planner's turn radius (v / omega_max, about 20 m) to clear 25 m.
-    let local = [
-        PlannerKind::Flc,
-        PlannerKind::Apf,
-        PlannerKind::Dwa,
-        PlannerKind::Vfh,
-        PlannerKind::TangentBug,
-        PlannerKind::Orca,
-    ];
-    avoid_timed_discs(&preset(), &local);
+    let local = &PlannerKind::ALL[1..];
+    assert!(!local.contains(&PlannerKind::Optimal));
+    avoid_timed_discs(&preset(), local);
     // The FLC with the closing-speed rules too.
     let closing = StudyConfig::load(Path::new("examples/moving_closing.toml")).unwrap();
     let flc = closing.flc(closing.engine().unwrap()).unwrap();
-    assert!(flc.input_names().contains(&"closing_speed"), "{:?}", flc.input_names());
+    assert!(
+        flc.input_names().contains(&"closing_speed"),
+        "{:?}",
+        flc.input_names()
+    );
     avoid_timed_discs(&closing, &[PlannerKind::Flc]);
 }
 
@@ -84,19 +83,7 @@ fn avoid_timed_discs(cfg: &StudyConfig, kinds: &[PlannerKind]) {
 }
 
 fn study(cfg: &StudyConfig, threads: usize) -> Vec<RunRow> {
-    let spec = StudySpec {
-        runs: 2,
-        densities: Density::ALL.to_vec(),
-        planners: PlannerKind::ALL.to_vec(),
-        seed: 9,
-        first: 0,
-    };
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(|| run_study(&spec, cfg, &BTreeSet::new(), |_| Ok(())))
-        .unwrap()
+    common::study_on(cfg, 2, 9, threads, &PlannerKind::ALL)
 }
 
 #[test]
@@ -170,9 +157,13 @@ fn bad_moving_sections_are_named() {
     assert!(e.contains("missing field `complex`"), "{e}");
     let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nkeep_clear_m = -1\n");
     assert!(e.contains("keep_clear_m"), "{e}");
-    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nplacement = \"crossing\"\ncrossing_speed_mps = 0\n");
+    let e = bad(
+        "[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nplacement = \"crossing\"\ncrossing_speed_mps = 0\n",
+    );
     assert!(e.contains("moving: crossing_speed_mps"), "{e}");
-    let e = bad("[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nplacement = \"diagonal\"\n");
+    let e = bad(
+        "[moving]\ncount = { simple = 1, moderate = 1, complex = 1 }\nplacement = \"diagonal\"\n",
+    );
     assert!(e.contains("unknown variant `diagonal`"), "{e}");
 }
 
@@ -181,7 +172,9 @@ fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
     let cfg = StudyConfig::load(Path::new("examples/moving_crossing.toml")).unwrap();
     let m = cfg.moving.unwrap();
     for i in 0..3 {
-        let g = cfg.generate(Density::Moderate, env_seed(5, Density::Moderate, i)).unwrap();
+        let g = cfg
+            .generate(Density::Moderate, env_seed(5, Density::Moderate, i))
+            .unwrap();
         let s = &g.scenario;
         let (a, b) = ([s.start.x, s.start.y], [s.targets[0].x, s.targets[0].y]);
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
@@ -190,14 +183,20 @@ fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
         let off = |p: [f64; 2]| (p[0] - a[0]) * dir[1] - (p[1] - a[1]) * dir[0];
         let along = |p: [f64; 2]| (p[0] - a[0]) * dir[0] + (p[1] - a[1]) * dir[1];
         for (k, t) in s.moving.iter().enumerate() {
-            let fuzzypilot_sim::Motion::Waypoints { points, speed_mps, .. } = &t.motion else {
+            let fuzzypilot_sim::Motion::Waypoints {
+                points, speed_mps, ..
+            } = &t.motion
+            else {
                 panic!("a crossing threat patrols");
             };
             // A patrol across the route, at right angles, span to either side.
             let x = along(t.start);
             assert!((along(points[0]) - x).abs() < 1e-6 && (along(points[1]) - x).abs() < 1e-6);
             assert!(off(points[0]).abs() <= m.crossing_span_m + 1e-6);
-            assert!(off(points[0]) * off(points[1]) < 0.0, "one point on each side");
+            assert!(
+                off(points[0]) * off(points[1]) < 0.0,
+                "one point on each side"
+            );
             assert!(x >= 0.2 * len - 1e-6 && x <= 0.8 * len + 1e-6);
             // On the route when a vehicle cruising from the start reaches the same point.
             let one = Scenario {
@@ -211,7 +210,10 @@ fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
             }
             let p = th.position(0);
             let d = off([p.x, p.y]).abs();
-            assert!(d <= speed_mps * 0.05 + 1e-6, "threat {k}: {d} m off the route");
+            assert!(
+                d <= speed_mps * 0.05 + 1e-6,
+                "threat {k}: {d} m off the route"
+            );
         }
     }
 }

@@ -3,9 +3,9 @@
 //! named; a wrong map with a margin and no error does not collide; noisy studies stay
 //! deterministic whatever the thread count.
 
-use std::collections::BTreeSet;
+mod common;
 
-use fuzzypilot::{PlannerKind, StudyConfig, StudySpec, run_study};
+use fuzzypilot::{PlannerKind, StudyConfig};
 use fuzzypilot_sim::{
     Command, Density, FlcPlanner, FlightConfig, GeneratorConfig, Observation, Outcome, Planner,
     PositionNoise, Scenario, SensorNeeds, SensorNoise, UavParams, Uncertainty, Wind, World,
@@ -18,19 +18,7 @@ fn study(
     threads: usize,
     planners: &[PlannerKind],
 ) -> Vec<fuzzypilot::RunRow> {
-    let spec = StudySpec {
-        runs,
-        densities: Density::ALL.to_vec(),
-        planners: planners.to_vec(),
-        seed: 21,
-        first: 0,
-    };
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(|| run_study(&spec, cfg, &BTreeSet::new(), |_| Ok(())))
-        .unwrap()
+    common::study_on(cfg, runs, 21, threads, planners)
 }
 
 fn config(text: &str) -> StudyConfig {

@@ -3,6 +3,30 @@
 
 use fuzzypilot_sim::{FlightResult, Scenario};
 
+/// A study of `runs` environments per density of every density, seed `seed`, on a pool of
+/// `threads` threads.
+pub fn study_on(
+    cfg: &fuzzypilot::StudyConfig,
+    runs: usize,
+    seed: u64,
+    threads: usize,
+    planners: &[fuzzypilot::PlannerKind],
+) -> Vec<fuzzypilot::RunRow> {
+    let spec = fuzzypilot::StudySpec {
+        runs,
+        densities: fuzzypilot_sim::Density::ALL.to_vec(),
+        planners: planners.to_vec(),
+        seed,
+        first: 0,
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| fuzzypilot::run_study(&spec, cfg, &Default::default(), |_| Ok(())))
+        .unwrap()
+}
+
 /// A 1.5 km map with the given obstacle, start and target JSON.
 pub fn scenario(obstacles: &str, start: &str, targets: &str) -> Scenario {
     Scenario::from_json(&format!(
