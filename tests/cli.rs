@@ -491,3 +491,68 @@ fn the_version_is_the_workspace_s() {
         format!("fuzzypilot {version}\n")
     );
 }
+
+#[test]
+fn run_flies_a_scenarios_own_threats_and_generate_draws_the_configs() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("s.json");
+    std::fs::write(
+        &s,
+        r#"{"world": {"width_m": 1000, "height_m": 1000},
+        "moving": [{"circle_m": 10, "start": [400, 500], "motion": {"constant": {"velocity": [-5, 0]}}}],
+        "start": {"x": 100, "y": 500, "heading_deg": 0}, "targets": [{"x": 900, "y": 500}]}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("r.json");
+    // The preset's [moving] draws threats for generated environments only: the scenario's own
+    // single threat is the one flown.
+    let o = run(
+        &[
+            "run",
+            "--scenario",
+            s.to_str().unwrap(),
+            "--planner",
+            "orca",
+            "--config",
+            "examples/moving.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let tracks = r["moving"].as_array().unwrap();
+    assert_eq!(tracks.len(), 1);
+    assert_eq!(
+        tracks[0]["x"].as_array().unwrap().len(),
+        r["trajectory"]["t"].as_array().unwrap().len()
+    );
+    assert!(r["min_moving_clearance_m"].as_f64().unwrap() >= 0.0);
+    // generate --config draws the preset's 15 threats for a moderate environment.
+    let o = run(
+        &[
+            "generate",
+            "--density",
+            "moderate",
+            "--seed",
+            "3",
+            "--config",
+            "examples/moving.toml",
+        ],
+        None,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let g: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(g["moving"].as_array().unwrap().len(), 15);
+    // A bad threat in a scenario file names the file and the field's path.
+    std::fs::write(&s, r#"{"moving": [{"circle_m": 10, "start": [1, 1], "motion": {"pursuit": {"speed_mps": -1}}}], "start": {"x": 100, "y": 500}, "targets": [{"x": 900, "y": 500}]}"#).unwrap();
+    let o = run(&["run", "--scenario", s.to_str().unwrap()], None);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("s.json") && e.contains("moving[0].motion.pursuit.speed_mps"),
+        "{e}"
+    );
+}
