@@ -90,7 +90,7 @@ fn bench(c: &mut Criterion) {
         ..Uncertainty::default()
     };
     let flc: Make = || Box::new(FlcPlanner::paper());
-    for (name, make) in [("flc", flc), makers[3], makers[4]] {
+    for (name, make) in [("flc", flc), makers[2], makers[4]] {
         let (r, _) = fly_uncertain(&gm.scenario, &gm.world, make().as_mut(), &fc, &u, 0).unwrap();
         eprintln!(
             "benchmark moving {name} flight: {} steps, outcome {:?}",

@@ -13,7 +13,9 @@
 //! update that sees it, so nothing is ever missed and the two models give the same flights;
 //! log-odds changes flights where the sensor lies (false detections, docs/robustness.md).
 
-use std::collections::HashMap;
+// A fast fixed hasher for cell indices: the maps are never iterated, so their order cannot
+// reach a result, and SipHash was a tenth of a moving flight.
+use rustc_hash::FxHashMap as HashMap;
 
 use serde::{Deserialize, Serialize};
 
@@ -180,13 +182,13 @@ impl Belief {
     pub(crate) fn new(c: &MemoryConfig) -> Belief {
         Belief {
             w: LogOdds::new(c),
-            cells: HashMap::new(),
+            cells: HashMap::default(),
             update: 0,
             decay_s: c.decay_s,
             reports: std::collections::VecDeque::new(),
-            holds: HashMap::new(),
+            holds: HashMap::default(),
             segments: Vec::new(),
-            ends: HashMap::new(),
+            ends: HashMap::default(),
         }
     }
 
