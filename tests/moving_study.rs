@@ -217,3 +217,56 @@ fn crossing_threats_meet_the_route_when_a_cruising_vehicle_does() {
         }
     }
 }
+
+/// Every step of a recorded flight within the vehicle's limits.
+fn within_limits(
+    r: &fuzzypilot_sim::FlightResult,
+    p: &fuzzypilot_sim::UavParams,
+) -> Result<(), String> {
+    let tr = &r.trajectory;
+    for k in 0..tr.len() {
+        let v = tr.speed_mps[k];
+        if !(v >= p.v_min - 1e-9 && v <= p.v_max + 1e-9) {
+            return Err(format!("{}: speed {v} at step {k}", r.planner));
+        }
+        if tr.turn_rate_rad_s[k].abs() > p.omega_max + 1e-9 {
+            return Err(format!("{}: turn rate at step {k}", r.planner));
+        }
+        if k + 1 < tr.len() && ((tr.speed_mps[k + 1] - v) / p.dt).abs() > p.a_max + 1e-6 {
+            return Err(format!("{}: acceleration at step {k}", r.planner));
+        }
+    }
+    Ok(())
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 16,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(25),
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// A generated environment with the preset's threats (any density, any seed) flies within
+    /// the vehicle's limits for every planner, ends in one of the four outcomes, and has a
+    /// threat track per obstacle on every recorded row.
+    #[test]
+    fn generated_moving_worlds_fly_within_the_vehicle_limits(d in 0usize..3, seed in proptest::prelude::any::<u64>()) {
+        let mut cfg = preset();
+        cfg.flight.time_limit_s = Some(60.0);
+        let density = Density::ALL[d];
+        let g = cfg.generate(density, seed).unwrap();
+        let planners = Planners::new(&cfg).unwrap();
+        for &kind in &PlannerKind::ALL[1..] {
+            let r = planners.fly(kind, &g.scenario, &g.world, None).unwrap();
+            proptest::prop_assert!(within_limits(&r, &g.scenario.uav).is_ok(), "{:?}", within_limits(&r, &g.scenario.uav));
+            proptest::prop_assert_eq!(r.moving.len(), g.scenario.moving.len());
+            for t in &r.moving {
+                proptest::prop_assert_eq!(t.x.len(), r.trajectory.len());
+            }
+            if r.failure_mode == Some(fuzzypilot_sim::FailureMode::Moving) {
+                proptest::prop_assert_eq!(r.outcome, Outcome::Collision);
+                proptest::prop_assert_eq!(r.min_moving_clearance_m, Some(0.0));
+            }
+        }
+    }
+}
