@@ -3,18 +3,17 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{Command, State, limit_command, step};
+use crate::dynamics::{Command, State};
 use crate::error::SimError;
-use crate::failure::{FailureMode, PoseTail, classify_poses};
+use crate::failure::FailureMode;
 use crate::grid::World;
 use crate::logodds::MemoryConfig;
-use crate::math::Point;
-use crate::moving::{Threats, Track};
+use crate::moving::Track;
 use crate::params::require_positive;
-use crate::planner::{Observation, Planner};
+use crate::planner::Planner;
 use crate::scenario::Scenario;
 use crate::sensor::MemoryMap;
-use crate::stages::{Metrics, Mission, Sensing};
+use crate::stepper::Flight;
 use crate::uncertainty::{NoiseState, Uncertainty};
 
 /// How a flight ends.
@@ -120,7 +119,7 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    fn push(&mut self, t: f64, s: &State, omega: f64, c: Command) {
+    pub(crate) fn push(&mut self, t: f64, s: &State, omega: f64, c: Command) {
         self.t.push(t);
         self.x.push(s.pos.x);
         self.y.push(s.pos.y);
@@ -255,47 +254,8 @@ pub fn fly_uncertain(
     if !u.any() {
         return fly_inner(scenario, world, planner, cfg, None, &u.memory);
     }
-    let mut noise = NoiseState::new(*u, seed, scenario.uav.dt);
-    fly_inner(scenario, world, planner, cfg, Some(&mut noise), &u.memory)
-}
-
-/// The moving obstacles' part of a flight: their state, tracks and closest approach.
-struct Moving {
-    threats: Threats,
-    tracks: Vec<Track>,
-    min_clear: f64,
-}
-
-impl Moving {
-    fn new(s: &Scenario, start: Point) -> Moving {
-        let threats = Threats::new(s);
-        Moving {
-            min_clear: threats.clearance(start),
-            threats,
-            tracks: Vec::new(),
-        }
-    }
-
-    /// Steps the obstacles with the vehicle's step `p0 -> p1` (a pursuer steers at `p0`) and
-    /// says whether they touched it (swept over the step).
-    fn step(&mut self, dt: f64, p0: Point, p1: Point, judged: bool) -> bool {
-        if self.threats.is_empty() {
-            return false;
-        }
-        self.threats.step(dt, p0);
-        self.min_clear = self.min_clear.min(self.threats.clearance(p1));
-        if judged && self.threats.swept_hit(p0, p1).is_some() {
-            self.min_clear = 0.0;
-            return true;
-        }
-        false
-    }
-
-    fn record(&mut self) {
-        if !self.threats.is_empty() {
-            self.threats.record(&mut self.tracks);
-        }
-    }
+    let noise = NoiseState::new(*u, seed, scenario.uav.dt);
+    fly_inner(scenario, world, planner, cfg, Some(noise), &u.memory)
 }
 
 fn fly_inner(
@@ -303,121 +263,15 @@ fn fly_inner(
     world: &World,
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
-    mut noise: Option<&mut NoiseState>,
+    noise: Option<NoiseState>,
     memory: &MemoryConfig,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
-    cfg.validate()?;
-    let p = scenario.uav;
-    p.validate()?;
+    let needs = planner.needs();
     let judged = planner.judged_for_collisions();
-    let mut sensing = Sensing::new(scenario, world, planner.needs(), noise.as_deref(), memory);
-    let mut mission = Mission::new(scenario, cfg);
-    let mut state = State {
-        pos: Point::new(scenario.start.x, scenario.start.y),
-        heading: scenario.start.heading_deg.to_radians(),
-        speed: scenario.start.speed_mps.clamp(p.v_min, p.v_max),
-        turn_rate: 0.0,
-        accel: 0.0,
-    };
-    let mut moving = Moving::new(scenario, state.pos);
-    let mut hit_moving = false;
-    let mut metrics = Metrics::default();
-    let mut traj = Trajectory::default();
-    let mut tail = PoseTail::new(cfg, p.dt);
-    let mut t = 0.0f64;
-    let outcome = loop {
-        // Judge: the target to steer for, or the end of the flight.
-        let target = match mission.judge(t, state.pos) {
-            Ok(target) => target,
-            Err(outcome) => break outcome,
-        };
-        // Sense: from the true pose, into the believed frame.
-        let believed = match noise.as_deref_mut() {
-            Some(n) => n.believed(state.pos, p.dt),
-            None => state.pos,
-        };
-        let nearest = sensing.sense(
-            world,
-            &state,
-            believed,
-            metrics.steps,
-            noise.as_deref_mut(),
-            &moving.threats,
-        );
-        // Decide: the planner sees what the vehicle knows, never the true map.
-        let seen_state = State {
-            pos: believed,
-            ..state
-        };
-        let obs = Observation {
-            t,
-            state: &seen_state,
-            target,
-            target_index: mission.idx,
-            params: &p,
-            nearest,
-            visible: &sensing.visible,
-            sensed: sensing.updated,
-            memory: &sensing.memory,
-            bounds: world.spec,
-        };
-        let cmd = limit_command(&p, &state, planner.command(&obs));
-        // Act: one step of the vehicle; wind drifts the ground track (the limits held for
-        // the motion through the air).
-        let mut next = step(&p, &state, cmd);
-        if let Some(n) = noise.as_deref_mut() {
-            next.pos += n.wind(p.dt) * p.dt;
-        }
-        // Record, then judge the new pose for a collision.
-        if cfg.record {
-            traj.push(t, &state, next.turn_rate, cmd);
-            moving.record();
-        }
-        hit_moving = moving.step(p.dt, state.pos, next.pos, judged);
-        tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());
-        let ds = (next.pos - state.pos).norm();
-        sensing.moved(ds);
-        metrics.add(ds, next.turn_rate);
-        t = metrics.steps as f64 * p.dt;
-        state = next;
-        if hit_moving {
-            break Outcome::Collision;
-        }
-        if judged && world.blocked(state.pos) {
-            sensing.min_clear = 0.0;
-            break Outcome::Collision;
-        }
-    };
-    if cfg.record {
-        let hold = Command {
-            speed: state.speed,
-            heading: state.heading,
-        };
-        traj.push(t, &state, 0.0, hold);
-        moving.record();
+    let mut f = Flight::new(scenario, world, needs, judged, cfg, noise, memory)?;
+    while let Some(obs) = f.observe() {
+        let cmd = planner.command(&obs);
+        f.act(cmd);
     }
-    tail.push(state.pos.x, state.pos.y, state.heading.to_degrees());
-    let failure_mode = match hit_moving {
-        true => Some(FailureMode::Moving),
-        false => judged
-            .then(|| classify_poses(scenario, world, outcome, &tail, cfg))
-            .flatten(),
-    };
-    let result = FlightResult {
-        planner: planner.name().to_string(),
-        outcome,
-        targets_reached: mission.idx,
-        steps: metrics.steps,
-        time_s: t,
-        distance_m: metrics.distance,
-        control_effort: metrics.effort(),
-        optimal_length_m: None,
-        optimality: None,
-        min_clearance_m: sensing.min_clear,
-        failure_mode,
-        trajectory: traj,
-        min_moving_clearance_m: (!moving.threats.is_empty()).then_some(moving.min_clear),
-        moving: moving.tracks,
-    };
-    Ok((result, sensing.memory))
+    Ok(f.finish(planner.name()))
 }

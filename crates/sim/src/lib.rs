@@ -42,6 +42,7 @@ mod scenario;
 mod scenes;
 mod sensor;
 mod stages;
+mod stepper;
 mod threat_draw;
 mod uncertainty;
 mod vocabulary;
@@ -71,6 +72,7 @@ pub use scenario::{
 };
 pub use scenes::c_pocket;
 pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
+pub use stepper::Flight;
 pub use threat_draw::{MotionMix, MovingConfig, PerDensity, Placement};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};
 pub use vocabulary::{CLOSING_JUMP_M, CLOSING_TAU_S, Input, Inputs, SECTOR_DEG};

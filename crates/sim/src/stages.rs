@@ -14,10 +14,13 @@ use crate::scenario::{Retask, Scenario, Target};
 use crate::sensor::{MemoryMap, Nearest, SensePass, sense};
 use crate::uncertainty::NoiseState;
 
-/// The mission: the active target list, retasking, and the progress and time rules.
-pub(crate) struct Mission<'a> {
-    targets: &'a [Target],
-    retask: std::iter::Peekable<std::slice::Iter<'a, Retask>>,
+/// The mission: the active target list, retasking, and the progress and time rules. It owns
+/// its lists (a few targets), so that a flight can own its scenario or borrow it.
+pub(crate) struct Mission {
+    targets: Vec<Target>,
+    retask: Vec<Retask>,
+    /// Index of the next retask.
+    next: usize,
     /// Index of the current target.
     pub idx: usize,
     best: f64,
@@ -26,11 +29,12 @@ pub(crate) struct Mission<'a> {
     cfg: FlightConfig,
 }
 
-impl<'a> Mission<'a> {
-    pub fn new(s: &'a Scenario, cfg: &FlightConfig) -> Mission<'a> {
+impl Mission {
+    pub fn new(s: &Scenario, cfg: &FlightConfig) -> Mission {
         Mission {
-            targets: &s.targets,
-            retask: s.retask.iter().peekable(),
+            targets: s.targets.clone(),
+            retask: s.retask.clone(),
+            next: 0,
             idx: 0,
             best: f64::INFINITY,
             last_progress: 0.0,
@@ -48,8 +52,9 @@ impl<'a> Mission<'a> {
     /// reached, no progress for the stuck window, or the time limit.
     pub fn judge(&mut self, t: f64, pos: Point) -> Result<Point, Outcome> {
         loop {
-            while let Some(r) = self.retask.next_if(|r| r.t_s <= t) {
-                self.targets = &r.targets;
+            while self.next < self.retask.len() && self.retask[self.next].t_s <= t {
+                self.targets = self.retask[self.next].targets.clone();
+                self.next += 1;
                 self.idx = 0;
                 self.restart_progress(t);
             }
