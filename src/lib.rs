@@ -17,6 +17,7 @@
 
 mod error;
 mod fis_csv;
+pub mod gym;
 pub mod maps_study;
 pub mod output;
 mod planners;

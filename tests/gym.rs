@@ -1,0 +1,185 @@
+//! The learning environments' batch (issue 27): the study's environments, the study's rules,
+//! an expert's actions that replay its flight, determinism, and bad actions named.
+
+use fuzzypilot::gym::{NavBatch, RewardWeights, StepEnd};
+use fuzzypilot::{PlannerKind, Planners, StudyConfig};
+use fuzzypilot_sim::{Density, Outcome, env_seed};
+
+struct Run {
+    obs: Vec<f64>,
+    fin: Vec<f64>,
+    rew: Vec<f64>,
+    ends: Vec<StepEnd>,
+    act: Vec<f64>,
+}
+
+fn buffers(n: usize) -> Run {
+    Run {
+        obs: vec![0.0; 6 * n],
+        fin: vec![0.0; 6 * n],
+        rew: vec![0.0; n],
+        ends: vec![StepEnd::default(); n],
+        act: vec![0.0; 2 * n],
+    }
+}
+
+#[test]
+fn following_the_experts_actions_replays_the_planners_flight() {
+    let cfg = StudyConfig::default();
+    let (seed, d) = (4, Density::Moderate);
+    let mut b = NavBatch::new(
+        &cfg,
+        d,
+        seed,
+        1,
+        RewardWeights::default(),
+        Some(PlannerKind::Flc),
+    )
+    .unwrap();
+    let mut r = buffers(1);
+    let mut steps = 0u64;
+    let mut total = 0.0;
+    let end = loop {
+        b.expert_actions(&mut r.act);
+        b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+            .unwrap();
+        steps += 1;
+        total += r.rew[0];
+        if r.ends[0].terminated || r.ends[0].truncated {
+            break r.ends[0];
+        }
+    };
+    // The same environment flown by the FLC in the study.
+    let g = cfg.generate(d, env_seed(seed, d, 0)).unwrap();
+    let flc = Planners::new(&cfg)
+        .unwrap()
+        .fly(PlannerKind::Flc, &g.scenario, &g.world, None)
+        .unwrap();
+    assert_eq!(end.outcome, Some(flc.outcome));
+    assert_eq!(end.env_index, 0);
+    assert_eq!(steps, flc.steps);
+    // The return: progress to the target (the straight distance, 1 point per 100 m) and the
+    // end's bonus, less the turning.
+    if flc.outcome == Outcome::Reached {
+        assert!(total > 10.0, "{total}");
+    }
+    // The next episode is the study's environment 1.
+    assert_eq!(
+        b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+            .map(|_| r.ends[0].env_index)
+            .unwrap(),
+        1
+    );
+}
+
+fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut b = NavBatch::new(
+            &StudyConfig::default(),
+            Density::Simple,
+            7,
+            n,
+            RewardWeights::default(),
+            None,
+        )
+        .unwrap();
+        let mut r = buffers(n);
+        let mut obs = Vec::new();
+        let mut rew = Vec::new();
+        b.reset(None, &mut r.obs).unwrap();
+        for k in 0..300 {
+            for (j, a) in r.act.chunks_mut(2).enumerate() {
+                // A fixed, varied pattern of actions.
+                a[0] = ((k * 7 + j * 3) % 11) as f64 / 5.0 - 1.0;
+                a[1] = ((k + j) % 5) as f64 / 2.0 - 1.0;
+            }
+            b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+                .unwrap();
+            obs.extend_from_slice(&r.obs);
+            rew.extend_from_slice(&r.rew);
+        }
+        (obs, rew)
+    })
+}
+
+#[test]
+fn rollouts_are_the_same_whatever_the_thread_count() {
+    // 64 environments: the batch steps them in parallel.
+    assert_eq!(rollout(1, 64), rollout(2, 64));
+}
+
+#[test]
+fn bad_actions_and_settings_are_named() {
+    let cfg = StudyConfig::default();
+    let mut b = NavBatch::new(&cfg, Density::Simple, 1, 2, RewardWeights::default(), None).unwrap();
+    let mut r = buffers(2);
+    r.act[3] = f64::NAN;
+    let e = b
+        .step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("action [1, 1] is NaN"), "{e}");
+    let e = b
+        .step(&[0.0; 3], &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("actions must have shape (2, 2), got 3 values"),
+        "{e}"
+    );
+    let w = RewardWeights {
+        progress: f64::INFINITY,
+        ..RewardWeights::default()
+    };
+    let e = NavBatch::new(&cfg, Density::Simple, 1, 2, w, None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("reward weight `progress` must be finite"), "{e}");
+    let e = NavBatch::new(
+        &cfg,
+        Density::Simple,
+        1,
+        2,
+        RewardWeights::default(),
+        Some(PlannerKind::Optimal),
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.contains("not an expert"), "{e}");
+}
+
+#[test]
+fn observations_lie_in_their_bounds() {
+    let mut b = NavBatch::new(
+        &StudyConfig::default(),
+        Density::Complex,
+        3,
+        8,
+        RewardWeights::default(),
+        None,
+    )
+    .unwrap();
+    let bounds = b.obs_bounds();
+    let mut r = buffers(8);
+    b.reset(None, &mut r.obs).unwrap();
+    for k in 0..2000 {
+        for a in r.act.chunks_mut(2) {
+            a[0] = if k % 200 < 100 { 0.3 } else { -0.3 };
+            a[1] = 1.0;
+        }
+        b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+            .unwrap();
+        let ended = r.fin.chunks(6).zip(&r.ends).filter(|(_, e)| e.terminated || e.truncated);
+        for o in r.obs.chunks(6).chain(ended.map(|(o, _)| o)) {
+            for (v, (lo, hi)) in o.iter().zip(&bounds) {
+                assert!(*v >= *lo && *v <= *hi, "{v} outside [{lo}, {hi}]: {o:?}");
+            }
+        }
+    }
+}
