@@ -1,7 +1,7 @@
 # `make test` installs everything the tests need into .venv and runs every check and test.
 VENV ?= .venv
 PY := $(VENV)/bin/python
-PYDEPS := maturin pytest "numpy>=2" scipy networkx matplotlib pandas scikit-fuzzy shapely pyfuzzylite optuna cmaes tomli-w tqdm dask distributed
+PYDEPS := maturin pytest "numpy>=2" scipy networkx matplotlib pandas scikit-fuzzy shapely pyfuzzylite optuna cmaes tomli-w tqdm dask distributed "gymnasium>=1.0"
 
 .PHONY: test venv wheel rust-checks pytest bench results dist dist-check
 

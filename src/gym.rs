@@ -82,7 +82,7 @@ struct Reader {
     inputs: Inputs,
     features: [f64; 6],
     target: fuzzypilot_sim::math::Point,
-    expert: Option<Box<dyn Planner + Send>>,
+    expert: Option<Box<dyn Planner + Send + Sync>>,
     expert_action: [f64; 2],
 }
 
@@ -270,6 +270,14 @@ impl NavBatch {
     /// Restarts every environment from the study's environment `j` (a new master seed when
     /// given) and writes the first observations.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), StudyError> {
+        if obs.len() != 6 * self.n {
+            return Err(StudyError::Options(format!(
+                "`obs` must hold {} values for {} environments, got {}",
+                6 * self.n,
+                self.n,
+                obs.len()
+            )));
+        }
         if let Some(s) = seed {
             self.seed = s;
         }
@@ -304,6 +312,19 @@ impl NavBatch {
         reward: &mut [f64],
         ends: &mut [StepEnd],
     ) -> Result<(), StudyError> {
+        let n = self.n;
+        for (name, len, want) in [
+            ("obs", obs.len(), 6 * n),
+            ("final_obs", final_obs.len(), 6 * n),
+            ("reward", reward.len(), n),
+            ("ends", ends.len(), n),
+        ] {
+            if len != want {
+                return Err(StudyError::Options(format!(
+                    "`{name}` must hold {want} values for {n} environments, got {len}"
+                )));
+            }
+        }
         if actions.len() != 2 * self.n {
             return Err(StudyError::Options(format!(
                 "actions must have shape ({}, 2), got {} values",

@@ -138,7 +138,7 @@ impl Planners {
     }
 
     /// A local planner of `kind` (not the optimal reference, which needs its route).
-    pub fn local(&self, kind: PlannerKind) -> Result<Box<dyn Planner + Send>, StudyError> {
+    pub fn local(&self, kind: PlannerKind) -> Result<Box<dyn Planner + Send + Sync>, StudyError> {
         let c = &self.cfg;
         Ok(match kind {
             PlannerKind::Flc => Box::new(c.flc(self.engine.clone())?),

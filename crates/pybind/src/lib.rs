@@ -1,11 +1,12 @@
 //! Python bindings of fuzzypilot: thin wrappers that convert arguments, release the GIL for
 //! the Rust work, and convert the results (numpy arrays for columns). Rust errors become
 //! exceptions of the package's own classes. One module per concept: `errors`, `fis`,
-//! `scenario` (scenes and single flights), `maps` and `study` (the study, its rows and
-//! runs files).
+//! `scenario` (scenes and single flights), `maps`, `study` (the study, its rows and runs
+//! files) and `gym` (the learning environments' batch).
 
 mod errors;
 mod fis;
+mod gym;
 mod maps;
 mod scenario;
 mod study;
@@ -43,6 +44,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fis::Fis>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<maps::MapPy>()?;
+    m.add_class::<gym::NavBatch>()?;
     m.add_function(wrap_pyfunction!(maps::load_map, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::c_pocket, m)?)?;

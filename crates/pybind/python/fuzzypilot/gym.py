@@ -1,0 +1,177 @@
+"""Gymnasium environments over the study's worlds (docs/learning.md).
+
+``pip install "./crates/pybind[gym]"`` installs gymnasium; nothing else in fuzzypilot needs
+it. Environment ``j`` of a ``NavVectorEnv`` of ``num_envs`` flies the study's environments
+``j, j + num_envs, ...`` of ``density`` and master ``seed``, byte for byte, under the study's
+``config`` TOML (moving obstacles, noise, vehicle...) and judged by the study's rules:
+``terminated`` on reaching the target or a collision, ``truncated`` on the time limit or the
+stuck rule. A step of all environments is one call into Rust, without the GIL.
+
+Observation ``"paper"``: the FLC's four inputs (nearest remembered obstacle in view:
+distance m and bearing deg; target distance m and bearing deg), the speed (m/s) and the
+heading (deg). Action: ``[heading change, speed]`` in [-1, 1], mapped to ±θ_max per step and
+to [v_min, v_max]; finite values outside [-1, 1] are clipped, NaN and infinities refused.
+
+Autoreset: same step (``gymnasium.vector.AutoresetMode.SAME_STEP``). An environment whose
+episode ends returns its next episode's first observation, with the final observation in
+``info["final_obs"]`` and the final info in ``info["final_info"]``. Most learning libraries
+expect this, and it needs no extra step with a dummy action.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Dict, Optional, Union
+
+import numpy as np
+
+try:
+    import gymnasium as gym
+    from gymnasium import spaces
+    from gymnasium.vector.utils import batch_space
+except ImportError as e:  # pragma: no cover - exercised without the extra
+    raise ImportError('fuzzypilot.gym needs gymnasium: pip install "./crates/pybind[gym]"') from e
+
+from . import _core
+
+OBSERVATIONS = ("paper",)
+PathLike = Union[str, Path]
+
+
+def _check_observation(observation: str) -> None:
+    if observation not in OBSERVATIONS:
+        raise ValueError(f"unknown observation {observation!r} (known: {', '.join(OBSERVATIONS)})")
+
+
+class NavVectorEnv(gym.vector.VectorEnv):
+    """``num_envs`` environments stepped together in Rust (see the module's docs).
+
+    ``expert`` (a planner name such as ``"flc"``, ``"apf"`` or ``"vfh"``) puts that planner's
+    action for each environment's current observation in ``info["expert"]``.
+    """
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+
+    def __init__(self, num_envs: int, seed: int = 0, density: str = "moderate",
+                 observation: str = "paper", config: Optional[PathLike] = None,
+                 reward: Optional[Dict[str, float]] = None, expert: Optional[str] = None):
+        _check_observation(observation)
+        self._b = _core.NavBatch(int(num_envs), int(seed), density,
+                                 None if config is None else str(config), reward, expert)
+        self.num_envs = int(num_envs)
+        self._expert = expert
+        low, high = self._b.obs_bounds()
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float64)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        n = self.num_envs
+        self._obs = np.zeros((n, 6))
+        self._final = np.zeros((n, 6))
+        self._rew = np.zeros(n)
+        self._term = np.zeros(n, dtype=bool)
+        self._trunc = np.zeros(n, dtype=bool)
+        self._act = np.zeros((n, 2))
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        self._b.reset(self._obs, seed)
+        return self._obs.copy(), self._info(None)
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (self.num_envs, 2):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 2), got {a.shape}")
+        np.copyto(self._act, a)
+        ends = self._b.step(self._act, self._obs, self._final, self._rew, self._term, self._trunc)
+        return (self._obs.copy(), self._rew.copy(), self._term.copy(), self._trunc.copy(),
+                self._info(ends))
+
+    def _info(self, ends) -> Dict[str, Any]:
+        info: Dict[str, Any] = {}
+        if self._expert is not None:
+            e = np.zeros((self.num_envs, 2))
+            self._b.expert_actions(e)
+            info["expert"] = e
+        if ends is None:
+            return info
+        # The study environment each returned observation belongs to: an ended episode's
+        # environment moves on by num_envs.
+        info["env_index"] = np.array([i + (self.num_envs if o is not None else 0) for i, o in ends],
+                                     dtype=np.int64)
+        done = np.array([o is not None for _, o in ends])
+        if done.any():
+            final = np.empty(self.num_envs, dtype=object)
+            finfo = np.empty(self.num_envs, dtype=object)
+            for j in np.flatnonzero(done):
+                final[j] = self._final[j].copy()
+                finfo[j] = {"outcome": ends[j][1], "env_index": int(ends[j][0])}
+            info["final_obs"], info["_final_obs"] = final, done
+            info["final_info"], info["_final_info"] = finfo, done
+        return info
+
+
+class NavEnv(gym.Env):
+    """One environment: successive episodes fly the study's environments 0, 1, 2, ... of
+    ``density`` and ``seed`` (``reset(seed=S)`` starts again at environment 0 of seed S)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, seed: int = 0, density: str = "moderate", observation: str = "paper",
+                 config: Optional[PathLike] = None, reward: Optional[Dict[str, float]] = None,
+                 expert: Optional[str] = None):
+        self._v = NavVectorEnv(1, seed, density, observation, config, reward, expert)
+        self.observation_space = self._v.single_observation_space
+        self.action_space = self._v.single_action_space
+        self._next: Optional[tuple] = None
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        if seed is None and self._next is not None:
+            # The batch has already started the next environment.
+            obs, info = self._next
+            self._next = None
+            return obs, info
+        obs, info = self._v.reset(seed=seed)
+        return obs[0], self._one(info)
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (2,):
+            raise ValueError(f"action must have shape (2,), got {a.shape}")
+        obs, rew, term, trunc, info = self._v.step(a[None, :])
+        if term[0] or trunc[0]:
+            self._next = (obs[0], self._one({k: v for k, v in info.items() if k == "expert"}))
+            final = dict(info["final_info"][0])
+            if "expert" in info:
+                final["expert"] = info["expert"][0]
+            return info["final_obs"][0], float(rew[0]), bool(term[0]), bool(trunc[0]), final
+        return obs[0], float(rew[0]), False, False, self._one(info)
+
+    @staticmethod
+    def _one(info: Dict[str, Any]) -> Dict[str, Any]:
+        out: Dict[str, Any] = {}
+        if "expert" in info:
+            out["expert"] = info["expert"][0]
+        if "env_index" in info:
+            out["env_index"] = int(info["env_index"][0])
+        return out
+
+
+class Expert:
+    """A planner as a policy for ``NavVectorEnv(expert=...)``: its action is in
+    ``info["expert"]`` (``expert("flc")``)."""
+
+    def __init__(self, planner: str):
+        self.planner = planner
+
+    def __call__(self, obs, info):
+        return info["expert"]
+
+    def __repr__(self):
+        return f"expert({self.planner!r})"
+
+
+def expert(planner: str) -> Expert:
+    """The planner ``planner`` (flc, apf, dwa, vfh, tangentbug, orca) as a policy."""
+    return Expert(planner)

@@ -1,0 +1,158 @@
+//! `NavBatch`, the Rust core of `fuzzypilot.gym`: converts the arguments, steps the batch
+//! without the GIL into the caller's preallocated numpy arrays, and returns each ended
+//! episode's outcome.
+
+use std::path::PathBuf;
+
+use fuzzypilot::gym::{NavBatch as Batch, RewardWeights, StepEnd};
+use fuzzypilot::PlannerKind;
+use fuzzypilot_sim::Density;
+use numpy::{
+    IntoPyArray, PyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
+    PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::*;
+use crate::scenario::load_config;
+
+/// A batch of the study's environments (see `fuzzypilot.gym.NavVectorEnv`).
+#[pyclass(module = "fuzzypilot._core")]
+pub(crate) struct NavBatch {
+    inner: Batch,
+    ends: Vec<StepEnd>,
+}
+
+fn reward_weights(d: Option<&Bound<'_, PyDict>>) -> PyResult<RewardWeights> {
+    let mut w = RewardWeights::default();
+    let Some(d) = d else { return Ok(w) };
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        let v: f64 = v
+            .extract()
+            .map_err(|_| ParameterError::new_err(format!("reward weight `{key}` must be a number")))?;
+        match key.as_str() {
+            "progress" => w.progress = v,
+            "effort" => w.effort = v,
+            "reached" => w.reached = v,
+            "collision" => w.collision = v,
+            _ => {
+                return Err(ParameterError::new_err(format!(
+                    "unknown reward key `{key}` (known: progress, effort, reached, collision)"
+                )));
+            }
+        }
+    }
+    Ok(w)
+}
+
+fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    a: &'a mut numpy::PyReadwriteArray<'_, T, D>,
+    name: &str,
+) -> PyResult<&'a mut [T]> {
+    a.as_slice_mut()
+        .map_err(|_| ParameterError::new_err(format!("`{name}` must be a contiguous array")))
+}
+
+#[pymethods]
+impl NavBatch {
+    #[new]
+    #[pyo3(signature = (num_envs, seed=0, density="moderate", config=None, reward=None, expert=None))]
+    fn new(
+        num_envs: usize,
+        seed: u64,
+        density: &str,
+        config: Option<PathBuf>,
+        reward: Option<&Bound<'_, PyDict>>,
+        expert: Option<&str>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let d = Density::parse(density).map_err(sim_err)?;
+            let cfg = load_config(config)?;
+            let w = reward_weights(reward)?;
+            let e = expert.map(PlannerKind::parse).transpose().map_err(study_err)?;
+            let inner = Batch::new(&cfg, d, seed, num_envs, w, e).map_err(study_err)?;
+            Ok(NavBatch {
+                ends: vec![StepEnd::default(); num_envs],
+                inner,
+            })
+        })
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The observation space's `(low, high)` per value.
+    fn obs_bounds<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let (lo, hi): (Vec<f64>, Vec<f64>) = self.inner.obs_bounds().into_iter().unzip();
+        (lo.into_pyarray(py), hi.into_pyarray(py))
+    }
+
+    /// Restarts every environment (from master seed `seed` when given) into `obs`.
+    #[pyo3(signature = (obs, seed=None))]
+    fn reset(&mut self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>, seed: Option<u64>) -> PyResult<()> {
+        guard(|| {
+            let o = slice_mut(&mut obs, "obs")?;
+            let inner = &mut self.inner;
+            py.detach(|| inner.reset(seed, o)).map_err(study_err)
+        })
+    }
+
+    /// One step of every environment: `actions` (n, 2) in, the rest written in place.
+    /// Returns `(env_index, outcome)` of each environment, the outcome `None` unless its
+    /// episode ended this step.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f64>,
+        mut obs: PyReadwriteArray2<'_, f64>,
+        mut final_obs: PyReadwriteArray2<'_, f64>,
+        mut reward: PyReadwriteArray1<'_, f64>,
+        mut terminated: PyReadwriteArray1<'_, bool>,
+        mut truncated: PyReadwriteArray1<'_, bool>,
+    ) -> PyResult<Vec<(u64, Option<&'static str>)>> {
+        guard(|| {
+            let n = self.inner.len();
+            let shape = actions.shape();
+            if shape != [n, 2] {
+                return Err(ParameterError::new_err(format!(
+                    "actions must have shape ({n}, 2), got {shape:?}"
+                )));
+            }
+            let a = actions
+                .as_slice()
+                .map_err(|_| ParameterError::new_err("`actions` must be a contiguous array"))?;
+            let (o, f, r) = (
+                slice_mut(&mut obs, "obs")?,
+                slice_mut(&mut final_obs, "final_obs")?,
+                slice_mut(&mut reward, "reward")?,
+            );
+            let (inner, ends) = (&mut self.inner, &mut self.ends);
+            py.detach(|| inner.step(a, o, f, r, ends)).map_err(study_err)?;
+            let (te, tr) = (slice_mut(&mut terminated, "terminated")?, slice_mut(&mut truncated, "truncated")?);
+            for (j, e) in self.ends.iter().enumerate() {
+                te[j] = e.terminated;
+                tr[j] = e.truncated;
+            }
+            Ok(self
+                .ends
+                .iter()
+                .map(|e| (e.env_index, e.outcome.map(|o| o.as_str())))
+                .collect())
+        })
+    }
+
+    /// The expert's actions for the current observations into `out` (n, 2).
+    fn expert_actions(&self, mut out: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
+        guard(|| {
+            let o = slice_mut(&mut out, "out")?;
+            self.inner.expert_actions(o);
+            Ok(())
+        })
+    }
+}

@@ -1,0 +1,103 @@
+"""fuzzypilot.gym (issue 27): gymnasium's checker passes, the vector contract holds (spaces,
+same-step autoreset, seeding whatever the thread count), following the FLC expert replays
+the study's FLC flight, and bad input is a clear error naming it."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+import fuzzypilot as fp  # noqa: E402
+from fuzzypilot.gym import NavEnv, NavVectorEnv, expert  # noqa: E402
+
+
+def test_gymnasium_check_env_passes():
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(NavEnv(seed=1, density="simple"), skip_render_check=True)
+
+
+def test_the_vector_contract_holds():
+    v = NavVectorEnv(4, seed=2, density="simple")
+    assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    assert v.observation_space.shape == (4, 6) and v.action_space.shape == (4, 2)
+    obs, info = v.reset(seed=2)
+    assert obs.dtype == np.float64 and obs in v.observation_space
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(3000):
+        obs, rew, term, trunc, info = v.step(rng.uniform(-1, 1, (4, 2)))
+        assert obs in v.observation_space and rew.shape == (4,)
+        done = term | trunc
+        if done.any():
+            ended += int(done.sum())
+            for j in np.flatnonzero(done):
+                assert info["final_obs"][j] in v.single_observation_space
+                assert info["final_info"][j]["outcome"] in ("reached", "collision", "timeout", "stuck")
+                # Environment j flies the study's environments j, j + 4, ...
+                assert info["env_index"][j] == info["final_info"][j]["env_index"] + 4
+    assert ended > 0
+
+
+def rollout(n, seed, steps=400):
+    v = NavVectorEnv(n, seed=seed, density="moderate")
+    v.reset(seed=seed)
+    out = []
+    for k in range(steps):
+        a = np.stack([np.sin(np.arange(n) + k * 0.1), np.cos(np.arange(n) * 0.5 + k * 0.05)], axis=1)
+        out.append(v.step(a)[:2])
+    return out
+
+
+def test_the_same_seed_gives_the_same_rollouts():
+    a, b = rollout(64, 5), rollout(64, 5)
+    for (o1, r1), (o2, r2) in zip(a, b):
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+    assert not np.array_equal(rollout(2, 6, 50)[-1][0], rollout(2, 5, 50)[-1][0])
+
+
+def test_following_the_flc_expert_replays_the_studys_flc_flight():
+    env = NavEnv(seed=4, density="moderate", expert="flc")
+    obs, info = env.reset()
+    pi = expert("flc")
+    steps = 0
+    while True:
+        obs, rew, term, trunc, info = env.step(pi(obs, info))
+        steps += 1
+        if term or trunc:
+            break
+    runs = fp.montecarlo(runs=1, seed=4, densities=["moderate"], planners=["flc"]).runs
+    row = runs[runs["planner"] == "flc"].iloc[0]
+    assert info["outcome"] == row["outcome"] and steps == row["steps"]
+    # The next episode is the study's environment 1.
+    obs, info = env.reset()
+    assert obs in env.observation_space
+
+
+def test_bad_input_is_named():
+    v = NavVectorEnv(2, seed=1, density="simple")
+    v.reset()
+    with pytest.raises(fp.ParameterError, match=r"action \[0, 1\] is NaN"):
+        v.step(np.array([[0.0, np.nan], [0.0, 0.0]]))
+    with pytest.raises(fp.ParameterError, match=r"is inf"):
+        v.step(np.array([[np.inf, 0.0], [0.0, 0.0]]))
+    with pytest.raises(ValueError, match=r"shape \(2, 2\)"):
+        v.step(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="unknown observation 'lidar'"):
+        NavVectorEnv(2, observation="lidar")
+    with pytest.raises(fp.ParameterError, match="unknown reward key `speed`"):
+        NavVectorEnv(2, reward={"speed": 1.0})
+    with pytest.raises(fp.ParameterError, match="not an expert"):
+        NavVectorEnv(2, expert="optimal")
+    with pytest.raises(fp.ParameterError, match="unknown planner `rrt`"):
+        NavVectorEnv(2, expert="rrt")
+
+
+def test_fuzzypilot_does_not_import_gymnasium():
+    code = "import sys, fuzzypilot; print('gymnasium' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
