@@ -341,7 +341,12 @@ impl NavBatch {
             )));
         }
         let (w, p) = (self.reward, self.uav);
-        let work = |(j, slot): (usize, &mut Slot)| -> (f64, StepEnd) {
+        // The slots step apart from the batch, so that an ended episode's next one can be
+        // generated in the same (parallel) pass.
+        let mut slots = std::mem::take(&mut self.slots);
+        let this = &*self;
+        type Stepped = Result<(f64, StepEnd, Option<[f64; 6]>), StudyError>;
+        let work = |(j, slot): (usize, &mut Slot)| -> Stepped {
             let st = *slot.flight.state();
             let before = (slot.reader.target - st.pos).norm();
             slot.flight.act(action_to_command(
@@ -355,13 +360,11 @@ impl NavBatch {
             match slot.flight.observe() {
                 Some(o) => {
                     slot.reader.read(&o);
-                    (
-                        r,
-                        StepEnd {
-                            env_index: slot.env_index,
-                            ..StepEnd::default()
-                        },
-                    )
+                    let end = StepEnd {
+                        env_index: slot.env_index,
+                        ..StepEnd::default()
+                    };
+                    Ok((r, end, None))
                 }
                 None => {
                     let outcome = slot
@@ -382,30 +385,30 @@ impl NavBatch {
                     f[4] = now.speed;
                     f[5] = wrap_angle(now.heading).to_degrees();
                     let terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
-                    (
-                        r,
-                        StepEnd {
-                            terminated,
-                            truncated: !terminated,
-                            outcome: Some(outcome),
-                            env_index: slot.env_index,
-                        },
-                    )
+                    let end = StepEnd {
+                        terminated,
+                        truncated: !terminated,
+                        outcome: Some(outcome),
+                        env_index: slot.env_index,
+                    };
+                    let last = *f;
+                    *slot = this.episode(slot.env_index + this.n as u64)?;
+                    Ok((r, end, Some(last)))
                 }
             }
         };
-        let results: Vec<(f64, StepEnd)> = if self.n >= 64 {
-            self.slots.par_iter_mut().enumerate().map(work).collect()
+        let results: Vec<Stepped> = if self.n >= 64 {
+            slots.par_iter_mut().enumerate().map(work).collect()
         } else {
-            self.slots.iter_mut().enumerate().map(work).collect()
+            slots.iter_mut().enumerate().map(work).collect()
         };
-        for (j, (r, e)) in results.into_iter().enumerate() {
+        self.slots = slots;
+        for (j, res) in results.into_iter().enumerate() {
+            let (r, e, last) = res?;
             reward[j] = r;
             ends[j] = e;
-            if e.terminated || e.truncated {
-                final_obs[6 * j..6 * j + 6].copy_from_slice(&self.slots[j].reader.features);
-                let next = self.slots[j].env_index + self.n as u64;
-                self.slots[j] = self.episode(next)?;
+            if let Some(f) = last {
+                final_obs[6 * j..6 * j + 6].copy_from_slice(&f);
             }
         }
         self.write_obs(obs);

@@ -175,7 +175,11 @@ fn observations_lie_in_their_bounds() {
         }
         b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
             .unwrap();
-        let ended = r.fin.chunks(6).zip(&r.ends).filter(|(_, e)| e.terminated || e.truncated);
+        let ended = r
+            .fin
+            .chunks(6)
+            .zip(&r.ends)
+            .filter(|(_, e)| e.terminated || e.truncated);
         for o in r.obs.chunks(6).chain(ended.map(|(o, _)| o)) {
             for (v, (lo, hi)) in o.iter().zip(&bounds) {
                 assert!(*v >= *lo && *v <= *hi, "{v} outside [{lo}, {hi}]: {o:?}");

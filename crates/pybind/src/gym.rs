@@ -4,9 +4,9 @@
 
 use std::path::PathBuf;
 
-use fuzzypilot::gym::{NavBatch as Batch, RewardWeights, StepEnd};
 use fuzzypilot::PlannerKind;
-use fuzzypilot_sim::Density;
+use fuzzypilot::gym::{NavBatch as Batch, RewardWeights, StepEnd};
+use fuzzypilot_sim::{Density, Outcome};
 use numpy::{
     IntoPyArray, PyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
     PyUntypedArrayMethods,
@@ -16,6 +16,20 @@ use pyo3::types::PyDict;
 
 use crate::errors::*;
 use crate::scenario::load_config;
+
+/// The outcomes, in the order of the `outcome` codes of [`NavBatch::step`].
+const OUTCOMES: [Outcome; 4] = [
+    Outcome::Reached,
+    Outcome::Collision,
+    Outcome::Timeout,
+    Outcome::Stuck,
+];
+
+/// The outcomes' names, in code order.
+#[pyfunction]
+pub(crate) fn gym_outcomes() -> Vec<&'static str> {
+    OUTCOMES.iter().map(|o| o.as_str()).collect()
+}
 
 /// A batch of the study's environments (see `fuzzypilot.gym.NavVectorEnv`).
 #[pyclass(module = "fuzzypilot._core")]
@@ -29,9 +43,9 @@ fn reward_weights(d: Option<&Bound<'_, PyDict>>) -> PyResult<RewardWeights> {
     let Some(d) = d else { return Ok(w) };
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
-        let v: f64 = v
-            .extract()
-            .map_err(|_| ParameterError::new_err(format!("reward weight `{key}` must be a number")))?;
+        let v: f64 = v.extract().map_err(|_| {
+            ParameterError::new_err(format!("reward weight `{key}` must be a number"))
+        })?;
         match key.as_str() {
             "progress" => w.progress = v,
             "effort" => w.effort = v,
@@ -71,7 +85,10 @@ impl NavBatch {
             let d = Density::parse(density).map_err(sim_err)?;
             let cfg = load_config(config)?;
             let w = reward_weights(reward)?;
-            let e = expert.map(PlannerKind::parse).transpose().map_err(study_err)?;
+            let e = expert
+                .map(PlannerKind::parse)
+                .transpose()
+                .map_err(study_err)?;
             let inner = Batch::new(&cfg, d, seed, num_envs, w, e).map_err(study_err)?;
             Ok(NavBatch {
                 ends: vec![StepEnd::default(); num_envs],
@@ -87,14 +104,22 @@ impl NavBatch {
     }
 
     /// The observation space's `(low, high)` per value.
-    fn obs_bounds<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    fn obs_bounds<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
         let (lo, hi): (Vec<f64>, Vec<f64>) = self.inner.obs_bounds().into_iter().unzip();
         (lo.into_pyarray(py), hi.into_pyarray(py))
     }
 
     /// Restarts every environment (from master seed `seed` when given) into `obs`.
     #[pyo3(signature = (obs, seed=None))]
-    fn reset(&mut self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>, seed: Option<u64>) -> PyResult<()> {
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        mut obs: PyReadwriteArray2<'_, f64>,
+        seed: Option<u64>,
+    ) -> PyResult<()> {
         guard(|| {
             let o = slice_mut(&mut obs, "obs")?;
             let inner = &mut self.inner;
@@ -102,9 +127,9 @@ impl NavBatch {
         })
     }
 
-    /// One step of every environment: `actions` (n, 2) in, the rest written in place.
-    /// Returns `(env_index, outcome)` of each environment, the outcome `None` unless its
-    /// episode ended this step.
+    /// One step of every environment: `actions` (n, 2) in, the rest written in place:
+    /// `env_index` the study environment of each episode that flew this step, `outcome` the
+    /// index in `OUTCOMES` of how it ended, -1 while it goes on.
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -115,7 +140,9 @@ impl NavBatch {
         mut reward: PyReadwriteArray1<'_, f64>,
         mut terminated: PyReadwriteArray1<'_, bool>,
         mut truncated: PyReadwriteArray1<'_, bool>,
-    ) -> PyResult<Vec<(u64, Option<&'static str>)>> {
+        mut env_index: PyReadwriteArray1<'_, i64>,
+        mut outcome: PyReadwriteArray1<'_, i8>,
+    ) -> PyResult<()> {
         guard(|| {
             let n = self.inner.len();
             let shape = actions.shape();
@@ -133,17 +160,33 @@ impl NavBatch {
                 slice_mut(&mut reward, "reward")?,
             );
             let (inner, ends) = (&mut self.inner, &mut self.ends);
-            py.detach(|| inner.step(a, o, f, r, ends)).map_err(study_err)?;
-            let (te, tr) = (slice_mut(&mut terminated, "terminated")?, slice_mut(&mut truncated, "truncated")?);
+            py.detach(|| inner.step(a, o, f, r, ends))
+                .map_err(study_err)?;
+            let (te, tr) = (
+                slice_mut(&mut terminated, "terminated")?,
+                slice_mut(&mut truncated, "truncated")?,
+            );
+            let (ix, oc) = (
+                slice_mut(&mut env_index, "env_index")?,
+                slice_mut(&mut outcome, "outcome")?,
+            );
+            if [te.len(), tr.len(), ix.len(), oc.len()]
+                .iter()
+                .any(|&l| l != n)
+            {
+                return Err(ParameterError::new_err(format!(
+                    "terminated, truncated, env_index and outcome must hold {n} values"
+                )));
+            }
             for (j, e) in self.ends.iter().enumerate() {
                 te[j] = e.terminated;
                 tr[j] = e.truncated;
+                ix[j] = e.env_index as i64;
+                oc[j] = e.outcome.map_or(-1, |o| {
+                    OUTCOMES.iter().position(|x| *x == o).unwrap_or(0) as i8
+                });
             }
-            Ok(self
-                .ends
-                .iter()
-                .map(|e| (e.env_index, e.outcome.map(|o| o.as_str())))
-                .collect())
+            Ok(())
         })
     }
 

@@ -35,6 +35,7 @@ except ImportError as e:  # pragma: no cover - exercised without the extra
 from . import _core
 
 OBSERVATIONS = ("paper",)
+_OUTCOMES = tuple(_core.gym_outcomes())
 PathLike = Union[str, Path]
 
 
@@ -72,40 +73,42 @@ class NavVectorEnv(gym.vector.VectorEnv):
         self._term = np.zeros(n, dtype=bool)
         self._trunc = np.zeros(n, dtype=bool)
         self._act = np.zeros((n, 2))
+        self._index = np.zeros(n, dtype=np.int64)
+        self._outcome = np.full(n, -1, dtype=np.int8)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         self._b.reset(self._obs, seed)
-        return self._obs.copy(), self._info(None)
+        return self._obs.copy(), self._info(False)
 
     def step(self, actions):
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != (self.num_envs, 2):
             raise ValueError(f"actions must have shape ({self.num_envs}, 2), got {a.shape}")
         np.copyto(self._act, a)
-        ends = self._b.step(self._act, self._obs, self._final, self._rew, self._term, self._trunc)
+        self._b.step(self._act, self._obs, self._final, self._rew, self._term, self._trunc,
+                     self._index, self._outcome)
         return (self._obs.copy(), self._rew.copy(), self._term.copy(), self._trunc.copy(),
-                self._info(ends))
+                self._info(True))
 
-    def _info(self, ends) -> Dict[str, Any]:
+    def _info(self, stepped: bool) -> Dict[str, Any]:
         info: Dict[str, Any] = {}
         if self._expert is not None:
             e = np.zeros((self.num_envs, 2))
             self._b.expert_actions(e)
             info["expert"] = e
-        if ends is None:
+        if not stepped:
             return info
+        done = self._outcome >= 0
         # The study environment each returned observation belongs to: an ended episode's
         # environment moves on by num_envs.
-        info["env_index"] = np.array([i + (self.num_envs if o is not None else 0) for i, o in ends],
-                                     dtype=np.int64)
-        done = np.array([o is not None for _, o in ends])
+        info["env_index"] = self._index + np.where(done, self.num_envs, 0)
         if done.any():
             final = np.empty(self.num_envs, dtype=object)
             finfo = np.empty(self.num_envs, dtype=object)
             for j in np.flatnonzero(done):
                 final[j] = self._final[j].copy()
-                finfo[j] = {"outcome": ends[j][1], "env_index": int(ends[j][0])}
+                finfo[j] = {"outcome": _OUTCOMES[self._outcome[j]], "env_index": int(self._index[j])}
             info["final_obs"], info["_final_obs"] = final, done
             info["final_info"], info["_final_info"] = finfo, done
         return info

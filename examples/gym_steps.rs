@@ -1,0 +1,52 @@
+//! Env-steps per second of the learning environments' batch in Rust alone (no Python), with
+//! a fixed pattern of actions on density simple, resets included, and the share of resets:
+//! `cargo run --release --example gym_steps -- [N] [STEPS]` (docs/learning.md).
+use std::time::Instant;
+
+use fuzzypilot::StudyConfig;
+use fuzzypilot::gym::{NavBatch, RewardWeights, StepEnd};
+use fuzzypilot_sim::Density;
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().unwrap())
+        .collect();
+    let (n, steps) = (
+        args.first().copied().unwrap_or(1024),
+        args.get(1).copied().unwrap_or(2000),
+    );
+    let cfg = StudyConfig::default();
+    let mut b = NavBatch::new(&cfg, Density::Simple, 0, n, RewardWeights::default(), None).unwrap();
+    let (mut obs, mut fin, mut rew) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![0.0; n]);
+    let mut ends = vec![StepEnd::default(); n];
+    let mut act = vec![0.0; 2 * n];
+    let t0 = Instant::now();
+    let mut ended = 0;
+    for k in 0..steps {
+        for (j, a) in act.chunks_mut(2).enumerate() {
+            a[0] = (((k * 7 + j * 13) % 17) as f64 / 8.0 - 1.0) * 0.5;
+            a[1] = ((k + j) % 3) as f64 - 1.0;
+        }
+        b.step(&act, &mut obs, &mut fin, &mut rew, &mut ends)
+            .unwrap();
+        ended += ends.iter().filter(|e| e.terminated || e.truncated).count();
+    }
+    let dt = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    for i in 0..20u64 {
+        let _ = cfg
+            .generate(
+                Density::Simple,
+                fuzzypilot_sim::env_seed(1, Density::Simple, i),
+            )
+            .unwrap();
+    }
+    let reset = t1.elapsed().as_secs_f64() / 20.0;
+    println!(
+        "N = {n}: {:.0} env-steps/s over {steps} steps, {ended} episodes ended; one reset (an environment generated) {:.2} ms, {:.0} % of the time",
+        (n * steps) as f64 / dt,
+        reset * 1e3,
+        100.0 * ended as f64 * reset / dt / rayon::current_num_threads() as f64
+    );
+}
