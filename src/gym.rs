@@ -14,8 +14,11 @@ use fuzzypilot_sim::{
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use fuzzypilot_baselines::optimal_path;
+
 use crate::error::StudyError;
-use crate::planners::{PlannerKind, Planners};
+use crate::planners::{PlannerKind, Planners, optimality};
+use crate::rows::{EnvKey, Flown, Row, RunRow};
 use crate::study::StudyConfig;
 
 /// The values of the `"paper"` observation, in order: the FLC's four inputs, then the speed
@@ -76,6 +79,8 @@ struct Slot {
     flight: Owned,
     env_index: u64,
     reader: Reader,
+    /// Scoring: the environment's seed, optimal route length and obstacle area.
+    score: Option<(u64, Option<f64>, f64)>,
 }
 
 struct Reader {
@@ -97,6 +102,9 @@ pub struct NavBatch {
     slots: Vec<Slot>,
     flight: FlightConfig,
     uav: UavParams,
+    /// Keep each ended episode's row (`fuzzypilot.gym.evaluate`).
+    scoring: bool,
+    rows: Vec<RunRow>,
 }
 
 fn action_to_command(a: [f64; 2], heading: f64, p: &UavParams) -> Command {
@@ -182,6 +190,8 @@ impl NavBatch {
             slots: Vec::with_capacity(n),
             flight,
             uav: cfg.uav,
+            scoring: false,
+            rows: Vec::new(),
         };
         for j in 0..n {
             let slot = b.episode(j as u64)?;
@@ -196,6 +206,10 @@ impl NavBatch {
         let seed = env_seed(self.seed, self.density, index);
         let g = cfg.generate(self.density, seed)?;
         let far = g.scenario.uav.r_s * 2.0;
+        let score = self.scoring.then(|| {
+            let d_o = optimal_path(&g.scenario).ok().map(|o| o.length);
+            (seed, d_o, g.world.obstacle_area_frac)
+        });
         let expert = match self.expert {
             Some(k) => Some(self.planners.local(k)?),
             None => None,
@@ -228,6 +242,7 @@ impl NavBatch {
                 expert,
                 expert_action: [0.0; 2],
             },
+            score,
         };
         // A flight always has a first observation: the generator keeps the start off the
         // targets.
@@ -236,6 +251,60 @@ impl NavBatch {
         })?;
         slot.reader.read(&obs);
         Ok(slot)
+    }
+
+    /// Keeps each ended episode's row from now on (the study's row, planner `policy`), from a
+    /// restart of every environment.
+    pub fn score(&mut self, obs: &mut [f64]) -> Result<(), StudyError> {
+        self.scoring = true;
+        self.rows.clear();
+        self.reset(None, obs)
+    }
+
+    /// The rows of the episodes ended so far.
+    pub fn rows(&self) -> &[RunRow] {
+        &self.rows
+    }
+
+    /// The rows of the episodes ended so far (taken).
+    pub fn take_rows(&mut self) -> Vec<RunRow> {
+        std::mem::take(&mut self.rows)
+    }
+
+    /// An ended episode's row, when scoring.
+    fn row(&self, old: Slot) -> Option<RunRow> {
+        let (env_seed, d_o, area) = old.score?;
+        let (r, _) = old.flight.finish("policy");
+        let cfg = self.planners.config();
+        let optimality = match d_o {
+            Some(d) if r.outcome == Outcome::Reached => {
+                Some(optimality(r.distance_m, d, cfg.flight.target_radius_m))
+            }
+            _ => None,
+        };
+        Some(Row {
+            key: EnvKey {
+                density: self.density,
+                env_index: old.env_index,
+                env_seed,
+            },
+            planner: PlannerKind::Policy,
+            flight: Flown {
+                outcome: r.outcome,
+                distance_m: r.distance_m,
+                control_effort: r.control_effort,
+                optimal_length_m: d_o,
+                optimality,
+                obstacle_area_frac: area,
+                steps: r.steps,
+                time_s: r.time_s,
+                min_clearance_m: r.min_clearance_m,
+                targets_reached: r.targets_reached,
+                failure_mode: r.failure_mode,
+                min_moving_clearance_m: r.min_moving_clearance_m,
+                moving_columns: cfg.moving.is_some(),
+            },
+        })
     }
 
     /// Number of environments.
@@ -345,7 +414,7 @@ impl NavBatch {
         // generated in the same (parallel) pass.
         let mut slots = std::mem::take(&mut self.slots);
         let this = &*self;
-        type Stepped = Result<(f64, StepEnd, Option<[f64; 6]>), StudyError>;
+        type Stepped = Result<(f64, StepEnd, Option<[f64; 6]>, Option<RunRow>), StudyError>;
         let work = |(j, slot): (usize, &mut Slot)| -> Stepped {
             let st = *slot.flight.state();
             let before = (slot.reader.target - st.pos).norm();
@@ -364,7 +433,7 @@ impl NavBatch {
                         env_index: slot.env_index,
                         ..StepEnd::default()
                     };
-                    Ok((r, end, None))
+                    Ok((r, end, None, None))
                 }
                 None => {
                     let outcome = slot
@@ -392,8 +461,9 @@ impl NavBatch {
                         env_index: slot.env_index,
                     };
                     let last = *f;
-                    *slot = this.episode(slot.env_index + this.n as u64)?;
-                    Ok((r, end, Some(last)))
+                    let next = this.episode(slot.env_index + this.n as u64)?;
+                    let old = std::mem::replace(slot, next);
+                    Ok((r, end, Some(last), this.row(old)))
                 }
             }
         };
@@ -404,7 +474,8 @@ impl NavBatch {
         };
         self.slots = slots;
         for (j, res) in results.into_iter().enumerate() {
-            let (r, e, last) = res?;
+            let (r, e, last, row) = res?;
+            self.rows.extend(row);
             reward[j] = r;
             ends[j] = e;
             if let Some(f) = last {

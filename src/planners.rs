@@ -36,6 +36,9 @@ pub enum PlannerKind {
     TangentBug,
     /// ORCA, velocity obstacles on tracked clusters of sensed cells (beyond the paper).
     Orca,
+    /// A learned policy scored like a planner (`fuzzypilot.gym.evaluate`); not flown by the
+    /// study, so not in [`PlannerKind::ALL`].
+    Policy,
 }
 
 impl PlannerKind {
@@ -63,6 +66,7 @@ impl PlannerKind {
             PlannerKind::Vfh => "vfh",
             PlannerKind::TangentBug => "tangentbug",
             PlannerKind::Orca => "orca",
+            PlannerKind::Policy => "policy",
         }
     }
 
@@ -77,6 +81,27 @@ impl PlannerKind {
             PlannerKind::Vfh => "tab:purple",
             PlannerKind::TangentBug => "tab:brown",
             PlannerKind::Orca => "tab:pink",
+            PlannerKind::Policy => "black",
+        }
+    }
+
+    /// Every kind a row may carry, in table order: the planners, then `policy`.
+    pub const ROWS: [PlannerKind; 8] = [
+        PlannerKind::Optimal,
+        PlannerKind::Flc,
+        PlannerKind::Apf,
+        PlannerKind::Dwa,
+        PlannerKind::Vfh,
+        PlannerKind::TangentBug,
+        PlannerKind::Orca,
+        PlannerKind::Policy,
+    ];
+
+    /// Parses a row's planner name (a planner, or `policy`).
+    pub fn parse_row(s: &str) -> Result<PlannerKind, StudyError> {
+        match s {
+            "policy" => Ok(PlannerKind::Policy),
+            _ => PlannerKind::parse(s),
         }
     }
 
@@ -152,6 +177,12 @@ impl Planners {
             PlannerKind::Optimal => {
                 return Err(StudyError::Options(
                     "the optimal planner needs a route".into(),
+                ));
+            }
+            PlannerKind::Policy => {
+                return Err(StudyError::Options(
+                    "a policy is flown from Python (fuzzypilot.gym.evaluate), not by the study"
+                        .into(),
                 ));
             }
         })

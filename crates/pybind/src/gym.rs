@@ -190,6 +190,34 @@ impl NavBatch {
         })
     }
 
+    /// Restarts every environment into `obs` and keeps each ended episode's row from now on.
+    fn score(&mut self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
+        guard(|| {
+            let o = slice_mut(&mut obs, "obs")?;
+            let inner = &mut self.inner;
+            py.detach(|| inner.score(o)).map_err(study_err)
+        })
+    }
+
+    /// How many episodes of environments below `runs` have ended since `score`.
+    fn finished(&self, runs: u64) -> usize {
+        self.inner
+            .rows()
+            .iter()
+            .filter(|r| r.key.env_index < runs)
+            .count()
+    }
+
+    /// The rows of the episodes ended so far whose environment index is below `runs`, as
+    /// runs-table columns (taken; the others are dropped).
+    fn take_rows<'py>(&mut self, py: Python<'py>, runs: u64) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let mut rows = self.inner.take_rows();
+            rows.retain(|r| r.key.env_index < runs);
+            crate::study::columns(py, &rows)
+        })
+    }
+
     /// The expert's actions for the current observations into `out` (n, 2).
     fn expert_actions(&self, mut out: PyReadwriteArray2<'_, f64>) -> PyResult<()> {
         guard(|| {

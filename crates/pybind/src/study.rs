@@ -83,7 +83,7 @@ fn summary_of(rows: &[RunRow], seed: u64, runs: usize) -> PyResult<(String, Stri
 
 /// The rows as one column per runs.csv field, in its order (a DataFrame keeps it). Missing
 /// numbers are NaN, a missing failure mode the empty string, as in runs.csv.
-fn columns<'py>(py: Python<'py>, rows: &[RunRow]) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn columns<'py>(py: Python<'py>, rows: &[RunRow]) -> PyResult<Bound<'py, PyDict>> {
     fn col<T>(rows: &[RunRow], f: impl Fn(&RunRow) -> T) -> Vec<T> {
         rows.iter().map(f).collect()
     }
@@ -227,7 +227,7 @@ fn rows_of(table: &Bound<'_, PyDict>) -> PyResult<Vec<RunRow>> {
                     env_index: index[i],
                     env_seed: seed[i],
                 },
-                planner: PlannerKind::parse(&planner[i]).map_err(study_err)?,
+                planner: PlannerKind::parse_row(&planner[i]).map_err(study_err)?,
                 flight: Flown {
                     outcome: named::<Outcome>(&outcome[i])
                         .ok_or_else(|| bad("outcome", &outcome[i], i))?,

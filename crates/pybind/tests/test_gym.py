@@ -101,3 +101,31 @@ def test_fuzzypilot_does_not_import_gymnasium():
     code = "import sys, fuzzypilot; print('gymnasium' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_evaluate_scores_an_expert_and_a_callable_like_the_study():
+    from fuzzypilot.gym import evaluate
+
+    flc = fp.montecarlo(runs=3, seed=4, densities=["simple"], planners=["flc", "optimal"]).runs
+    flc = flc[flc["planner"] == "flc"].reset_index(drop=True)
+    cols = ["env_index", "outcome", "distance_m", "steps", "optimality", "failure_mode"]
+    # An expert is flown by Rust: its rows are the FLC's.
+    res = evaluate(expert("flc"), runs=3, seed=4, densities=["simple"])
+    pol = res.runs[res.runs["planner"] == "policy"].reset_index(drop=True)
+    assert pol[cols].equals(flc[cols])
+    assert "policy" in res.tables and set(res.runs["planner"]) == {"optimal", "policy"}
+    # A callable that follows the FLC expert through the action space flies the same flights.
+    follow = evaluate(lambda obs, info: info["expert"], runs=3, seed=4, densities=["simple"],
+                      num_envs=2, expert="flc")
+    got = follow.runs[follow.runs["planner"] == "policy"].reset_index(drop=True)
+    assert list(got["env_index"]) == [0, 1, 2]
+    assert list(got["outcome"]) == list(flc["outcome"]) and list(got["steps"]) == list(flc["steps"])
+    np.testing.assert_allclose(got["distance_m"], flc["distance_m"], rtol=1e-9)
+    # Random actions are scored too, with the study's failure modes.
+    rng = np.random.default_rng(1)
+    rand = evaluate(lambda obs, info: rng.uniform(-1, 1, (len(obs), 2)), runs=2, seed=4,
+                    densities=["simple"], num_envs=2)
+    r = rand.runs[rand.runs["planner"] == "policy"]
+    assert len(r) == 2
+    failed = r[r["outcome"] != "reached"]
+    assert (failed["failure_mode"].astype(str) != "").all()

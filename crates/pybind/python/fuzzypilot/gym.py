@@ -161,6 +161,57 @@ class NavEnv(gym.Env):
         return out
 
 
+def evaluate(policy, runs: int = 300, seed: int = 0, densities=None,
+             config: Optional[PathLike] = None, num_envs: int = 64, expert: Optional[str] = None):
+    """Scores ``policy`` like a planner over the study's environments: ``runs`` per density of
+    master ``seed``, with the optimal reference. Returns a ``StudyResult`` (the runs table,
+    the summary, the printed tables) whose rows carry planner name ``policy``.
+
+    An :func:`expert` is flown by Rust directly, so its rows are the planner's own. Any other
+    callable ``policy(obs, info) -> actions`` is given batches from a ``NavVectorEnv`` of
+    ``num_envs`` environments (with ``expert=`` in ``info["expert"]`` when asked) and its
+    actions go through the action space.
+    """
+    import fuzzypilot as fp
+
+    densities = list(densities) if densities is not None else list(_core.densities())
+    ref = fp.montecarlo(runs=runs, seed=seed, planners=["optimal"] + (
+        [policy.planner] if isinstance(policy, Expert) else []), densities=densities, config=config)
+    tables = [ref.runs] if isinstance(ref.runs, dict) else [{k: np.asarray(ref.runs[k]) for k in ref.runs}]
+    table = tables[0]
+    if isinstance(policy, Expert):
+        table["planner"] = np.array(["policy" if p == policy.planner else p for p in table["planner"]],
+                                    dtype=object)
+        parts = [table]
+    else:
+        parts = [table]
+        for d in densities:
+            env = NavVectorEnv(min(num_envs, runs), seed, d, config=config, expert=expert)
+            env._b.score(env._obs)
+            obs, info = env._obs.copy(), env._info(False)
+            while env._b.finished(runs) < runs:
+                obs, _, _, _, info = env.step(policy(obs, info))
+            parts.append(env._b.take_rows(runs))
+    cols = {k: np.concatenate([np.asarray(p[k], dtype=object if k in _TEXT else None) for p in parts])
+            for k in table}
+    cols = _core.sort_runs(cols)
+    summary, text = _core.summarize_runs(cols, seed, runs)
+    import json
+
+    runs_table = cols
+    try:
+        import pandas as pd
+
+        runs_table = pd.DataFrame(cols)
+    except ImportError:  # pragma: no cover
+        pass
+    return fp.StudyResult(runs=runs_table, summary=json.loads(summary), tables=text,
+                          config=None if config is None else str(config))
+
+
+_TEXT = ("density", "planner", "outcome", "failure_mode")
+
+
 class Expert:
     """A planner as a policy for ``NavVectorEnv(expert=...)``: its action is in
     ``info["expert"]`` (``expert("flc")``)."""
