@@ -86,16 +86,9 @@ impl PlannerKind {
     }
 
     /// Every kind a row may carry, in table order: the planners, then `policy`.
-    pub const ROWS: [PlannerKind; 8] = [
-        PlannerKind::Optimal,
-        PlannerKind::Flc,
-        PlannerKind::Apf,
-        PlannerKind::Dwa,
-        PlannerKind::Vfh,
-        PlannerKind::TangentBug,
-        PlannerKind::Orca,
-        PlannerKind::Policy,
-    ];
+    pub fn row_kinds() -> impl Iterator<Item = PlannerKind> {
+        PlannerKind::ALL.into_iter().chain([PlannerKind::Policy])
+    }
 
     /// Parses a row's planner name (a planner, or `policy`).
     pub fn parse_row(s: &str) -> Result<PlannerKind, StudyError> {

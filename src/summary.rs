@@ -224,7 +224,7 @@ pub struct Summary {
 pub fn summarize(rows: &[RunRow], seed: u64, runs: usize) -> Summary {
     let mut cells = Vec::new();
     let mut overall = Vec::new();
-    for p in PlannerKind::ROWS {
+    for p in PlannerKind::row_kinds() {
         for d in Density::ALL {
             let sel: Vec<&RunRow> = rows
                 .iter()
@@ -275,7 +275,7 @@ pub fn render_tables(s: &Summary) -> String {
         "{:<pw$} {:>26} {:>26} {:>26} {:>18}",
         "planner", "simple", "moderate", "complex", "C ours | paper"
     );
-    for p in PlannerKind::ROWS {
+    for p in PlannerKind::row_kinds() {
         let Some(all) = s.overall.iter().find(|c| c.planner == p) else {
             continue;
         };
