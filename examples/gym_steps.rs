@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use fuzzypilot::StudyConfig;
-use fuzzypilot::gym::{NavBatch, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd};
 use fuzzypilot_sim::Density;
 
 fn main() {
@@ -17,7 +17,16 @@ fn main() {
         args.get(1).copied().unwrap_or(2000),
     );
     let cfg = StudyConfig::default();
-    let mut b = NavBatch::new(&cfg, Density::Simple, 0, n, RewardWeights::default(), None).unwrap();
+    let mut b = NavBatch::new(
+        &cfg,
+        Density::Simple,
+        0,
+        n,
+        ObservationKind::Paper,
+        RewardWeights::default(),
+        None,
+    )
+    .unwrap();
     let (mut obs, mut fin, mut rew) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![0.0; n]);
     let mut ends = vec![StepEnd::default(); n];
     let mut act = vec![0.0; 2 * n];

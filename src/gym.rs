@@ -21,16 +21,49 @@ use crate::planners::{PlannerKind, Planners, optimality};
 use crate::rows::{EnvKey, Flown, Row, RunRow};
 use crate::study::StudyConfig;
 
-/// The values of the `"paper"` observation, in order: the FLC's four inputs, then the speed
-/// (m/s) and the heading (deg).
-pub const PAPER_OBSERVATION: [&str; 6] = [
-    "obstacle_distance",
-    "obstacle_angle",
-    "target_distance",
-    "target_angle",
-    "speed_mps",
-    "heading_deg",
-];
+/// An observation, chosen by name. Every kind ends with the target's distance (m) and
+/// bearing (deg), the speed (m/s) and the heading (deg).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObservationKind {
+    /// `"paper"`: the nearest remembered obstacle cell in view (distance, bearing) first.
+    Paper,
+    /// `"rays:K"`: `K` rays evenly over the sensor's field of view, right to left, each the
+    /// distance to the first remembered obstacle cell it meets (a cell is met when the ray
+    /// passes within its half-diagonal), `r_s` when none.
+    Rays(usize),
+}
+
+impl ObservationKind {
+    /// Parses `paper` or `rays:K` (2 <= K <= 360).
+    pub fn parse(s: &str) -> Result<ObservationKind, StudyError> {
+        let bad = || {
+            StudyError::Options(format!(
+                "unknown observation `{s}` (known: paper, rays:K with 2 <= K <= 360)"
+            ))
+        };
+        match s.split_once(':') {
+            None if s == "paper" => Ok(ObservationKind::Paper),
+            Some(("rays", k)) => match k.parse::<usize>() {
+                Ok(k) if (2..=360).contains(&k) => Ok(ObservationKind::Rays(k)),
+                _ => Err(bad()),
+            },
+            _ => Err(bad()),
+        }
+    }
+
+    /// Values per observation.
+    pub fn len(self) -> usize {
+        match self {
+            ObservationKind::Paper => 6,
+            ObservationKind::Rays(k) => k + 4,
+        }
+    }
+
+    /// Always false (an observation has values).
+    pub fn is_empty(self) -> bool {
+        false
+    }
+}
 
 /// The reward's weights (docs/learning.md): per step, `progress` times the metres gained on
 /// the target, minus `effort` times ω² dt; at the end, `reached` or `collision` once.
@@ -84,8 +117,9 @@ struct Slot {
 }
 
 struct Reader {
+    kind: ObservationKind,
     inputs: Inputs,
-    features: [f64; 6],
+    features: Vec<f64>,
     target: fuzzypilot_sim::math::Point,
     expert: Option<Box<dyn Planner + Send + Sync>>,
     expert_action: [f64; 2],
@@ -99,6 +133,7 @@ pub struct NavBatch {
     n: usize,
     reward: RewardWeights,
     expert: Option<PlannerKind>,
+    observation: ObservationKind,
     slots: Vec<Slot>,
     flight: FlightConfig,
     uav: UavParams,
@@ -121,6 +156,32 @@ fn command_to_action(c: Command, heading: f64, p: &UavParams) -> [f64; 2] {
     [h.clamp(-1.0, 1.0), v.clamp(-1.0, 1.0)]
 }
 
+/// The rays of a `"rays:K"` observation (see [`ObservationKind::Rays`]).
+fn rays(obs: &Observation<'_>, out: &mut [f64]) {
+    let p = obs.params;
+    let (fov, k) = (p.fov_half_deg.to_radians(), out.len());
+    let step = 2.0 * fov / (k - 1) as f64;
+    let half = obs.bounds.cell_m * std::f64::consts::FRAC_1_SQRT_2;
+    out.fill(p.r_s);
+    let s = obs.state;
+    obs.memory
+        .for_each_in_view(s.pos, s.heading, p.r_s, fov, |_, d, bearing| {
+            let a = if d > half {
+                (half / d).asin()
+            } else {
+                std::f64::consts::FRAC_PI_2
+            };
+            let lo = ((bearing - a + fov) / step).ceil().max(0.0) as usize;
+            let hi = ((bearing + a + fov) / step).floor();
+            if hi < 0.0 {
+                return;
+            }
+            for r in out.iter_mut().take((hi as usize).min(k - 1) + 1).skip(lo) {
+                *r = r.min(d);
+            }
+        });
+}
+
 impl Reader {
     /// Reads an observation into the features (and the expert's action).
     fn read(&mut self, obs: &Observation<'_>) {
@@ -128,14 +189,17 @@ impl Reader {
         let d = (obs.target - obs.state.pos).norm();
         self.inputs.fill(obs, obs.target, d, &mut x);
         let s = obs.state;
-        self.features = [
-            x[0],
-            x[1],
+        let n = self.features.len();
+        match self.kind {
+            ObservationKind::Paper => self.features[..2].copy_from_slice(&x[..2]),
+            ObservationKind::Rays(k) => rays(obs, &mut self.features[..k]),
+        }
+        self.features[n - 4..].copy_from_slice(&[
             x[2],
             x[3],
             s.speed,
             wrap_angle(s.heading).to_degrees(),
-        ];
+        ]);
         self.target = obs.target;
         if let Some(e) = self.expert.as_mut() {
             self.expert_action = command_to_action(e.command(obs), s.heading, obs.params);
@@ -151,6 +215,7 @@ impl NavBatch {
         density: Density,
         seed: u64,
         n: usize,
+        observation: ObservationKind,
         reward: RewardWeights,
         expert: Option<PlannerKind>,
     ) -> Result<NavBatch, StudyError> {
@@ -187,6 +252,7 @@ impl NavBatch {
             n,
             reward,
             expert,
+            observation,
             slots: Vec::with_capacity(n),
             flight,
             uav: cfg.uav,
@@ -231,13 +297,14 @@ impl NavBatch {
             flight,
             env_index: index,
             reader: Reader {
+                kind: self.observation,
                 inputs: Inputs::new([
                     ("obstacle_distance", far),
                     ("obstacle_angle", 0.0),
                     ("target_distance", 0.0),
                     ("target_angle", 0.0),
                 ])?,
-                features: [0.0; 6],
+                features: vec![0.0; self.observation.len()],
                 target: Default::default(),
                 expert,
                 expert_action: [0.0; 2],
@@ -319,30 +386,34 @@ impl NavBatch {
 
     /// Values per observation.
     pub fn obs_len(&self) -> usize {
-        PAPER_OBSERVATION.len()
+        self.observation.len()
     }
 
     /// The observation space's bounds, per value: `(low, high)`.
     pub fn obs_bounds(&self) -> Vec<(f64, f64)> {
         let p = &self.uav;
         let w = self.planners.config().generator.world;
-        vec![
-            (0.0, 2.0 * p.r_s),
-            (-p.fov_half_deg, p.fov_half_deg),
+        let mut b = match self.observation {
+            ObservationKind::Paper => vec![(0.0, 2.0 * p.r_s), (-p.fov_half_deg, p.fov_half_deg)],
+            ObservationKind::Rays(k) => vec![(0.0, p.r_s); k],
+        };
+        b.extend([
             (0.0, w.width_m.hypot(w.height_m)),
             (-180.0, 180.0),
             (p.v_min, p.v_max),
             (-180.0, 180.0),
-        ]
+        ]);
+        b
     }
 
     /// Restarts every environment from the study's environment `j` (a new master seed when
     /// given) and writes the first observations.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), StudyError> {
-        if obs.len() != 6 * self.n {
+        let m = self.observation.len();
+        if obs.len() != m * self.n {
             return Err(StudyError::Options(format!(
                 "`obs` must hold {} values for {} environments, got {}",
-                6 * self.n,
+                m * self.n,
                 self.n,
                 obs.len()
             )));
@@ -358,7 +429,7 @@ impl NavBatch {
     }
 
     fn write_obs(&self, obs: &mut [f64]) {
-        for (o, s) in obs.chunks_mut(6).zip(&self.slots) {
+        for (o, s) in obs.chunks_mut(self.observation.len()).zip(&self.slots) {
             o.copy_from_slice(&s.reader.features);
         }
     }
@@ -381,10 +452,10 @@ impl NavBatch {
         reward: &mut [f64],
         ends: &mut [StepEnd],
     ) -> Result<(), StudyError> {
-        let n = self.n;
+        let (n, m) = (self.n, self.observation.len());
         for (name, len, want) in [
-            ("obs", obs.len(), 6 * n),
-            ("final_obs", final_obs.len(), 6 * n),
+            ("obs", obs.len(), m * n),
+            ("final_obs", final_obs.len(), m * n),
             ("reward", reward.len(), n),
             ("ends", ends.len(), n),
         ] {
@@ -414,7 +485,7 @@ impl NavBatch {
         // generated in the same (parallel) pass.
         let mut slots = std::mem::take(&mut self.slots);
         let this = &*self;
-        type Stepped = Result<(f64, StepEnd, Option<[f64; 6]>, Option<RunRow>), StudyError>;
+        type Stepped = Result<(f64, StepEnd, Option<Vec<f64>>, Option<RunRow>), StudyError>;
         let work = |(j, slot): (usize, &mut Slot)| -> Stepped {
             let st = *slot.flight.state();
             let before = (slot.reader.target - st.pos).norm();
@@ -449,10 +520,11 @@ impl NavBatch {
                     // state and the target's distance and bearing brought up to date.
                     let f = &mut slot.reader.features;
                     let v = slot.reader.target - now.pos;
-                    f[2] = v.norm();
-                    f[3] = wrap_angle(v.y.atan2(v.x) - now.heading).to_degrees();
-                    f[4] = now.speed;
-                    f[5] = wrap_angle(now.heading).to_degrees();
+                    let l = f.len();
+                    f[l - 4] = v.norm();
+                    f[l - 3] = wrap_angle(v.y.atan2(v.x) - now.heading).to_degrees();
+                    f[l - 2] = now.speed;
+                    f[l - 1] = wrap_angle(now.heading).to_degrees();
                     let terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
                     let end = StepEnd {
                         terminated,
@@ -460,7 +532,7 @@ impl NavBatch {
                         outcome: Some(outcome),
                         env_index: slot.env_index,
                     };
-                    let last = *f;
+                    let last = f.clone();
                     let next = this.episode(slot.env_index + this.n as u64)?;
                     let old = std::mem::replace(slot, next);
                     Ok((r, end, Some(last), this.row(old)))
@@ -479,10 +551,52 @@ impl NavBatch {
             reward[j] = r;
             ends[j] = e;
             if let Some(f) = last {
-                final_obs[6 * j..6 * j + 6].copy_from_slice(&f);
+                final_obs[m * j..m * (j + 1)].copy_from_slice(&f);
             }
         }
         self.write_obs(obs);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fuzzypilot_sim::{Scenario, Uncertainty};
+
+    #[test]
+    fn rays_measure_the_remembered_wall_ahead_and_nothing_beside() {
+        let s = Scenario::from_json(
+            r#"{"world": {"width_m": 1000, "height_m": 1000},
+            "obstacles": [{"vertices": [[130, 400], [140, 400], [140, 600], [130, 600]]}],
+            "start": {"x": 100, "y": 500, "heading_deg": 0}, "targets": [{"x": 900, "y": 500}]}"#,
+        )
+        .unwrap();
+        let w = World::build(&s);
+        let needs = SensorNeeds {
+            memory: true,
+            visible: false,
+        };
+        let cfg = FlightConfig::default();
+        let mut f = Flight::start(&s, &w, needs, true, &cfg, &Uncertainty::default(), 0).unwrap();
+        let obs = f.observe().unwrap();
+        let mut r = [0.0; 5];
+        rays(&obs, &mut r);
+        // Right (-90°), -45°, ahead, 45°, left: the wall's face is at x = 130, its first cells'
+        // centres at 130.5; at ±45° the ray meets it at 30.5 √2.
+        assert_eq!(r[0], 50.0);
+        assert_eq!(r[4], 50.0);
+        assert!((r[2] - 30.5).abs() < 0.5, "{r:?}");
+        assert!(
+            (r[1] - 30.5 * 2f64.sqrt()).abs() < 1.0 && (r[3] - r[1]).abs() < 1e-9,
+            "{r:?}"
+        );
+        assert_eq!(
+            ObservationKind::parse("rays:5").unwrap(),
+            ObservationKind::Rays(5)
+        );
+        assert!(
+            ObservationKind::parse("rays:0").is_err() && ObservationKind::parse("patch:3").is_err()
+        );
     }
 }

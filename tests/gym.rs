@@ -1,7 +1,7 @@
 //! The learning environments' batch (issue 27): the study's environments, the study's rules,
 //! an expert's actions that replay its flight, determinism, and bad actions named.
 
-use fuzzypilot::gym::{NavBatch, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd};
 use fuzzypilot::{PlannerKind, Planners, StudyConfig};
 use fuzzypilot_sim::{Density, Outcome, env_seed};
 
@@ -32,6 +32,7 @@ fn following_the_experts_actions_replays_the_planners_flight() {
         d,
         seed,
         1,
+        ObservationKind::Paper,
         RewardWeights::default(),
         Some(PlannerKind::Flc),
     )
@@ -83,6 +84,7 @@ fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
             Density::Simple,
             7,
             n,
+            ObservationKind::Paper,
             RewardWeights::default(),
             None,
         )
@@ -115,7 +117,16 @@ fn rollouts_are_the_same_whatever_the_thread_count() {
 #[test]
 fn bad_actions_and_settings_are_named() {
     let cfg = StudyConfig::default();
-    let mut b = NavBatch::new(&cfg, Density::Simple, 1, 2, RewardWeights::default(), None).unwrap();
+    let mut b = NavBatch::new(
+        &cfg,
+        Density::Simple,
+        1,
+        2,
+        ObservationKind::Paper,
+        RewardWeights::default(),
+        None,
+    )
+    .unwrap();
     let mut r = buffers(2);
     r.act[3] = f64::NAN;
     let e = b
@@ -135,7 +146,7 @@ fn bad_actions_and_settings_are_named() {
         progress: f64::INFINITY,
         ..RewardWeights::default()
     };
-    let e = NavBatch::new(&cfg, Density::Simple, 1, 2, w, None)
+    let e = NavBatch::new(&cfg, Density::Simple, 1, 2, ObservationKind::Paper, w, None)
         .err()
         .unwrap()
         .to_string();
@@ -145,6 +156,7 @@ fn bad_actions_and_settings_are_named() {
         Density::Simple,
         1,
         2,
+        ObservationKind::Paper,
         RewardWeights::default(),
         Some(PlannerKind::Optimal),
     )
@@ -161,6 +173,7 @@ fn observations_lie_in_their_bounds() {
         Density::Complex,
         3,
         8,
+        ObservationKind::Paper,
         RewardWeights::default(),
         None,
     )

@@ -4,12 +4,12 @@
 // stepped in turn. Never a panic: a non-finite action or a wrong shape is an error naming it,
 // and the batch steps on after an error; finite actions give observations within bounds.
 use fuzzypilot::StudyConfig;
-use fuzzypilot::gym::{NavBatch, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd};
 use fuzzypilot_sim::Density;
 
 /// A fresh batch per input, so that every finding replays (two environments generated).
 fn batch() -> NavBatch {
-    NavBatch::new(&StudyConfig::default(), Density::Simple, 3, 2, RewardWeights::default(), None)
+    NavBatch::new(&StudyConfig::default(), Density::Simple, 3, 2, ObservationKind::Paper, RewardWeights::default(), None)
         .unwrap()
 }
 

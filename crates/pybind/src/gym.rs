@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use fuzzypilot::PlannerKind;
-use fuzzypilot::gym::{NavBatch as Batch, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch as Batch, ObservationKind, RewardWeights, StepEnd};
 use fuzzypilot_sim::{Density, Outcome};
 use numpy::{
     IntoPyArray, PyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
@@ -72,11 +72,13 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
 #[pymethods]
 impl NavBatch {
     #[new]
-    #[pyo3(signature = (num_envs, seed=0, density="moderate", config=None, reward=None, expert=None))]
+    #[pyo3(signature = (num_envs, seed=0, density="moderate", observation="paper", config=None, reward=None, expert=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
         seed: u64,
         density: &str,
+        observation: &str,
         config: Option<PathBuf>,
         reward: Option<&Bound<'_, PyDict>>,
         expert: Option<&str>,
@@ -89,7 +91,8 @@ impl NavBatch {
                 .map(PlannerKind::parse)
                 .transpose()
                 .map_err(study_err)?;
-            let inner = Batch::new(&cfg, d, seed, num_envs, w, e).map_err(study_err)?;
+            let o = ObservationKind::parse(observation).map_err(study_err)?;
+            let inner = Batch::new(&cfg, d, seed, num_envs, o, w, e).map_err(study_err)?;
             Ok(NavBatch {
                 ends: vec![StepEnd::default(); num_envs],
                 inner,
@@ -101,6 +104,12 @@ impl NavBatch {
     #[getter]
     fn num_envs(&self) -> usize {
         self.inner.len()
+    }
+
+    /// Values per observation.
+    #[getter]
+    fn obs_len(&self) -> usize {
+        self.inner.obs_len()
     }
 
     /// The observation space's `(low, high)` per value.

@@ -14,16 +14,18 @@ import fuzzypilot as fp  # noqa: E402
 from fuzzypilot.gym import NavEnv, NavVectorEnv, expert  # noqa: E402
 
 
-def test_gymnasium_check_env_passes():
+@pytest.mark.parametrize("observation", ["paper", "rays:16"])
+def test_gymnasium_check_env_passes(observation):
     from gymnasium.utils.env_checker import check_env
 
-    check_env(NavEnv(seed=1, density="simple"), skip_render_check=True)
+    check_env(NavEnv(seed=1, density="simple", observation=observation), skip_render_check=True)
 
 
-def test_the_vector_contract_holds():
-    v = NavVectorEnv(4, seed=2, density="simple")
+@pytest.mark.parametrize("observation, width", [("paper", 6), ("rays:9", 13)])
+def test_the_vector_contract_holds(observation, width):
+    v = NavVectorEnv(4, seed=2, density="simple", observation=observation)
     assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
-    assert v.observation_space.shape == (4, 6) and v.action_space.shape == (4, 2)
+    assert v.observation_space.shape == (4, width) and v.action_space.shape == (4, 2)
     obs, info = v.reset(seed=2)
     assert obs.dtype == np.float64 and obs in v.observation_space
     rng = np.random.default_rng(0)
@@ -87,8 +89,10 @@ def test_bad_input_is_named():
         v.step(np.array([[np.inf, 0.0], [0.0, 0.0]]))
     with pytest.raises(ValueError, match=r"shape \(2, 2\)"):
         v.step(np.zeros((3, 2)))
-    with pytest.raises(ValueError, match="unknown observation 'lidar'"):
+    with pytest.raises(fp.ParameterError, match="unknown observation `lidar`"):
         NavVectorEnv(2, observation="lidar")
+    with pytest.raises(fp.ParameterError, match="unknown observation `rays:1`"):
+        NavVectorEnv(2, observation="rays:1")
     with pytest.raises(fp.ParameterError, match="unknown reward key `speed`"):
         NavVectorEnv(2, reward={"speed": 1.0})
     with pytest.raises(fp.ParameterError, match="not an expert"):

@@ -9,7 +9,9 @@ stuck rule. A step of all environments is one call into Rust, without the GIL.
 
 Observation ``"paper"``: the FLC's four inputs (nearest remembered obstacle in view:
 distance m and bearing deg; target distance m and bearing deg), the speed (m/s) and the
-heading (deg). Action: ``[heading change, speed]`` in [-1, 1], mapped to ±θ_max per step and
+heading (deg). ``"rays:K"``: ``K`` range rays over the sensor's field of view (right to left,
+each the distance to the first remembered obstacle cell it meets, ``r_s`` when none), then
+the target's distance and bearing, the speed and the heading. Action: ``[heading change, speed]`` in [-1, 1], mapped to ±θ_max per step and
 to [v_min, v_max]; finite values outside [-1, 1] are clipped, NaN and infinities refused.
 
 Autoreset: same step (``gymnasium.vector.AutoresetMode.SAME_STEP``). An environment whose
@@ -34,14 +36,8 @@ except ImportError as e:  # pragma: no cover - exercised without the extra
 
 from . import _core
 
-OBSERVATIONS = ("paper",)
 _OUTCOMES = tuple(_core.gym_outcomes())
 PathLike = Union[str, Path]
-
-
-def _check_observation(observation: str) -> None:
-    if observation not in OBSERVATIONS:
-        raise ValueError(f"unknown observation {observation!r} (known: {', '.join(OBSERVATIONS)})")
 
 
 class NavVectorEnv(gym.vector.VectorEnv):
@@ -56,8 +52,7 @@ class NavVectorEnv(gym.vector.VectorEnv):
     def __init__(self, num_envs: int, seed: int = 0, density: str = "moderate",
                  observation: str = "paper", config: Optional[PathLike] = None,
                  reward: Optional[Dict[str, float]] = None, expert: Optional[str] = None):
-        _check_observation(observation)
-        self._b = _core.NavBatch(int(num_envs), int(seed), density,
+        self._b = _core.NavBatch(int(num_envs), int(seed), density, observation,
                                  None if config is None else str(config), reward, expert)
         self.num_envs = int(num_envs)
         self._expert = expert
@@ -66,9 +61,9 @@ class NavVectorEnv(gym.vector.VectorEnv):
         self.single_action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        n = self.num_envs
-        self._obs = np.zeros((n, 6))
-        self._final = np.zeros((n, 6))
+        n, m = self.num_envs, self._b.obs_len
+        self._obs = np.zeros((n, m))
+        self._final = np.zeros((n, m))
         self._rew = np.zeros(n)
         self._term = np.zeros(n, dtype=bool)
         self._trunc = np.zeros(n, dtype=bool)
