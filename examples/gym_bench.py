@@ -38,6 +38,16 @@ def main():
     sync = gym.vector.SyncVectorEnv([lambda: NavEnv(density="simple") for _ in range(64)])
     r, e = rate(sync, 64, a.seconds, rng)
     print(f"| SyncVectorEnv(NavEnv) | 64 | {r:,.0f} | {e} |")
+    # Processes by spawn, not fork: forking after rayon's threads exist deadlocks.
+    make = [_make_env for _ in range(64)]
+    asyn = gym.vector.AsyncVectorEnv(make, context="spawn")
+    r, e = rate(asyn, 64, a.seconds, rng)
+    asyn.close()
+    print(f"| AsyncVectorEnv(NavEnv), spawn | 64 | {r:,.0f} | {e} |")
+
+
+def _make_env():
+    return NavEnv(density="simple")
 
 
 if __name__ == "__main__":

@@ -31,20 +31,28 @@ pub enum ObservationKind {
     /// distance to the first remembered obstacle cell it meets (a cell is met when the ray
     /// passes within its half-diagonal), `r_s` when none.
     Rays(usize),
+    /// `"patch:R"`: the `(2R + 1)²` cells of the memory map around the vehicle's cell, map
+    /// axes, row by row from the lowest y and x: 1 for a remembered obstacle (or off the map),
+    /// else 0.
+    Patch(usize),
 }
 
 impl ObservationKind {
-    /// Parses `paper` or `rays:K` (2 <= K <= 360).
+    /// Parses `paper`, `rays:K` (2 <= K <= 360) or `patch:R` (1 <= R <= 32).
     pub fn parse(s: &str) -> Result<ObservationKind, StudyError> {
         let bad = || {
             StudyError::Options(format!(
-                "unknown observation `{s}` (known: paper, rays:K with 2 <= K <= 360)"
+                "unknown observation `{s}` (known: paper, rays:K with 2 <= K <= 360, patch:R with 1 <= R <= 32)"
             ))
         };
         match s.split_once(':') {
             None if s == "paper" => Ok(ObservationKind::Paper),
             Some(("rays", k)) => match k.parse::<usize>() {
                 Ok(k) if (2..=360).contains(&k) => Ok(ObservationKind::Rays(k)),
+                _ => Err(bad()),
+            },
+            Some(("patch", r)) => match r.parse::<usize>() {
+                Ok(r) if (1..=32).contains(&r) => Ok(ObservationKind::Patch(r)),
                 _ => Err(bad()),
             },
             _ => Err(bad()),
@@ -56,6 +64,7 @@ impl ObservationKind {
         match self {
             ObservationKind::Paper => 6,
             ObservationKind::Rays(k) => k + 4,
+            ObservationKind::Patch(r) => (2 * r + 1) * (2 * r + 1) + 4,
         }
     }
 
@@ -182,6 +191,29 @@ fn rays(obs: &Observation<'_>, out: &mut [f64]) {
         });
 }
 
+/// The cells of a `"patch:R"` observation (see [`ObservationKind::Patch`]).
+fn patch(obs: &Observation<'_>, r: usize, out: &mut [f64]) {
+    let cell = obs.bounds.cell_m;
+    let (ci, cj) = (
+        (obs.state.pos.x / cell).floor() as i64,
+        (obs.state.pos.y / cell).floor() as i64,
+    );
+    let (w, h) = obs.bounds.cells();
+    let r = r as i64;
+    let mut k = 0;
+    for j in cj - r..=cj + r {
+        for i in ci - r..=ci + r {
+            let off = i < 0 || j < 0 || i >= w as i64 || j >= h as i64;
+            out[k] = if off || obs.memory.is_obstacle(i, j) {
+                1.0
+            } else {
+                0.0
+            };
+            k += 1;
+        }
+    }
+}
+
 impl Reader {
     /// Reads an observation into the features (and the expert's action).
     fn read(&mut self, obs: &Observation<'_>) {
@@ -193,6 +225,7 @@ impl Reader {
         match self.kind {
             ObservationKind::Paper => self.features[..2].copy_from_slice(&x[..2]),
             ObservationKind::Rays(k) => rays(obs, &mut self.features[..k]),
+            ObservationKind::Patch(r) => patch(obs, r, &mut self.features[..n - 4]),
         }
         self.features[n - 4..].copy_from_slice(&[
             x[2],
@@ -396,6 +429,7 @@ impl NavBatch {
         let mut b = match self.observation {
             ObservationKind::Paper => vec![(0.0, 2.0 * p.r_s), (-p.fov_half_deg, p.fov_half_deg)],
             ObservationKind::Rays(k) => vec![(0.0, p.r_s); k],
+            ObservationKind::Patch(r) => vec![(0.0, 1.0); (2 * r + 1) * (2 * r + 1)],
         };
         b.extend([
             (0.0, w.width_m.hypot(w.height_m)),
@@ -596,7 +630,17 @@ mod tests {
             ObservationKind::Rays(5)
         );
         assert!(
-            ObservationKind::parse("rays:0").is_err() && ObservationKind::parse("patch:3").is_err()
+            ObservationKind::parse("rays:0").is_err()
+                && ObservationKind::parse("patch:33").is_err()
         );
+        // The patch of radius 40 cells around (100, 500) holds the wall's first column at
+        // x = 130 (30 cells east) on the vehicle's row, and nothing west of the vehicle.
+        let mut p = vec![0.0; 81 * 81];
+        patch(&obs, 40, &mut p);
+        let at = |di: i64, dj: i64| p[((dj + 40) * 81 + di + 40) as usize];
+        assert_eq!(at(30, 0), 1.0);
+        assert_eq!(at(29, 0), 0.0);
+        assert!((-40..0).all(|di| at(di, 0) == 0.0));
+        assert_eq!(ObservationKind::parse("patch:2").unwrap().len(), 25 + 4);
     }
 }

@@ -14,14 +14,14 @@ import fuzzypilot as fp  # noqa: E402
 from fuzzypilot.gym import NavEnv, NavVectorEnv, expert  # noqa: E402
 
 
-@pytest.mark.parametrize("observation", ["paper", "rays:16"])
+@pytest.mark.parametrize("observation", ["paper", "rays:16", "patch:4"])
 def test_gymnasium_check_env_passes(observation):
     from gymnasium.utils.env_checker import check_env
 
     check_env(NavEnv(seed=1, density="simple", observation=observation), skip_render_check=True)
 
 
-@pytest.mark.parametrize("observation, width", [("paper", 6), ("rays:9", 13)])
+@pytest.mark.parametrize("observation, width", [("paper", 6), ("rays:9", 13), ("patch:3", 53)])
 def test_the_vector_contract_holds(observation, width):
     v = NavVectorEnv(4, seed=2, density="simple", observation=observation)
     assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
