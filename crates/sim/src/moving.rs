@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::SimError;
 use crate::grid::cell_center;
 use crate::math::{Point, Vec2};
-use crate::scenario::{WorldSpec, point_in_polygon, segments_touch, validate_polygon};
+use crate::scenario::{WorldSpec, finite, point_in_polygon, segments_touch, validate_polygon};
 use crate::uncertainty::normal;
 
 /// A moving obstacle of scenario JSON (SPEC section 6.2): a circle of radius `circle_m`
@@ -112,10 +112,7 @@ fn err(path: String, what: impl std::fmt::Display) -> SimError {
 }
 
 fn finite_at(path: &str, v: &[f64]) -> Result<(), SimError> {
-    match v.iter().find(|x| !x.is_finite()) {
-        Some(x) => Err(err(path.into(), format!("must be finite, got {x}"))),
-        None => Ok(()),
-    }
+    v.iter().try_for_each(|&x| finite(path, x))
 }
 
 fn speed_at(path: &str, v: f64) -> Result<(), SimError> {
@@ -128,16 +125,10 @@ fn speed_at(path: &str, v: f64) -> Result<(), SimError> {
 
 fn on_map(path: &str, p: [f64; 2], w: &WorldSpec) -> Result<(), SimError> {
     finite_at(path, &p)?;
-    if p[0] < 0.0 || p[1] < 0.0 || p[0] >= w.width_m || p[1] >= w.height_m {
-        return Err(err(
-            path.into(),
-            format!(
-                "({}, {}) is off the map [0, {}) x [0, {})",
-                p[0], p[1], w.width_m, w.height_m
-            ),
-        ));
+    match w.off_map(p[0], p[1]) {
+        Some(off) => Err(err(path.into(), off)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 impl MovingObstacle {

@@ -72,6 +72,16 @@ impl WorldSpec {
         Ok(())
     }
 
+    /// Says how `(x, y)` lies off the map, or None when it is on it (`[0, w) x [0, h)`).
+    pub(crate) fn off_map(&self, x: f64, y: f64) -> Option<String> {
+        (x < 0.0 || y < 0.0 || x >= self.width_m || y >= self.height_m).then(|| {
+            format!(
+                "({x}, {y}) is off the map [0, {}) x [0, {})",
+                self.width_m, self.height_m
+            )
+        })
+    }
+
     /// Refuses a vertex that lies farther outside the map than the map's own size: the part
     /// of a polygon outside the map is clipped by the border, but coordinates like 1e308 are
     /// a mistake, not geometry.
@@ -218,7 +228,7 @@ pub(crate) fn num(v: f64) -> String {
     }
 }
 
-fn finite(name: &str, v: f64) -> Result<(), SimError> {
+pub(crate) fn finite(name: &str, v: f64) -> Result<(), SimError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -434,11 +444,8 @@ impl Scenario {
     }
 
     fn check_point(&self, name: &str, x: f64, y: f64) -> Result<(), SimError> {
-        if x < 0.0 || y < 0.0 || x >= self.world.width_m || y >= self.world.height_m {
-            return Err(SimError::Scenario(format!(
-                "{name} ({x}, {y}) is off the map [0, {}) x [0, {})",
-                self.world.width_m, self.world.height_m
-            )));
+        if let Some(off) = self.world.off_map(x, y) {
+            return Err(SimError::Scenario(format!("{name} {off}")));
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             if point_in_polygon([x, y], &o.vertices) {

@@ -270,10 +270,9 @@ impl Sensing {
                 world.spec.cell_m,
                 &mut reported,
             ),
-            None => {
-                reported.clear();
-                reported.extend_from_slice(seen);
-            }
+            // Exact reports are what was seen: hand the list over (the scan clears its
+            // buffer before it refills it).
+            None => std::mem::swap(&mut reported, seen),
         }
         if self.needs.memory {
             let t = steps as f64 * self.dt;
