@@ -7,14 +7,13 @@ use crate::dynamics::{Command, State};
 use crate::error::SimError;
 use crate::failure::FailureMode;
 use crate::grid::World;
-use crate::logodds::MemoryConfig;
 use crate::moving::Track;
 use crate::params::require_positive;
 use crate::planner::Planner;
 use crate::scenario::Scenario;
 use crate::sensor::MemoryMap;
 use crate::stepper::Flight;
-use crate::uncertainty::{NoiseState, Uncertainty};
+use crate::uncertainty::Uncertainty;
 
 /// How a flight ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -220,14 +219,7 @@ pub fn fly_with_memory(
     planner: &mut dyn Planner,
     cfg: &FlightConfig,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
-    fly_inner(
-        scenario,
-        world,
-        planner,
-        cfg,
-        None,
-        &MemoryConfig::default(),
-    )
+    fly_uncertain(scenario, world, planner, cfg, &Uncertainty::default(), 0)
 }
 
 /// Like [`fly_with_memory`] under the uncertainty models of `u` (docs/robustness.md), drawn
@@ -250,25 +242,9 @@ pub fn fly_uncertain(
     u: &Uncertainty,
     seed: u64,
 ) -> Result<(FlightResult, MemoryMap), SimError> {
-    u.validate()?;
-    if !u.any() {
-        return fly_inner(scenario, world, planner, cfg, None, &u.memory);
-    }
-    let noise = NoiseState::new(*u, seed, scenario.uav.dt);
-    fly_inner(scenario, world, planner, cfg, Some(noise), &u.memory)
-}
-
-fn fly_inner(
-    scenario: &Scenario,
-    world: &World,
-    planner: &mut dyn Planner,
-    cfg: &FlightConfig,
-    noise: Option<NoiseState>,
-    memory: &MemoryConfig,
-) -> Result<(FlightResult, MemoryMap), SimError> {
     let needs = planner.needs();
     let judged = planner.judged_for_collisions();
-    let mut f = Flight::new(scenario, world, needs, judged, cfg, noise, memory)?;
+    let mut f = Flight::start(scenario, world, needs, judged, cfg, u, seed)?;
     while let Some(obs) = f.observe() {
         let cmd = planner.command(&obs);
         f.act(cmd);
