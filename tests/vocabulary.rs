@@ -24,7 +24,7 @@ fn scene(rects: &[[f64; 4]]) -> (Scenario, World) {
     (s, w)
 }
 
-const NAMES: [&str; 13] = [
+const NAMES: [&str; 14] = [
     "obstacle_distance",
     "obstacle_angle",
     "left_distance",
@@ -33,6 +33,7 @@ const NAMES: [&str; 13] = [
     "right_angle",
     "free_ahead",
     "widest_gap_angle",
+    "goal_gap_angle",
     "time_to_collision",
     "closing_speed",
     "goal_distance",
@@ -133,6 +134,8 @@ fn a_wall_to_the_left_only() {
     // The wall fills bearings from atan(20.5 / 29.5) = 34.8 degrees up: the widest free run
     // is the sectors from -90 to 30 degrees, whose middle is -30.
     assert!((value(&x, "widest_gap_angle") + 30.0).abs() < 1e-9);
+    // The target dead ahead lies in that gap, more than 10 degrees inside its edge: itself.
+    assert_eq!(value(&x, "goal_gap_angle"), 0.0);
     assert_eq!(value(&x, "goal_distance"), 90.0);
     assert_eq!(value(&x, "goal_angle"), 0.0);
     assert_eq!(value(&x, "closing_speed"), 0.0, "no earlier step");
@@ -150,6 +153,13 @@ fn a_wall_ahead_gives_the_free_distance_and_the_time_to_reach_it() {
     // sectors are the two outer runs, equally wide; the tie goes to the one found first.
     let gap = value(&x, "widest_gap_angle");
     assert!((60.0..=80.0).contains(&gap.abs()), "{gap}");
+    // The target behind the wall: the nearest open bearing is a gap's inner edge (55 degrees,
+    // the sector boundary past 52.3) moved 10 degrees inside; the tie goes to the right gap.
+    assert!(
+        (value(&x, "goal_gap_angle") + 65.0).abs() < 1e-9,
+        "{}",
+        value(&x, "goal_gap_angle")
+    );
     // Flying at it, a static wall closes at no speed of its own.
     let y = p.at(100.5, 0.05);
     let closing = value(&y, "closing_speed");

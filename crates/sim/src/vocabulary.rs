@@ -42,6 +42,14 @@ pub enum Input {
     /// lies in it. Ties go to the sector nearest the heading; with no free sector, the sector
     /// whose nearest cell is farthest.
     WidestGapAngle,
+    /// Bearing of the open direction nearest the target's (deg), after VFH+'s choice of a
+    /// candidate direction: runs of free sectors (as for [`Input::WidestGapAngle`]) at least
+    /// [`GAP_MIN_SECTORS`] wide are gaps; in a gap that holds the target's bearing, that
+    /// bearing (kept [`GAP_MARGIN_SECTORS`] inside the gap's edges); otherwise the gap edge
+    /// nearest the target's bearing, moved that margin inside. The target is the one
+    /// `target_angle` reads (the route's waypoint with the route extension on). With no gap,
+    /// the widest gap's bearing.
+    GoalGapAngle,
     /// Time to collision along the heading (s): the free distance ahead over the speed.
     TimeToCollision,
     /// The nearest obstacle's own speed towards the vehicle (m/s), estimated from the
@@ -66,9 +74,20 @@ pub const CLOSING_JUMP_M: f64 = 1.5;
 /// Width of the sectors of [`Input::WidestGapAngle`] (deg).
 pub const SECTOR_DEG: f64 = 5.0;
 
+/// The fewest free sectors that make a gap of [`Input::GoalGapAngle`] (15°).
+pub const GAP_MIN_SECTORS: usize = 3;
+
+/// How far inside a gap's edge [`Input::GoalGapAngle`] keeps at least (sectors; 10°).
+pub const GAP_MARGIN_SECTORS: f64 = 2.0;
+
+/// The clearance (m) by which [`Input::GoalGapAngle`] passes the cell beside a gap's edge: the
+/// margin is at least `asin(GAP_CLEARANCE_M / d)` for that cell at distance `d` (VFH+'s
+/// enlargement of obstacles by the vehicle's radius and a safety distance).
+pub const GAP_CLEARANCE_M: f64 = 10.0;
+
 impl Input {
     /// Every input, in the documented order.
-    pub const ALL: [Input; 14] = [
+    pub const ALL: [Input; 15] = [
         Input::ObstacleDistance,
         Input::ObstacleAngle,
         Input::TargetDistance,
@@ -79,6 +98,7 @@ impl Input {
         Input::RightAngle,
         Input::FreeAhead,
         Input::WidestGapAngle,
+        Input::GoalGapAngle,
         Input::TimeToCollision,
         Input::ClosingSpeed,
         Input::GoalDistance,
@@ -98,6 +118,7 @@ impl Input {
             Input::RightAngle => "right_angle",
             Input::FreeAhead => "free_ahead",
             Input::WidestGapAngle => "widest_gap_angle",
+            Input::GoalGapAngle => "goal_gap_angle",
             Input::TimeToCollision => "time_to_collision",
             Input::ClosingSpeed => "closing_speed",
             Input::GoalDistance => "goal_distance",
@@ -135,6 +156,7 @@ impl Input {
                 | Input::RightAngle
                 | Input::FreeAhead
                 | Input::WidestGapAngle
+                | Input::GoalGapAngle
                 | Input::TimeToCollision
         )
     }
@@ -147,6 +169,7 @@ struct ViewScan {
     right: Option<(f64, f64)>,
     free_ahead: f64,
     widest_gap: f64,
+    goal_gap: f64,
 }
 
 /// The inputs a controller reads, in its variables' order, with what "very far" is for each.
@@ -199,7 +222,8 @@ impl Inputs {
             let v = p - s.pos;
             wrap_angle(v.y.atan2(v.x) - s.heading).to_degrees()
         };
-        let scan = self.scan.then(|| self.view_scan(obs));
+        let goal_bearing = bearing_deg(goal).to_radians();
+        let scan = self.scan.then(|| self.view_scan(obs, goal_bearing));
         let closing = if self.closing_read {
             self.closing_speed(obs)
         } else {
@@ -223,6 +247,7 @@ impl Inputs {
                         Input::RightAngle => v.right.map_or(0.0, |r| r.1.to_degrees()),
                         Input::FreeAhead => v.free_ahead,
                         Input::WidestGapAngle => v.widest_gap.to_degrees(),
+                        Input::GoalGapAngle => v.goal_gap.to_degrees(),
                         _ => v.free_ahead / s.speed.max(1e-9),
                     }
                 }
@@ -257,8 +282,8 @@ impl Inputs {
     }
 
     /// One pass over the memory in view: the nearest cell of each half, the free distance
-    /// ahead, the widest free sector.
-    fn view_scan(&mut self, obs: &Observation<'_>) -> ViewScan {
+    /// ahead, the widest free sector and the open bearing nearest `goal_bearing` (rad).
+    fn view_scan(&mut self, obs: &Observation<'_>, goal_bearing: f64) -> ViewScan {
         let s = obs.state;
         let p = obs.params;
         let fov = p.fov_half_deg.to_radians();
@@ -274,6 +299,7 @@ impl Inputs {
             right: None,
             free_ahead: p.r_s,
             widest_gap: 0.0,
+            goal_gap: 0.0,
         };
         let sectors = &mut self.sectors;
         let nearer = |best: Option<(f64, f64)>, d: f64| best.is_none_or(|(bd, _)| d < bd);
@@ -293,8 +319,59 @@ impl Inputs {
                 sectors[k] = sectors[k].min(d);
             });
         out.widest_gap = widest_gap(&self.sectors, fov, width);
+        out.goal_gap = goal_gap(&self.sectors, fov, width, goal_bearing).unwrap_or(out.widest_gap);
         out
     }
+}
+
+/// The bearing (radians) of [`Input::GoalGapAngle`] over the sectors' nearest cells, `None`
+/// when no gap is [`GAP_MIN_SECTORS`] wide and wide enough for its margins.
+fn goal_gap(sectors: &[f64], fov: f64, width: f64, goal: f64) -> Option<f64> {
+    // The margin from an edge whose blocked neighbour's nearest cell is `d` away: at least
+    // GAP_MARGIN_SECTORS, and the angle that passes it GAP_CLEARANCE_M aside.
+    let margin = |d: Option<&f64>| {
+        let clear = d.map_or(0.0, |&d| (GAP_CLEARANCE_M / d).min(1.0).asin());
+        (GAP_MARGIN_SECTORS * width).max(clear)
+    };
+    let mut best: Option<f64> = None;
+    let mut k = 0;
+    while k < sectors.len() {
+        if sectors[k].is_finite() {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k < sectors.len() && sectors[k].is_infinite() {
+            k += 1;
+        }
+        if k - start < GAP_MIN_SECTORS {
+            continue;
+        }
+        // The gap's edges, moved their margins inside; the view's own edges need none.
+        let lo = -fov + start as f64 * width;
+        let hi = -fov + k as f64 * width;
+        let lo = lo
+            + if start == 0 {
+                0.0
+            } else {
+                margin(sectors.get(start - 1))
+            };
+        let hi = hi
+            - if k == sectors.len() {
+                0.0
+            } else {
+                margin(sectors.get(k))
+            };
+        if lo > hi {
+            continue;
+        }
+        let b = goal.clamp(lo, hi);
+        // Ties (to rounding) go to the gap found first, the rightmost.
+        if best.is_none_or(|bb| (b - goal).abs() < (bb - goal).abs() - 1e-9) {
+            best = Some(b);
+        }
+    }
+    best
 }
 
 /// The bearing (radians) of the middle of the widest run of free sectors (ties: the run whose
@@ -347,5 +424,34 @@ mod tests {
         let mut s = vec![10.0; 36];
         s[5] = 40.0;
         assert!((widest_gap(&s, fov, w).to_degrees() - (-90.0 + 27.5)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_goal_gap_is_the_open_bearing_nearest_the_target() {
+        let (fov, w) = (90f64.to_radians(), 5f64.to_radians());
+        let deg = |x: f64| x.to_radians();
+        // Free sectors 0..6 (-90..-60 deg) and 20..22 (10..20 deg, two: too narrow), and
+        // 26..36 (40..90 deg).
+        let mut s = vec![10.0; 36];
+        for k in (0..6).chain(20..22).chain(26..36) {
+            s[k] = f64::INFINITY;
+        }
+        let g = |goal: f64| goal_gap(&s, fov, w, deg(goal)).unwrap().to_degrees();
+        // A target inside a gap: its own bearing.
+        assert!((g(60.0) - 60.0).abs() < 1e-9);
+        // Beside a gap: its nearest edge, 10 deg inside (40 + 10); the narrow gap is no gap.
+        assert!((g(15.0) - 50.0).abs() < 1e-9, "{}", g(15.0));
+        // Nearer the other gap: -60 - ... its edge at -60, 10 deg inside.
+        assert!((g(-40.0) + 70.0).abs() < 1e-9, "{}", g(-40.0));
+        // Behind the view's edge: clamped inside the gap that reaches the edge.
+        assert!((g(170.0) - 80.0).abs() < 1e-9);
+        // A gap of three sectors is narrower than two margins: its middle.
+        let mut s3 = vec![10.0; 36];
+        for k in 10..13 {
+            s3[k] = f64::INFINITY;
+        }
+        let m = goal_gap(&s3, fov, w, deg(80.0)).unwrap().to_degrees();
+        assert!((m - (-90.0 + 57.5)).abs() < 1e-9, "{m}");
+        assert!(goal_gap(&vec![10.0; 36], fov, w, 0.0).is_none());
     }
 }
