@@ -154,12 +154,11 @@ fn a_wall_ahead_gives_the_free_distance_and_the_time_to_reach_it() {
     let gap = value(&x, "widest_gap_angle");
     assert!((60.0..=80.0).contains(&gap.abs()), "{gap}");
     // The target behind the wall: the nearest open bearing is a gap's inner edge (55 degrees,
-    // the sector boundary past 52.3) moved 10 degrees inside; the tie goes to the right gap.
-    assert!(
-        (value(&x, "goal_gap_angle") + 65.0).abs() < 1e-9,
-        "{}",
-        value(&x, "goal_gap_angle")
-    );
+    // the sector boundary past 52.3) moved inside by the angle that clears the blocked
+    // sector's nearest cell, (130.5, 63.5), by 10 m; the tie goes to the right gap.
+    let edge = -55.0 - (10.0 / 30.5f64.hypot(36.5)).asin().to_degrees();
+    let gap = value(&x, "goal_gap_angle");
+    assert!((gap - edge).abs() < 1e-9, "{gap} against {edge}");
     // Flying at it, a static wall closes at no speed of its own.
     let y = p.at(100.5, 0.05);
     let closing = value(&y, "closing_speed");

@@ -431,8 +431,9 @@ mod tests {
         let (fov, w) = (90f64.to_radians(), 5f64.to_radians());
         let deg = |x: f64| x.to_radians();
         // Free sectors 0..6 (-90..-60 deg) and 20..22 (10..20 deg, two: too narrow), and
-        // 26..36 (40..90 deg).
-        let mut s = vec![10.0; 36];
+        // 26..36 (40..90 deg); the blocked sectors' nearest cells 100 m away, where 10 m of
+        // clearance needs 5.7 deg, less than the 10 deg margin.
+        let mut s = vec![100.0; 36];
         for k in (0..6).chain(20..22).chain(26..36) {
             s[k] = f64::INFINITY;
         }
@@ -443,15 +444,20 @@ mod tests {
         assert!((g(15.0) - 50.0).abs() < 1e-9, "{}", g(15.0));
         // Nearer the other gap: -60 - ... its edge at -60, 10 deg inside.
         assert!((g(-40.0) + 70.0).abs() < 1e-9, "{}", g(-40.0));
-        // Behind the view's edge: clamped inside the gap that reaches the edge.
-        assert!((g(170.0) - 80.0).abs() < 1e-9);
-        // A gap of three sectors is narrower than two margins: its middle.
-        let mut s3 = vec![10.0; 36];
-        for k in 10..13 {
-            s3[k] = f64::INFINITY;
+        // Behind the view's edge: the gap that reaches it, whose view-side edge needs no
+        // margin (nothing is known beyond it to clear).
+        assert!((g(170.0) - 90.0).abs() < 1e-9);
+        // A near cell beside an edge widens its margin: at 20 m, asin(10 / 20) = 30 deg.
+        s[25] = 20.0;
+        let near = goal_gap(&s, fov, w, deg(15.0)).unwrap().to_degrees();
+        assert!((near - 70.0).abs() < 1e-9, "{near}");
+        // A gap of four sectors (20 deg) is narrower than its two margins: no gap, and with
+        // none the caller takes the widest gap.
+        let mut s4 = vec![100.0; 36];
+        for k in 10..14 {
+            s4[k] = f64::INFINITY;
         }
-        let m = goal_gap(&s3, fov, w, deg(80.0)).unwrap().to_degrees();
-        assert!((m - (-90.0 + 57.5)).abs() < 1e-9, "{m}");
-        assert!(goal_gap(&vec![10.0; 36], fov, w, 0.0).is_none());
+        assert!(goal_gap(&s4, fov, w, deg(80.0)).is_none());
+        assert!(goal_gap(&vec![100.0; 36], fov, w, 0.0).is_none());
     }
 }
