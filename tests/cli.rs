@@ -342,6 +342,9 @@ fn every_shipped_preset_runs_through_montecarlo_config() {
     for preset in [
         "tuned_flc.toml",
         "best_flc.toml",
+        "tuned_route.toml",
+        "vocab_route.toml",
+        "gap_route.toml",
         "tuned_apf.toml",
         "flc_tiebreak.toml",
         "flc_route.toml",
