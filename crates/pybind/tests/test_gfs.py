@@ -81,6 +81,14 @@ def test_a_resumed_search_draws_what_an_uninterrupted_one_does(tmp_path):
     a = (tmp_path / "a" / "trials.csv").read_text()
     assert a == (tmp_path / "b" / "trials.csv").read_text()
     assert len(a.splitlines()) == 6
+    # The first generation is the seeded one (the start and its mutant), so the next one is
+    # bred from it, not drawn at random.
+    import optuna
+
+    st = optuna.load_study(study_name="fuzzypilot-gfs",
+                           storage=f"sqlite:///{tmp_path / 'b' / 'study.db'}")
+    gens = [t.system_attrs.get(gfs.GENERATION_KEY) for t in st.trials]
+    assert gens == [0, 0, 1, 1, 2]
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -48,6 +48,8 @@ import fuzzypilot as fp
 from .tune import HELD_OUT_SEEDS, TuneError, _apply, _describe, _write_config, score
 
 OFF = "-"
+#: Where optuna's NSGA-II keeps a trial's generation (its system attribute).
+GENERATION_KEY = "NSGAIISampler:generation"
 _THEN = re.compile(r"^(?P<head>.*\bthen\b)(?P<tail>.*?)(?P<weight>\s+with\s+\S+)?$")
 _PROP = re.compile(r"^\s*(?P<var>\w+)\s+is\s+(?P<term>\w+)\s*$")
 
@@ -229,6 +231,10 @@ def learn(*, controller: str, config: Optional[str] = None, slots: int = 8,
     work = Path(tempfile.mkdtemp(prefix="fuzzypilot-gfs-"))
 
     def objective(trial):
+        if "fixed_params" in trial.storage.get_trial_system_attrs(trial._trial_id):
+            # An enqueued member of the first generation: NSGA-II counts only trials that carry
+            # its generation, and would otherwise breed its first parents at random.
+            trial.storage.set_trial_system_attr(trial._trial_id, GENERATION_KEY, 0)
         params = {n: trial.suggest_categorical(n, c) for n, c in genome.choices.items()}
         params.update({n: trial.suggest_float(n, *b) for n, b in genome.bounds.items()})
         fll = work / f"trial{trial.number}.fll"
