@@ -8,7 +8,7 @@ the peers (apf, dwa, vfh, tangentbug, with the optimal reference) and every FLC 
 ABLATION on the same environments, then the false-detection check (1e-4, log-odds memory
 against the paper's) on the first NOISE_RUNS environments per density. Writes OUT/runs.csv
 (every row, the preset's name as its planner), OUT/ablation.md, OUT/paired.md and
-OUT/ablation.png; runs from any working directory.
+OUT/ablation.png and OUT/flight.png; runs from any working directory.
 """
 
 import argparse
@@ -70,6 +70,30 @@ def rates(df):
     return t
 
 
+def flight_figure(df, out: Path) -> None:
+    """OUT/flight.png: the first environment (simple first) where the paper's FLC collided
+    and best_flc reached, both flights drawn."""
+    f = df[df["planner"] == "flc"].set_index(["density", "env_index"])
+    b = df[df["planner"] == "best_flc"].set_index(["density", "env_index"])
+    for d in ("simple", "moderate", "complex"):
+        for i in sorted(f.loc[d].index):
+            if f.loc[(d, i), "outcome"] == "collision" and b.loc[(d, i), "outcome"] == "reached":
+                sc = fp.generate(d, int(f.loc[(d, i), "env_seed"]))
+                flights = [fp.simulate(sc, "flc"),
+                           fp.simulate(sc, "flc", config=str(EXAMPLES / "best_flc.toml"))]
+                fig = fp.plot.trajectory(sc, flights)
+                ax = fig.axes[0]
+                lines = ax.get_lines()
+                lines[0].set_label(f"paper FLC ({flights[0].outcome})")
+                lines[1].set_color("tab:green")
+                lines[1].set_label(f"best_flc ({flights[1].outcome})")
+                ax.legend(loc="best", fontsize=8)
+                ax.set_title(f"{d} environment {i}: the paper's FLC ({flights[0].outcome}) and "
+                             f"best_flc ({flights[1].outcome})", fontsize=9)
+                fig.savefig(out / "flight.png", dpi=80)
+                return
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=300)
@@ -123,6 +147,7 @@ def main():
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "ablation.png", dpi=110)
+    flight_figure(flown, out)
 
 
 if __name__ == "__main__":
