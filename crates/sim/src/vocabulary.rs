@@ -454,9 +454,7 @@ mod tests {
         // A gap of four sectors (20 deg) is narrower than its two margins: no gap, and with
         // none the caller takes the widest gap.
         let mut s4 = vec![100.0; 36];
-        for k in 10..14 {
-            s4[k] = f64::INFINITY;
-        }
+        s4[10..14].fill(f64::INFINITY);
         assert!(goal_gap(&s4, fov, w, deg(80.0)).is_none());
         assert!(goal_gap(&vec![100.0; 36], fov, w, 0.0).is_none());
     }
