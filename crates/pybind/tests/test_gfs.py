@@ -106,11 +106,12 @@ def test_bad_search_input_is_named(tmp_path, kwargs, message):
         gfs.learn(**args)
 
 
-def test_a_controller_without_the_fl_outputs_and_the_command_line_errors(tmp_path):
+def test_a_controller_without_the_flcs_outputs_and_the_command_line_errors(tmp_path):
     f = tmp_path / "one.fll"
     f.write_text("Engine: one\nInputVariable: x\n  range: 0 1\n  term: a Triangle 0 0.5 1\n"
-                 "OutputVariable: y\n  range: 0 1\n  term: b Triangle 0 0.5 1\n"
-                 "RuleBlock: r\n  rule: if x is a then y is b\n")
+                 "OutputVariable: y\n  range: 0 1\n  aggregation: Maximum\n  defuzzifier: Centroid 100\n"
+                 "  term: b Triangle 0 0.5 1\n"
+                 "RuleBlock: r\n  implication: Minimum\n  rule: if x is a then y is b\n")
     with pytest.raises(tune.TuneError, match="no output `heading_change`"):
         gfs.learn(controller=str(f), trials=1, runs=1, seed=1001, out=str(tmp_path / "x"),
                   progress=False)
