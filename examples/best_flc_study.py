@@ -32,6 +32,7 @@ ABLATION = [
     ("vocab_route", "flc_vocab.fll", True, ""),
     ("gap", "flc_gap.fll", False, ""),
     ("gap_route", "flc_gap.fll", True, ""),
+    ("learned_route", "flc_gap_learned.fll", True, ""),
     ("best_flc", None, None, ""),  # examples/best_flc.toml itself
 ]
 NOISE_RUNS = 100
