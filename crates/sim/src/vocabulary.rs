@@ -334,16 +334,7 @@ fn goal_gap(sectors: &[f64], fov: f64, width: f64, goal: f64) -> Option<f64> {
         (GAP_MARGIN_SECTORS * width).max(clear)
     };
     let mut best: Option<f64> = None;
-    let mut k = 0;
-    while k < sectors.len() {
-        if sectors[k].is_finite() {
-            k += 1;
-            continue;
-        }
-        let start = k;
-        while k < sectors.len() && sectors[k].is_infinite() {
-            k += 1;
-        }
+    for (start, k) in free_runs(sectors) {
         if k - start < GAP_MIN_SECTORS {
             continue;
         }
@@ -374,22 +365,28 @@ fn goal_gap(sectors: &[f64], fov: f64, width: f64, goal: f64) -> Option<f64> {
     best
 }
 
+/// The runs of free (infinite) sectors, as half-open index ranges, from the right.
+fn free_runs(sectors: &[f64]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut k = 0;
+    std::iter::from_fn(move || {
+        while k < sectors.len() && sectors[k].is_finite() {
+            k += 1;
+        }
+        let start = k;
+        while k < sectors.len() && sectors[k].is_infinite() {
+            k += 1;
+        }
+        (k > start).then_some((start, k))
+    })
+}
+
 /// The bearing (radians) of the middle of the widest run of free sectors (ties: the run whose
 /// middle is nearest the heading); with none free, of the sector whose nearest cell is
 /// farthest.
 fn widest_gap(sectors: &[f64], fov: f64, width: f64) -> f64 {
     let middle = |a: usize, b: usize| -fov + (a + b) as f64 * 0.5 * width;
     let mut best: Option<(usize, f64)> = None;
-    let mut k = 0;
-    while k < sectors.len() {
-        if sectors[k].is_finite() {
-            k += 1;
-            continue;
-        }
-        let start = k;
-        while k < sectors.len() && sectors[k].is_infinite() {
-            k += 1;
-        }
+    for (start, k) in free_runs(sectors) {
         let (len, m) = (k - start, middle(start, k));
         if best.is_none_or(|(bl, bm)| len > bl || (len == bl && m.abs() < bm.abs())) {
             best = Some((len, m));

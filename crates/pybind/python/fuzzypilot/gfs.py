@@ -37,7 +37,6 @@ import re
 import shutil
 import sys
 import tempfile
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
@@ -45,7 +44,7 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 import fuzzypilot as fp
-from .tune import HELD_OUT_SEEDS, TuneError, _apply, _describe, _write_config, score
+from .tune import TuneError, _apply, _describe, _write_config, check_seed_and_weights, load_base, score
 
 OFF = "-"
 #: Where optuna's NSGA-II keeps a trial's generation (its system attribute).
@@ -179,17 +178,9 @@ def learn(*, controller: str, config: Optional[str] = None, slots: int = 8,
         raise TuneError(f"the budget is empty: trials={trials}, runs={runs}, population="
                         f"{population}, slots={slots} (trials and runs at least 1, population "
                         "at least 2, slots not negative)")
-    if seed in HELD_OUT_SEEDS:
-        raise TuneError(f"seed {seed} is held out; tune on another seed")
-    if len(weights) != 3 or not all(math.isfinite(w) and w >= 0 for w in weights):
-        raise TuneError(f"weights must be three non-negative numbers, got {list(weights)}")
-    base: dict = {}
-    if config is not None:
-        try:
-            base = tomllib.loads(Path(config).read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
-            raise TuneError(f"{config}: {e}") from None
-        base.pop("controller", None)  # the genome's controller replaces it
+    check_seed_and_weights(seed, weights)
+    base = load_base(config)
+    base.pop("controller", None)  # the genome's controller replaces it
     fis_json = json.loads(fp.Fis.load(controller).to_json())
     specs = _describe(fis_json, variables, mirror) if variables else []
     genome = _genome(fis_json, slots, specs)

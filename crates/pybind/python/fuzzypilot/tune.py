@@ -134,6 +134,25 @@ def _apply(fis_json: dict, specs: List[_Var], zs: List[np.ndarray]) -> dict:
     return new
 
 
+def check_seed_and_weights(seed: int, weights: Sequence[float]) -> None:
+    """The checks every search shares: a tuning seed, and three usable weights."""
+    if seed in HELD_OUT_SEEDS:
+        raise TuneError(f"seed {seed} is held out (the docs report results on seeds "
+                        f"{', '.join(map(str, HELD_OUT_SEEDS))}); tune on another seed")
+    if len(weights) != 3 or not all(math.isfinite(w) and w >= 0 for w in weights):
+        raise TuneError(f"weights must be three non-negative numbers, got {list(weights)}")
+
+
+def load_base(config: Optional[str]) -> dict:
+    """The base study config (empty without one); a bad file is a TuneError naming it."""
+    if config is None:
+        return {}
+    try:
+        return tomllib.loads(Path(config).read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise TuneError(f"{config}: {e}") from None
+
+
 def _toml_value(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -189,24 +208,15 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
         raise TuneError(f"unknown target `{target}` (expected {', '.join(TARGETS)})")
     if trials < 1 or runs < 1:
         raise TuneError(f"the budget is empty: trials={trials}, runs={runs} (both must be at least 1)")
-    if seed in HELD_OUT_SEEDS:
-        raise TuneError(f"seed {seed} is held out (the docs report results on seeds "
-                        f"{', '.join(map(str, HELD_OUT_SEEDS))}); tune on another seed")
-    if len(weights) != 3 or not all(math.isfinite(w) and w >= 0 for w in weights):
-        raise TuneError(f"weights must be three non-negative numbers, got {list(weights)}")
+    check_seed_and_weights(seed, weights)
     if not 0 < sigma < 5:
         raise TuneError(f"sigma must be in (0, 5), got {sigma}")
 
-    base: dict = {}
-    if config is not None:
-        try:
-            base = tomllib.loads(Path(config).read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
-            raise TuneError(f"{config}: {e}") from None
-        if "controller" in base:
-            # Resolve it as the study would, relative to the config file.
-            c = Path(base.pop("controller"))
-            controller = controller or str(c if c.is_absolute() else Path(config).parent / c)
+    base = load_base(config)
+    if config is not None and "controller" in base:
+        # Resolve it as the study would, relative to the config file.
+        c = Path(base.pop("controller"))
+        controller = controller or str(c if c.is_absolute() else Path(config).parent / c)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     fis = fp.Fis.load(controller) if controller else fp.Fis.paper()
