@@ -222,8 +222,9 @@ impl Inputs {
             let v = p - s.pos;
             wrap_angle(v.y.atan2(v.x) - s.heading).to_degrees()
         };
-        let goal_bearing = bearing_deg(goal).to_radians();
-        let scan = self.scan.then(|| self.view_scan(obs, goal_bearing));
+        let scan = self
+            .scan
+            .then(|| self.view_scan(obs, bearing_deg(goal).to_radians()));
         let closing = if self.closing_read {
             self.closing_speed(obs)
         } else {
