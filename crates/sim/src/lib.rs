@@ -75,4 +75,7 @@ pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
 pub use stepper::Flight;
 pub use threat_draw::{MotionMix, MovingConfig, PerDensity, Placement};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};
-pub use vocabulary::{CLOSING_JUMP_M, CLOSING_TAU_S, Input, Inputs, SECTOR_DEG};
+pub use vocabulary::{
+    CLOSING_JUMP_M, CLOSING_TAU_S, GAP_CLEARANCE_M, GAP_MARGIN_SECTORS, GAP_MIN_SECTORS, Input,
+    Inputs, SECTOR_DEG,
+};
