@@ -105,6 +105,7 @@ fn bench(c: &mut Criterion) {
         r_f: 25.0,
         fov_half: std::f64::consts::FRAC_PI_2,
         learn: false,
+        clearance_below: f64::INFINITY,
     };
     let mut scratch = Vec::new();
     let mut vis = Vec::new();

@@ -20,6 +20,7 @@ const PASS: SensePass = SensePass {
     r_f: 25.0,
     fov_half: std::f64::consts::FRAC_PI_2,
     learn: true,
+    clearance_below: f64::INFINITY,
 };
 
 fn logodds() -> MemoryConfig {

@@ -77,6 +77,7 @@ impl Probe {
             r_f: p.r_f,
             fov_half: p.fov_half_deg.to_radians(),
             learn: true,
+            clearance_below: f64::INFINITY,
         };
         let mut scratch = Vec::new();
         sense(

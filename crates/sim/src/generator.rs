@@ -420,13 +420,18 @@ pub fn generate(
                 obstacles.push(Obstacle { vertices: v });
             }
         }
-        let world =
-            World::from_polygons(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
-        let oa = world.obstacle_area_frac;
+        // The occupancy decides a draw; the sensor's structures are built for the one kept.
+        let (occ, oa) =
+            World::occupancy(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
         if cfg.area_band && (oa < lo || oa >= hi) {
             continue;
         }
-        let reach = Reachability::new(&world, Point::new(start[0], start[1]), route_clearance);
+        let reach = Reachability::on_grid(
+            &occ,
+            &cfg.world,
+            Point::new(start[0], start[1]),
+            route_clearance,
+        );
         let mut targets = Vec::new();
         let mut prev = start;
         for _ in 0..50 * cfg.n_targets {
@@ -455,6 +460,7 @@ pub fn generate(
         if targets.len() < cfg.n_targets {
             continue;
         }
+        let world = World::from_occupancy(cfg.world, occ, oa);
         let scenario = Scenario {
             world: cfg.world,
             obstacles,
@@ -527,11 +533,17 @@ impl Reachability {
     /// Flood fill from `start` over lattice cells whose centre is at least `clearance` from
     /// every occupied fine cell (a Chebyshev distance on the lattice, never an overestimate).
     pub fn new(world: &World, start: Point, clearance: f64) -> Self {
+        Reachability::on_grid(&world.occ, &world.spec, start, clearance)
+    }
+
+    /// [`Reachability::new`] on the occupancy `occ` of a map `spec` (see
+    /// [`World::occupancy`]).
+    pub fn on_grid(occ: &BitGrid, spec: &WorldSpec, start: Point, clearance: f64) -> Self {
         let cell = 10.0;
-        let nx = (world.spec.width_m / cell).ceil() as usize;
-        let ny = (world.spec.height_m / cell).ceil() as usize;
-        let f = world.spec.cell_m;
-        let (fw, fh) = (world.w(), world.h());
+        let nx = (spec.width_m / cell).ceil() as usize;
+        let ny = (spec.height_m / cell).ceil() as usize;
+        let f = spec.cell_m;
+        let (fw, fh) = (occ.w, occ.h);
         let mut acc = vec![0u64; fw.div_ceil(64)];
         let cols: Vec<(usize, usize)> = (0..nx)
             .map(|ci| {
@@ -550,7 +562,7 @@ impl Reachability {
             let j1 = ((((cj + 1) as f64 * cell) / f).ceil() as usize).min(fh);
             acc.iter_mut().for_each(|a| *a = 0);
             for j in j0..j1 {
-                for (a, w) in acc.iter_mut().zip(world.occ.row(j)) {
+                for (a, w) in acc.iter_mut().zip(occ.row(j)) {
                     *a |= *w;
                 }
             }
@@ -570,24 +582,35 @@ impl Reachability {
         } else {
             dilate(&blocked, nx, ny, (need - 1) as usize)
         };
-        let free = |k: usize| near[(k / nx) * wl + (k % nx) / 64] >> ((k % nx) % 64) & 1 == 0;
+        let free = |x: usize, y: usize| near[y * wl + x / 64] >> (x % 64) & 1 == 0;
         let mut reached = vec![false; nx * ny];
-        let s =
-            ((start.y / cell) as usize).min(ny - 1) * nx + ((start.x / cell) as usize).min(nx - 1);
+        let (sx, sy) = (
+            ((start.x / cell) as usize).min(nx - 1),
+            ((start.y / cell) as usize).min(ny - 1),
+        );
         // The start itself is validated separately; begin from its cell even if near a wall.
-        reached[s] = true;
-        let mut q = vec![s];
-        while let Some(k) = q.pop() {
-            let (x, y) = ((k % nx) as i64, (k / nx) as i64);
-            for (dx, dy) in [(0, -1), (-1, 0), (1, 0), (0, 1)] {
-                let (a, b) = (x + dx, y + dy);
-                if a >= 0 && b >= 0 && (a as usize) < nx && (b as usize) < ny {
-                    let n = b as usize * nx + a as usize;
-                    if !reached[n] && free(n) {
-                        reached[n] = true;
-                        q.push(n);
-                    }
+        // The queue holds coordinates, so that no cell is divided back into them.
+        reached[sy * nx + sx] = true;
+        let mut q = vec![(sx, sy)];
+        while let Some((x, y)) = q.pop() {
+            let mut visit = |a: usize, b: usize| {
+                let n = b * nx + a;
+                if !reached[n] && free(a, b) {
+                    reached[n] = true;
+                    q.push((a, b));
                 }
+            };
+            if y > 0 {
+                visit(x, y - 1);
+            }
+            if x > 0 {
+                visit(x - 1, y);
+            }
+            if x + 1 < nx {
+                visit(x + 1, y);
+            }
+            if y + 1 < ny {
+                visit(x, y + 1);
             }
         }
         Reachability {

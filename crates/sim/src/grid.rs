@@ -1,7 +1,7 @@
 //! The occupancy grid: obstacles rasterized into cells, the border as a wall, and the boundary
 //! cells indexed by coarse blocks so that range queries skip empty space.
 
-use crate::math::Point;
+use crate::math::{Point, ceil, floor};
 use crate::scenario::{Scenario, WorldSpec};
 
 /// Side of a coarse block, in cells.
@@ -88,7 +88,13 @@ impl BitGrid {
 
     /// Number of set cells.
     pub fn count(&self) -> u64 {
-        self.bits.iter().map(|w| w.count_ones() as u64).sum()
+        // Most words of a map are empty; skipping them skips the bit count, which x86-64's
+        // baseline instruction set does in software.
+        self.bits
+            .iter()
+            .filter(|&&w| w != 0)
+            .map(|w| w.count_ones() as u64)
+            .sum()
     }
 
     /// The words of row `j` (bit `i % 64` of word `i / 64` is cell `i`).
@@ -99,31 +105,43 @@ impl BitGrid {
 
 /// Rasterizes a polygon by cell centres (even-odd rule) into `grid`.
 pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) {
-    let n = vertices.len();
     let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in vertices {
         ymin = ymin.min(v[1]);
         ymax = ymax.max(v[1]);
     }
-    let j0 = ((ymin / cell - 0.5).ceil().max(0.0)) as usize;
-    let j1 = ((ymax / cell - 0.5).floor()).min(grid.h as f64 - 1.0);
+    let j0 = (ceil(ymin / cell - 0.5).max(0.0)) as usize;
+    let j1 = floor(ymax / cell - 0.5).min(grid.h as f64 - 1.0);
     if j1 < 0.0 {
         return;
     }
+    let Some(&last) = vertices.last() else {
+        return;
+    };
     let mut xs: Vec<f64> = Vec::with_capacity(8);
     for j in j0..=(j1 as usize) {
         let y = (j as f64 + 0.5) * cell;
         xs.clear();
-        for k in 0..n {
-            let (a, b) = (vertices[k], vertices[(k + 1) % n]);
+        // Each edge from the vertex before (the crossings are sorted, so the order of the
+        // edges does not matter; a modulo per edge and row did).
+        let mut a = last;
+        for &b in vertices {
             if (a[1] > y) != (b[1] > y) {
                 xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
             }
+            a = b;
         }
-        xs.sort_unstable_by(f64::total_cmp);
+        if xs.len() == 2 {
+            // The common case, ordered without a call into the sort.
+            if xs[0].total_cmp(&xs[1]).is_gt() {
+                xs.swap(0, 1);
+            }
+        } else {
+            xs.sort_unstable_by(f64::total_cmp);
+        }
         for pair in xs.chunks_exact(2) {
-            let i0 = (pair[0] / cell - 0.5).ceil().max(0.0);
-            let i1 = (pair[1] / cell - 0.5).floor().min(grid.w as f64 - 1.0);
+            let i0 = ceil(pair[0] / cell - 0.5).max(0.0);
+            let i1 = floor(pair[1] / cell - 0.5).min(grid.w as f64 - 1.0);
             if i1 >= i0 {
                 grid.set_span(j, i0 as usize, i1 as usize);
             }
@@ -147,8 +165,8 @@ pub fn all_cells_on_segment(
     b: (f64, f64),
     mut pred: impl FnMut(i64, i64) -> bool,
 ) -> bool {
-    let (mut i, mut j) = (a.0.floor() as i64, a.1.floor() as i64);
-    let (ie, je) = (b.0.floor() as i64, b.1.floor() as i64);
+    let (mut i, mut j) = (floor(a.0) as i64, floor(a.1) as i64);
+    let (ie, je) = (floor(b.0) as i64, floor(b.1) as i64);
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let (si, sj) = (dx.signum() as i64, dy.signum() as i64);
     let t_delta_x = if dx != 0.0 {
@@ -163,9 +181,9 @@ pub fn all_cells_on_segment(
     };
     let frac = |v: f64, s: i64| {
         if s > 0 {
-            v.floor() + 1.0 - v
+            floor(v) + 1.0 - v
         } else {
-            v - v.floor()
+            v - floor(v)
         }
     };
     let mut t_max_x = if dx != 0.0 {
@@ -219,6 +237,9 @@ pub struct World {
     /// The centre of every cell of `block_cells` (the sensor reads them every step; computing
     /// them from the index costs an integer division each).
     block_centers: Vec<Point>,
+    /// One bit per block that holds boundary cells (rows of `bw.div_ceil(64)` words): most
+    /// blocks of a map hold none, and the sensor visits only those that do.
+    boundary_blocks: Vec<u64>,
     /// Obstacle cells / all cells, measured before the border ring is added.
     pub obstacle_area_frac: f64,
 }
@@ -234,6 +255,17 @@ impl World {
         spec: WorldSpec,
         polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
     ) -> World {
+        let (occ, area) = World::occupancy(spec, polys);
+        World::from_occupancy(spec, occ, area)
+    }
+
+    /// The occupancy of polygons on a map, its border ring included, and the obstacle area
+    /// fraction measured before the ring is added: what a generator needs to accept or reject
+    /// a draw before it pays for [`World::from_occupancy`].
+    pub fn occupancy<'a>(
+        spec: WorldSpec,
+        polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
+    ) -> (BitGrid, f64) {
         let (w, h) = spec.cells();
         let mut occ = BitGrid::new(w, h);
         for p in polys {
@@ -248,28 +280,41 @@ impl World {
             occ.set(0, j);
             occ.set(w - 1, j);
         }
+        (occ, obstacle_area_frac)
+    }
+
+    /// The world of an occupancy from [`World::occupancy`]: its boundary cells by block.
+    pub fn from_occupancy(spec: WorldSpec, occ: BitGrid, obstacle_area_frac: f64) -> World {
+        let (w, h) = (occ.w, occ.h);
         let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
-        let boundary = boundary_cells(&occ);
+        // Each boundary cell with its block, bucketed by block (a counting sort).
+        let mut boundary: Vec<(u32, u32, u32)> = Vec::new();
+        boundary_cells(&occ, |i, j| {
+            boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
+        });
         let mut counts = vec![0u32; bw * bh + 1];
-        for &c in &boundary {
-            let (i, j) = (c as usize % w, c as usize / w);
-            counts[(j / BLOCK) * bw + i / BLOCK + 1] += 1;
+        for &(b, _, _) in &boundary {
+            counts[b as usize + 1] += 1;
         }
         for k in 1..counts.len() {
             counts[k] += counts[k - 1];
         }
+        let wpr = bw.div_ceil(64);
+        let mut boundary_blocks = vec![0u64; wpr * bh];
+        for b in 0..bw * bh {
+            if counts[b + 1] > counts[b] {
+                boundary_blocks[(b / bw) * wpr + (b % bw) / 64] |= 1 << ((b % bw) % 64);
+            }
+        }
         let mut fill = counts.clone();
         let mut block_cells = vec![0u32; boundary.len()];
-        for &c in &boundary {
-            let (i, j) = (c as usize % w, c as usize / w);
-            let b = (j / BLOCK) * bw + i / BLOCK;
-            block_cells[fill[b] as usize] = c;
-            fill[b] += 1;
+        let mut block_centers = vec![Point::origin(); boundary.len()];
+        for &(b, i, j) in &boundary {
+            let k = fill[b as usize] as usize;
+            block_cells[k] = j * w as u32 + i;
+            block_centers[k] = cell_center(i as usize, j as usize, spec.cell_m);
+            fill[b as usize] += 1;
         }
-        let block_centers = block_cells
-            .iter()
-            .map(|&c| cell_center(c as usize % w, c as usize / w, spec.cell_m))
-            .collect();
         World {
             spec,
             occ,
@@ -278,6 +323,7 @@ impl World {
             block_start: counts,
             block_cells,
             block_centers,
+            boundary_blocks,
             obstacle_area_frac,
         }
     }
@@ -296,8 +342,8 @@ impl World {
     #[inline]
     pub fn cell_of(&self, p: Point) -> (i64, i64) {
         (
-            (p.x / self.spec.cell_m).floor() as i64,
-            (p.y / self.spec.cell_m).floor() as i64,
+            floor(p.x / self.spec.cell_m) as i64,
+            floor(p.y / self.spec.cell_m) as i64,
         )
     }
 
@@ -321,6 +367,34 @@ impl World {
         &self.block_cells[self.block_start[b] as usize..self.block_start[b + 1] as usize]
     }
 
+    /// Calls `f(bi, bj)` for every block of columns `bi0..=bi1` and rows `bj0..=bj1` that
+    /// holds boundary cells, row by row and left to right (the order of a plain double loop).
+    #[inline]
+    pub fn for_each_boundary_block(
+        &self,
+        (bi0, bi1, bj0, bj1): (usize, usize, usize, usize),
+        mut f: impl FnMut(usize, usize),
+    ) {
+        let wpr = self.bw.div_ceil(64);
+        let (k0, k1) = (bi0 / 64, bi1 / 64);
+        for bj in bj0..=bj1 {
+            let row = &self.boundary_blocks[bj * wpr..(bj + 1) * wpr];
+            for (k, &word) in row.iter().enumerate().take(k1 + 1).skip(k0) {
+                let mut m = word;
+                if k == k0 {
+                    m &= u64::MAX << (bi0 % 64);
+                }
+                if k == k1 {
+                    m &= u64::MAX >> (63 - bi1 % 64);
+                }
+                while m != 0 {
+                    f(k * 64 + m.trailing_zeros() as usize, bj);
+                    m &= m - 1;
+                }
+            }
+        }
+    }
+
     /// The centres of [`World::block_boundary`]`(b)`, in the same order.
     #[inline]
     pub fn block_boundary_centers(&self, b: usize) -> &[Point] {
@@ -332,7 +406,7 @@ impl World {
     #[inline]
     pub fn blocks_around(&self, p: Point, radius: f64) -> (usize, usize, usize, usize) {
         let bs = BLOCK as f64 * self.spec.cell_m;
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        let clamp = |v: f64, n: usize| (floor(v).max(0.0) as usize).min(n - 1);
         (
             clamp((p.x - radius) / bs, self.bw),
             clamp((p.x + radius) / bs, self.bw),
@@ -370,7 +444,7 @@ impl World {
 }
 
 /// Occupied cells with at least one free 4-neighbour, in row-major order (word-parallel).
-fn boundary_cells(g: &BitGrid) -> Vec<u32> {
+fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
     let wpr = g.words_per_row;
     let full_last = if g.w.is_multiple_of(64) {
         u64::MAX
@@ -378,7 +452,6 @@ fn boundary_cells(g: &BitGrid) -> Vec<u32> {
         (1u64 << (g.w % 64)) - 1
     };
     let ones = vec![u64::MAX; wpr];
-    let mut out = Vec::new();
     for j in 0..g.h {
         let r = g.row(j);
         let up = if j + 1 < g.h { g.row(j + 1) } else { &ones };
@@ -406,12 +479,11 @@ fn boundary_cells(g: &BitGrid) -> Vec<u32> {
             let mut b = word & !interior;
             while b != 0 {
                 let t = b.trailing_zeros() as usize;
-                out.push((j * g.w + k * 64 + t) as u32);
+                visit(k * 64 + t, j);
                 b &= b - 1;
             }
         }
     }
-    out
 }
 
 #[cfg(test)]
@@ -441,6 +513,47 @@ mod tests {
         // whose neighbours are all wall.
         assert_eq!(boundary, 56 + 352);
         assert_eq!(w.nearest_obstacle(Point::new(40.5, 15.5), 50.0), Some(11.0));
+    }
+
+    #[test]
+    fn boundary_blocks_are_the_blocks_holding_boundary_cells_in_loop_order() {
+        // A map wider than 64 blocks, so that block rows span words.
+        let spec = WorldSpec {
+            width_m: 1100.0,
+            height_m: 300.0,
+            cell_m: 1.0,
+        };
+        let polys = [
+            [[10.0, 10.0], [30.0, 10.0], [30.0, 20.0], [10.0, 20.0]],
+            [
+                [500.0, 100.0],
+                [1060.0, 100.0],
+                [1060.0, 140.0],
+                [500.0, 140.0],
+            ],
+        ];
+        let w = World::from_polygons(spec, polys.iter().map(|p| p.as_slice()));
+        assert!(w.bw > 64);
+        for range in [
+            (0, w.bw - 1, 0, w.bh - 1),
+            (3, 70, 2, 9),
+            (64, 64, 0, 5),
+            (30, 68, 6, 8),
+        ] {
+            let (bi0, bi1, bj0, bj1) = range;
+            let mut want = vec![];
+            for bj in bj0..=bj1 {
+                for bi in bi0..=bi1 {
+                    if !w.block_boundary(bj * w.bw + bi).is_empty() {
+                        want.push((bi, bj));
+                    }
+                }
+            }
+            let mut got = vec![];
+            w.for_each_boundary_block(range, |bi, bj| got.push((bi, bj)));
+            assert!(!want.is_empty());
+            assert_eq!(got, want, "{range:?}");
+        }
     }
 
     #[test]

@@ -15,9 +15,12 @@ pub type Vec2 = na::Vector2<f64>;
 /// assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
 /// assert_eq!(wrap_angle(PI), PI);
 /// ```
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    let mut r = a % TAU;
+    // `a % TAU` is `a` itself when |a| < TAU (the remainder is exact); skipping the call for
+    // the common case gives the same bits.
+    let mut r = if a.abs() < TAU { a } else { a % TAU };
     if r > PI {
         r -= TAU;
     } else if r <= -PI {
@@ -26,8 +29,91 @@ pub fn wrap_angle(a: f64) -> f64 {
     r
 }
 
+/// `x.floor()`, bit for bit (signed zeros, infinities and NaN included), without the library
+/// call that x86-64's baseline instruction set needs for it (no SSE4.1 rounding instruction):
+/// the sensor and the grid take several floors a step.
+///
+/// ```
+/// use fuzzypilot_sim::math::floor;
+/// for x in [-2.5, -1.0, -0.5, -0.0, 0.0, 0.3, 1.0, 7.9, 1e300, f64::NEG_INFINITY] {
+///     assert_eq!(floor(x).to_bits(), x.floor().to_bits());
+/// }
+/// assert!(floor(f64::NAN).is_nan());
+/// ```
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    // From 2^52 on every f64 is an integer (and infinities and NaN are their own floor).
+    if !(x.abs() < 4_503_599_627_370_496.0) {
+        return x;
+    }
+    let t = (x as i64) as f64;
+    if t == x {
+        x
+    } else if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// `x.ceil()`, bit for bit, without the library call (see [`floor`]).
+///
+/// ```
+/// use fuzzypilot_sim::math::ceil;
+/// for x in [-2.5, -1.0, -0.5, -0.0, 0.0, 0.3, 1.0, 7.9, 1e300, f64::INFINITY] {
+///     assert_eq!(ceil(x).to_bits(), x.ceil().to_bits());
+/// }
+/// ```
+#[inline]
+pub fn ceil(x: f64) -> f64 {
+    if !(x.abs() < 4_503_599_627_370_496.0) {
+        return x;
+    }
+    let t = (x as i64) as f64;
+    if t == x {
+        x
+    } else if t < x {
+        t + 1.0
+    } else if t == 0.0 {
+        // Truncation gave +0 for x in (-1, 0), whose ceiling is -0.
+        -0.0
+    } else {
+        t
+    }
+}
+
 /// The unit vector of a heading in radians.
 #[inline]
 pub fn heading_vec(theta: f64) -> Vec2 {
     Vec2::new(theta.cos(), theta.sin())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ceil, floor, wrap_angle};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 4096,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(7),
+            ..ProptestConfig::default()
+        })]
+
+        /// Every bit pattern: the inlined floor, ceil and wrap give std's bits.
+        #[test]
+        fn floor_ceil_and_wrap_equal_std_bit_for_bit(bits in any::<u64>(), small in -1e4f64..1e4) {
+            for x in [f64::from_bits(bits), small, small / 1e3] {
+                prop_assert!(floor(x).to_bits() == x.floor().to_bits() || x.is_nan() && floor(x).is_nan());
+                prop_assert!(ceil(x).to_bits() == x.ceil().to_bits() || x.is_nan() && ceil(x).is_nan());
+                let mut r = x % std::f64::consts::TAU;
+                if r > std::f64::consts::PI {
+                    r -= std::f64::consts::TAU;
+                } else if r <= -std::f64::consts::PI {
+                    r += std::f64::consts::TAU;
+                }
+                prop_assert!(wrap_angle(x).to_bits() == r.to_bits() || x.is_nan() || x.is_infinite());
+            }
+        }
+    }
 }

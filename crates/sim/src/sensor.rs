@@ -9,9 +9,9 @@
 //! already an obstacle in memory is skipped: its segment runs along a known wall or through a
 //! filled region and would add nothing that changes what the planner reads (the nearest cell).
 
-use crate::grid::{BLOCK, BitGrid, World, cell_center, for_each_cell_on_segment};
+use crate::grid::{BLOCK, World, cell_center, for_each_cell_on_segment};
 use crate::logodds::{Belief, MemoryConfig, MemoryModel};
-use crate::math::{Point, Vec2};
+use crate::math::{Point, Vec2, floor};
 
 /// What the sensor returns for the planner: the nearest obstacle in the field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,13 +27,15 @@ pub struct Nearest {
 /// The vehicle's own map of what it has sensed and redefined.
 #[derive(Debug, Clone)]
 pub struct MemoryMap {
-    known: BitGrid,
-    mem: BitGrid,
+    /// The map's size in cells.
+    w: usize,
+    h: usize,
     bw: usize,
     cell_m: f64,
     /// Per block: 0 when the vehicle has learnt nothing there, else 1 + its index in `blocks`.
     /// A flight touches few of a map's blocks, so they are allocated when first touched (a
-    /// table of every block cost a megabyte of set-up per flight).
+    /// table of every block, or a bit grid of every cell, cost megabytes of set-up per
+    /// flight).
     slot: Vec<u32>,
     blocks: Vec<BlockMemory>,
     redefined: Vec<u32>,
@@ -46,6 +48,9 @@ pub struct MemoryMap {
 /// What the memory holds of one block.
 #[derive(Debug, Clone, Default)]
 struct BlockMemory {
+    /// One bit per cell (row-major within the block): sensed, and in memory.
+    known_bits: [u64; BLOCK * BLOCK / 64],
+    mem_bits: [u64; BLOCK * BLOCK / 64],
     /// Sensed cells (their count skips blocks whose boundary is all known).
     known: Vec<u32>,
     /// Memory obstacle cells, with their centres (see `World::block_centers`).
@@ -73,12 +78,39 @@ impl MemoryMap {
         self.block(b).map_or(0, |m| m.known.len())
     }
 
+    /// Cell `(i, j)`'s block, and its word and bit in the block's bit sets.
+    #[inline]
+    fn bit_of(&self, i: usize, j: usize) -> (usize, usize, u64) {
+        let k = (j % BLOCK) * BLOCK + i % BLOCK;
+        ((j / BLOCK) * self.bw + i / BLOCK, k / 64, 1 << (k % 64))
+    }
+
+    /// Sets cell `(i, j)`'s bit in the set `pick` chooses; true when it was not set.
+    fn set_bit(&mut self, i: usize, j: usize, pick: fn(&mut BlockMemory) -> &mut [u64]) -> bool {
+        let (b, w, m) = self.bit_of(i, j);
+        let word = &mut pick(self.block_mut(b))[w];
+        let fresh = *word & m == 0;
+        *word |= m;
+        fresh
+    }
+
+    fn unset_bit(&mut self, i: usize, j: usize, pick: fn(&mut BlockMemory) -> &mut [u64]) {
+        let (b, w, m) = self.bit_of(i, j);
+        pick(self.block_mut(b))[w] &= !m;
+    }
+
+    /// Has cell `(i, j)` been sensed (it is on the map)?
+    fn is_known(&self, i: usize, j: usize) -> bool {
+        let (b, w, m) = self.bit_of(i, j);
+        self.block(b).is_some_and(|k| k.known_bits[w] & m != 0)
+    }
+
     /// An empty memory of the size of `world`.
     pub fn new(world: &World) -> Self {
         let n = world.bw * world.bh;
         MemoryMap {
-            known: BitGrid::new(world.w(), world.h()),
-            mem: BitGrid::new(world.w(), world.h()),
+            w: world.w(),
+            h: world.h(),
             bw: world.bw,
             cell_m: world.spec.cell_m,
             slot: vec![0; n],
@@ -101,8 +133,8 @@ impl MemoryMap {
     /// A memory that holds nothing, for planners that read none (no allocation).
     pub fn empty() -> Self {
         MemoryMap {
-            known: BitGrid::new(0, 0),
-            mem: BitGrid::new(0, 0),
+            w: 0,
+            h: 0,
             bw: 0,
             cell_m: 1.0,
             slot: Vec::new(),
@@ -115,11 +147,11 @@ impl MemoryMap {
 
     /// Is cell `(i, j)` an obstacle in memory (sensed or redefined)?
     pub fn is_obstacle(&self, i: i64, j: i64) -> bool {
-        i >= 0
-            && j >= 0
-            && (i as usize) < self.mem.w
-            && (j as usize) < self.mem.h
-            && self.mem.get(i, j)
+        if i < 0 || j < 0 || i as usize >= self.w || j as usize >= self.h {
+            return false;
+        }
+        let (b, w, m) = self.bit_of(i as usize, j as usize);
+        self.block(b).is_some_and(|k| k.mem_bits[w] & m != 0)
     }
 
     /// Cells added by redefinition (not sensed), in the order they were added.
@@ -140,7 +172,7 @@ impl MemoryMap {
 
     fn add_mem(&mut self, w: usize, c: u32, redefined: bool) {
         let (i, j) = (c as usize % w, c as usize / w);
-        if self.mem.set(i, j) {
+        if self.set_bit(i, j, |b| &mut b.mem_bits) {
             let p = cell_center(i, j, self.cell_m);
             let b = (j / BLOCK) * self.bw + i / BLOCK;
             self.block_mut(b).mem.push((c, p));
@@ -166,7 +198,7 @@ impl MemoryMap {
     fn learn(&mut self, world: &World, c: u32, vehicle: Point, r_s: f64, r_f: f64) {
         let w = world.w();
         let (ci, cj) = (c as usize % w, c as usize / w);
-        if !self.known.set(ci, cj) {
+        if !self.set_bit(ci, cj, |b| &mut b.known_bits) {
             return;
         }
         let p = world.center(c);
@@ -250,7 +282,7 @@ impl MemoryMap {
             }
             let c = (j as usize * w + i as usize) as u32;
             let l = self.belief_mut().hit(c, t);
-            if l > 0.0 && !self.known.get(i, j) {
+            if l > 0.0 && !self.is_known(i as usize, j as usize) {
                 self.learn(world, c, vehicle, r_s, r_f);
             }
         }
@@ -286,10 +318,7 @@ impl MemoryMap {
         }
         // Cells no report has confirmed for the decay time, wherever they are.
         for c in self.belief_mut().expired(t) {
-            if self
-                .known
-                .get((c as usize % w) as i64, (c as usize / w) as i64)
-            {
+            if self.is_known(c as usize % w, c as usize / w) {
                 self.forget(w, c);
             }
         }
@@ -303,12 +332,12 @@ impl MemoryMap {
     /// any more (it, the segments it anchored) leave the memory.
     fn forget(&mut self, w: usize, c: u32) {
         let (i, j) = (c as usize % w, c as usize / w);
-        self.known.unset(i, j);
+        self.unset_bit(i, j, |b| &mut b.known_bits);
         let b = (j / BLOCK) * self.bw + i / BLOCK;
         self.block_mut(b).known.retain(|&k| k != c);
         for x in self.belief_mut().release(c) {
             let (i, j) = (x as usize % w, x as usize / w);
-            self.mem.unset(i, j);
+            self.unset_bit(i, j, |b| &mut b.mem_bits);
             let b = (j / BLOCK) * self.bw + i / BLOCK;
             self.block_mut(b).mem.retain(|&(k, _)| k != x);
         }
@@ -332,8 +361,8 @@ impl MemoryMap {
         let bh = self.slot.len() / self.bw;
         let bs = BLOCK as f64 * self.cell_m;
         let span = |lo: f64, hi: f64, n: usize| {
-            let a = (lo / bs).floor().max(0.0) as usize;
-            let b = ((hi / bs).floor().max(0.0) as usize).min(n - 1);
+            let a = floor(lo / bs).max(0.0) as usize;
+            let b = (floor(hi / bs).max(0.0) as usize).min(n - 1);
             (a.min(n - 1), b)
         };
         let (bi0, bi1) = span(pos.x - r_s, pos.x + r_s, self.bw);
@@ -473,12 +502,17 @@ pub struct SensePass {
     pub fov_half: f64,
     /// Update the memory map (FLC).
     pub learn: bool,
+    /// The clearance is wanted only below this (m): a caller that keeps the least clearance
+    /// of a flight passes what it has, so that blocks the vehicle already knows are not
+    /// scanned for a clearance that could not lower it. `f64::INFINITY` wants it always.
+    pub clearance_below: f64,
 }
 
 /// Result of one sensor pass over the true world.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct SenseSummary {
-    /// Nearest true obstacle in any direction within `r_s` (None beyond).
+    /// Nearest true obstacle in any direction within `r_s` (None beyond, and None when it
+    /// is not nearer than [`SensePass::clearance_below`]).
     pub clearance: Option<f64>,
     /// Lower bound on the distance to any true obstacle (for skipping passes).
     pub lower_bound: f64,
@@ -500,8 +534,10 @@ pub fn sense(
     let dir = Vec2::new(heading.cos(), heading.sin());
     let cos_fov = opts.fov_half.cos();
     // The clearance and its square: a cell lowers it only when its squared distance does
-    // (no NaN-aware `min` chained through every cell).
-    let (mut clearance, mut clear2) = (f64::INFINITY, f64::INFINITY);
+    // (no NaN-aware `min` chained through every cell). Both start a little above the bound
+    // the caller wants it below, so that rounding never drops a cell nearer than the bound.
+    let below = opts.clearance_below * (1.0 + 1e-12);
+    let (mut clearance, mut clear2) = (f64::INFINITY, below * below);
     let r2 = opts.r_s * opts.r_s;
     let mut lower = reach;
     scratch.clear();
@@ -509,53 +545,48 @@ pub fn sense(
         v.clear();
     }
     let want_visible = visible.is_some();
-    for bj in bj0..=bj1 {
-        for bi in bi0..=bi1 {
-            let b = bj * world.bw + bi;
-            let cells = world.block_boundary(b);
-            if cells.is_empty() {
+    world.for_each_boundary_block((bi0, bi1, bj0, bj1), |bi, bj| {
+        let b = bj * world.bw + bi;
+        let cells = world.block_boundary(b);
+        let bd = world.block_distance(pos, bi, bj);
+        lower = lower.min(bd);
+        if bd > opts.r_s {
+            return;
+        }
+        // A block whose cells are all known has nothing to teach; scan it only when it
+        // could hold a nearer cell or the planner wants what is in view.
+        let learn = opts.learn
+            && memory
+                .as_deref()
+                .is_none_or(|m| m.known_in_block(b) < cells.len());
+        if !(learn || want_visible || bd < clearance.min(below)) {
+            return;
+        }
+        for (&c, &p) in cells.iter().zip(world.block_boundary_centers(b)) {
+            let v = p - pos;
+            let d2 = v.norm_squared();
+            if d2 > r2 {
                 continue;
             }
-            let bd = world.block_distance(pos, bi, bj);
-            lower = lower.min(bd);
-            if bd > opts.r_s {
+            if d2 < clear2 {
+                clear2 = d2;
+                clearance = d2.sqrt();
+            }
+            if !(learn || want_visible) {
                 continue;
             }
-            // A block whose cells are all known has nothing to teach; scan it only when it
-            // could hold a nearer cell or the planner wants what is in view.
-            let learn = opts.learn
-                && memory
-                    .as_deref()
-                    .is_none_or(|m| m.known_in_block(b) < cells.len());
-            if !(learn || want_visible || bd < clearance) {
+            let d = d2.sqrt();
+            if d > 0.0 && v.dot(&dir) < cos_fov * d {
                 continue;
             }
-            for (&c, &p) in cells.iter().zip(world.block_boundary_centers(b)) {
-                let v = p - pos;
-                let d2 = v.norm_squared();
-                if d2 > r2 {
-                    continue;
-                }
-                if d2 < clear2 {
-                    clear2 = d2;
-                    clearance = d2.sqrt();
-                }
-                if !(learn || want_visible) {
-                    continue;
-                }
-                let d = d2.sqrt();
-                if d > 0.0 && v.dot(&dir) < cos_fov * d {
-                    continue;
-                }
-                if let Some(vis) = visible.as_deref_mut() {
-                    vis.push(p);
-                }
-                if learn {
-                    scratch.push(c);
-                }
+            if let Some(vis) = visible.as_deref_mut() {
+                vis.push(p);
+            }
+            if learn {
+                scratch.push(c);
             }
         }
-    }
+    });
     if let Some(m) = memory
         && opts.learn
     {
@@ -592,13 +623,13 @@ mod tests {
                 }
             }
         }
-        for j in 0..m.mem.h {
-            for i in 0..m.mem.w {
+        for j in 0..m.h {
+            for i in 0..m.w {
                 let c = (j * w + i) as u32;
-                if m.mem.get(i as i64, j as i64) != in_mem.contains(&c) {
+                if m.is_obstacle(i as i64, j as i64) != in_mem.contains(&c) {
                     return Err(format!("cell {c}: memory bit and lists disagree"));
                 }
-                if m.known.get(i as i64, j as i64) != in_known.contains(&c) {
+                if m.is_known(i, j) != in_known.contains(&c) {
                     return Err(format!("cell {c}: known bit and lists disagree"));
                 }
                 if in_known.contains(&c) && !in_mem.contains(&c) {
@@ -632,7 +663,7 @@ mod tests {
             let world = World::build(&s);
             let cfg = MemoryConfig { model: MemoryModel::LogOdds, decay_s: decay, ..MemoryConfig::default() };
             let mut m = MemoryMap::with_model(&world, &cfg);
-            let pass = SensePass { r_s: 50.0, r_f: 25.0, fov_half: 1.5, learn: true };
+            let pass = SensePass { r_s: 50.0, r_f: 25.0, fov_half: 1.5, learn: true, clearance_below: f64::INFINITY };
             for (k, (pts, heading)) in updates.iter().enumerate() {
                 let reports: Vec<Point> = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
                 m.update(&world, k as f64 * 0.1, &reports, Point::new(100.0, 100.0), *heading, pass);

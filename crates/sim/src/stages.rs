@@ -138,6 +138,7 @@ impl Sensing {
                 r_f: p.r_f,
                 fov_half: p.fov_half_deg.to_radians(),
                 learn: needs.memory,
+                clearance_below: f64::INFINITY,
             },
             needs,
             margin: if needs.memory { 0.5 * p.r_f } else { 0.0 },
@@ -181,7 +182,10 @@ impl Sensing {
         noise: Option<&mut NoiseState>,
         threats: &Threats,
     ) -> Option<Nearest> {
-        let pass = self.pass;
+        let pass = SensePass {
+            clearance_below: self.min_clear,
+            ..self.pass
+        };
         if let SensorPath::Exact { budget, travelled } = &mut self.path {
             self.updated = *travelled >= *budget;
             if !self.updated {
@@ -225,7 +229,10 @@ impl Sensing {
         noise: Option<&mut NoiseState>,
         threats: &Threats,
     ) {
-        let pass = self.pass;
+        let pass = SensePass {
+            clearance_below: self.min_clear,
+            ..self.pass
+        };
         let SensorPath::Reports {
             seen,
             budget,
