@@ -536,9 +536,9 @@ mod tests {
         assert!(w.bw > 64);
         for range in [
             (0, w.bw - 1, 0, w.bh - 1),
-            (3, 70, 2, 9),
+            (3, w.bw - 1, 2, 9),
             (64, 64, 0, 5),
-            (30, 68, 6, 8),
+            (30, 67, 6, 8),
         ] {
             let (bi0, bi1, bj0, bj1) = range;
             let mut want = vec![];
