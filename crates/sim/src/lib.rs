@@ -37,6 +37,7 @@ pub mod math;
 mod moving;
 mod params;
 mod planner;
+mod reach;
 mod route;
 mod scenario;
 mod scenes;
@@ -55,8 +56,7 @@ pub use flight::{
     FlightConfig, FlightResult, Outcome, Trajectory, fly, fly_uncertain, fly_with_memory,
 };
 pub use generator::{
-    Density, Generated, GeneratorConfig, ObstacleType, Reachability, TypePer, env_seed, generate,
-    obstacle_types,
+    Density, Generated, GeneratorConfig, ObstacleType, TypePer, env_seed, generate, obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
 pub use logodds::{LogOdds, MemoryConfig, MemoryModel};
@@ -65,6 +65,7 @@ pub use params::{
     MAX_CELL_OF_RF, MAX_STEP_OF_RF, UavParams, require_count, require_in_range, require_positive,
 };
 pub use planner::{Observation, Planner, SensorNeeds};
+pub use reach::Reachability;
 pub use route::{MemoryRoute, RouteConfig};
 pub use scenario::{
     Obstacle, Retask, Scenario, Start, Target, WorldSpec, point_in_polygon, signed_area,

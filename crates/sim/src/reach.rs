@@ -1,0 +1,440 @@
+//! The generator's reachability check: which points a disc of the route clearance can reach
+//! from the start, on a coarse lattice. It runs for every kept draw, so it works on bit rows:
+//! the blocked lattice is a bit dilation of the occupancy, and the flood fill spreads along
+//! whole rows of bits at once (a few sweeps instead of a queue of every lattice cell).
+
+use crate::grid::{BitGrid, World};
+use crate::math::Point;
+use crate::scenario::WorldSpec;
+
+/// The bit rows (`nx` bits each, `nx.div_ceil(64)` words a row) of `bits` dilated by the
+/// square of radius `r`: a bit is set when a set bit lies within Chebyshev distance `r`.
+fn dilate(bits: &[u64], nx: usize, ny: usize, r: usize) -> Vec<u64> {
+    let wl = nx.div_ceil(64);
+    let tail = tail_mask(nx);
+    // Along each row, one cell at a time; bits past the row's end are cleared each time.
+    let mut h = bits.to_vec();
+    let mut grown = vec![0u64; wl];
+    for _ in 0..r {
+        for row in h.chunks_mut(wl) {
+            for k in 0..wl {
+                let left = (row[k] << 1) | if k > 0 { row[k - 1] >> 63 } else { 0 };
+                let right = (row[k] >> 1) | if k + 1 < wl { row[k + 1] << 63 } else { 0 };
+                grown[k] = row[k] | left | right;
+            }
+            grown[wl - 1] &= tail;
+            row.copy_from_slice(&grown);
+        }
+    }
+    // Across rows: the OR of the rows within r.
+    let mut out = vec![0u64; wl * ny];
+    for y in 0..ny {
+        let (y0, y1) = (y.saturating_sub(r), (y + r).min(ny - 1));
+        let dst = &mut out[y * wl..(y + 1) * wl];
+        for src in h[y0 * wl..(y1 + 1) * wl].chunks(wl) {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d |= *s;
+            }
+        }
+    }
+    out
+}
+
+/// The bits of a row's last word that lie on the row.
+fn tail_mask(nx: usize) -> u64 {
+    if nx.is_multiple_of(64) {
+        u64::MAX
+    } else {
+        (1u64 << (nx % 64)) - 1
+    }
+}
+
+/// `src` shifted by `k` bits towards higher cells (`up`) or lower ones, across the words of a
+/// row, into `dst`.
+fn shift(src: &[u64], k: usize, up: bool, dst: &mut [u64]) {
+    let (words, bits) = (k / 64, k % 64);
+    let n = src.len();
+    let at = |i: isize| -> u64 {
+        if i < 0 || i as usize >= n {
+            0
+        } else {
+            src[i as usize]
+        }
+    };
+    for (w, d) in dst.iter_mut().enumerate() {
+        let w = w as isize;
+        let o = words as isize;
+        *d = if up {
+            let hi = at(w - o);
+            let lo = if bits == 0 {
+                0
+            } else {
+                at(w - o - 1) >> (64 - bits)
+            };
+            (hi << bits) | lo
+        } else {
+            let lo = at(w + o);
+            let hi = if bits == 0 {
+                0
+            } else {
+                at(w + o + 1) << (64 - bits)
+            };
+            (lo >> bits) | hi
+        };
+    }
+}
+
+/// Scratch rows for [`fill_row`].
+struct RowScratch {
+    g: Vec<u64>,
+    p: Vec<u64>,
+    sg: Vec<u64>,
+    sp: Vec<u64>,
+}
+
+/// The runs of `free` (a row of `nx` cells) that hold a bit of `seed`, filled, into `out`:
+/// the cells a seed reaches along its row. An occluded fill in both directions (Kogge-Stone:
+/// log2 nx doubling steps, each a shift and a mask).
+fn fill_row(seed: &[u64], free: &[u64], nx: usize, s: &mut RowScratch, out: &mut [u64]) {
+    out.copy_from_slice(seed);
+    for up in [true, false] {
+        s.g.copy_from_slice(seed);
+        s.p.copy_from_slice(free);
+        let mut k = 1;
+        while k < nx {
+            shift(&s.g, k, up, &mut s.sg);
+            shift(&s.p, k, up, &mut s.sp);
+            for w in 0..s.g.len() {
+                s.g[w] |= s.p[w] & s.sg[w];
+                s.p[w] &= s.sp[w];
+            }
+            k *= 2;
+        }
+        for (o, g) in out.iter_mut().zip(&s.g) {
+            *o |= g;
+        }
+    }
+}
+
+/// The 4-connected components of `free` (bit rows, `nx` x `ny` cells) that hold a bit of
+/// `seed` (a subset of `free`): sweeps down and up the rows, each taking in what the rows
+/// beside reached and filling along the free runs, until a pair of sweeps adds nothing.
+fn flood(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
+    let wl = nx.div_ceil(64);
+    let mut r = seed.to_vec();
+    // A row is closed once filled along its runs; it is filled again only when it grows.
+    let mut closed = vec![false; ny];
+    let mut s = RowScratch {
+        g: vec![0; wl],
+        p: vec![0; wl],
+        sg: vec![0; wl],
+        sp: vec![0; wl],
+    };
+    let (mut grow, mut filled) = (vec![0u64; wl], vec![0u64; wl]);
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for down in [true, false] {
+            for step in 0..ny {
+                let y = if down { step } else { ny - 1 - step };
+                let row = y * wl;
+                let mut grew = false;
+                for w in 0..wl {
+                    let mut v = 0;
+                    if y > 0 {
+                        v |= r[row - wl + w];
+                    }
+                    if y + 1 < ny {
+                        v |= r[row + wl + w];
+                    }
+                    grow[w] = (v & free[row + w]) | r[row + w];
+                    grew |= grow[w] != r[row + w];
+                }
+                if !grew && (closed[y] || grow.iter().all(|&w| w == 0)) {
+                    continue;
+                }
+                fill_row(&grow, &free[row..row + wl], nx, &mut s, &mut filled);
+                closed[y] = true;
+                if filled[..] != r[row..row + wl] {
+                    r[row..row + wl].copy_from_slice(&filled);
+                    changed = true;
+                }
+            }
+        }
+    }
+    r
+}
+
+/// Lattice rows longer than this many words take the queue (a map over 40 km wide), where
+/// the doubling steps of a row would cost more than they save.
+const MAX_WORDS: usize = 64;
+
+/// Which points a disc of radius `clearance` can reach from the start, on a coarse lattice.
+pub struct Reachability {
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Reached lattice cells, bit rows of `nx.div_ceil(64)` words.
+    reached: Vec<u64>,
+}
+
+impl Reachability {
+    /// Flood fill from `start` over lattice cells whose centre is at least `clearance` from
+    /// every occupied fine cell (a Chebyshev distance on the lattice, never an overestimate).
+    pub fn new(world: &World, start: Point, clearance: f64) -> Self {
+        Reachability::on_grid(&world.occ, &world.spec, start, clearance)
+    }
+
+    /// [`Reachability::new`] on the occupancy `occ` of a map `spec` (see
+    /// [`World::occupancy`]).
+    pub fn on_grid(occ: &BitGrid, spec: &WorldSpec, start: Point, clearance: f64) -> Self {
+        let cell = 10.0;
+        let nx = (spec.width_m / cell).ceil() as usize;
+        let ny = (spec.height_m / cell).ceil() as usize;
+        let near = blocked_near(occ, spec, cell, nx, ny, clearance);
+        let wl = nx.div_ceil(64);
+        let tail = tail_mask(nx);
+        let mut free: Vec<u64> = near.iter().map(|w| !w).collect();
+        for row in free.chunks_mut(wl) {
+            row[wl - 1] &= tail;
+        }
+        let bit = |x: usize, y: usize| (y * wl + x / 64, 1u64 << (x % 64));
+        let (sx, sy) = (
+            ((start.x / cell) as usize).min(nx - 1),
+            ((start.y / cell) as usize).min(ny - 1),
+        );
+        // The start itself is validated separately; its cell is reached even if near a wall,
+        // and the fill goes on from its free neighbours.
+        let mut seed = vec![0u64; wl * ny];
+        let mut neighbours = vec![(sx, sy)];
+        if sy > 0 {
+            neighbours.push((sx, sy - 1));
+        }
+        if sx > 0 {
+            neighbours.push((sx - 1, sy));
+        }
+        if sx + 1 < nx {
+            neighbours.push((sx + 1, sy));
+        }
+        if sy + 1 < ny {
+            neighbours.push((sx, sy + 1));
+        }
+        for (x, y) in neighbours {
+            let (w, m) = bit(x, y);
+            seed[w] |= free[w] & m;
+        }
+        let mut reached = if wl <= MAX_WORDS {
+            flood(&free, &seed, nx, ny)
+        } else {
+            flood_queue(&free, &seed, nx, ny)
+        };
+        let (w, m) = bit(sx, sy);
+        reached[w] |= m;
+        Reachability {
+            cell,
+            nx,
+            ny,
+            reached,
+        }
+    }
+
+    /// Is the lattice cell of `p` reachable?
+    pub fn reachable(&self, p: Point) -> bool {
+        let (x, y) = ((p.x / self.cell) as usize, (p.y / self.cell) as usize);
+        let wl = self.nx.div_ceil(64);
+        x < self.nx && y < self.ny && self.reached[y * wl + x / 64] >> (x % 64) & 1 == 1
+    }
+}
+
+/// The lattice cells (bit rows) that lie within the clearance of an occupied fine cell: the
+/// lattice cells holding one, dilated.
+fn blocked_near(
+    occ: &BitGrid,
+    spec: &WorldSpec,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    clearance: f64,
+) -> Vec<u64> {
+    let f = spec.cell_m;
+    let (fw, fh) = (occ.w, occ.h);
+    let mut acc = vec![0u64; fw.div_ceil(64)];
+    let cols: Vec<(usize, usize)> = (0..nx)
+        .map(|ci| {
+            (
+                ((ci as f64 * cell) / f).floor() as usize,
+                ((((ci + 1) as f64 * cell) / f).ceil() as usize).min(fw),
+            )
+        })
+        .collect();
+    // Lattice cells holding an occupied fine cell, one bit each: OR the fine rows of each
+    // lattice row together, then test each lattice column's bits.
+    let wl = nx.div_ceil(64);
+    let mut blocked = vec![0u64; wl * ny];
+    for cj in 0..ny {
+        let j0 = ((cj as f64 * cell) / f).floor() as usize;
+        let j1 = ((((cj + 1) as f64 * cell) / f).ceil() as usize).min(fh);
+        acc.iter_mut().for_each(|a| *a = 0);
+        for j in j0..j1 {
+            for (a, w) in acc.iter_mut().zip(occ.row(j)) {
+                *a |= *w;
+            }
+        }
+        for (ci, &(i0, i1)) in cols.iter().enumerate() {
+            if BitGrid::any_in(&acc, i0, i1) {
+                blocked[cj * wl + ci / 64] |= 1 << (ci % 64);
+            }
+        }
+    }
+    // A cell at Chebyshev distance k (in lattice cells) from every blocked cell has its
+    // centre at least (k - 0.5) cells from any occupied fine cell. It is free when k >=
+    // need, that is when no blocked cell lies within the square of radius need - 1
+    // around it: the blocked bits dilated by that square.
+    let need = (clearance / cell + 0.5).ceil() as u32;
+    if need == 0 {
+        vec![0u64; wl * ny]
+    } else {
+        dilate(&blocked, nx, ny, (need - 1) as usize)
+    }
+}
+
+/// [`flood`] by a queue of cells: the reference the bit sweeps are tested against, and the
+/// way for lattice rows too long for them.
+fn flood_queue(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
+    let wl = nx.div_ceil(64);
+    let get = |v: &[u64], x: usize, y: usize| v[y * wl + x / 64] >> (x % 64) & 1 == 1;
+    let mut r = seed.to_vec();
+    let mut q: Vec<(usize, usize)> = (0..ny)
+        .flat_map(|y| (0..nx).map(move |x| (x, y)))
+        .filter(|&(x, y)| get(seed, x, y))
+        .collect();
+    while let Some((x, y)) = q.pop() {
+        let mut visit = |a: usize, b: usize| {
+            if get(free, a, b) && !get(&r, a, b) {
+                r[b * wl + a / 64] |= 1 << (a % 64);
+                q.push((a, b));
+            }
+        };
+        if y > 0 {
+            visit(x, y - 1);
+        }
+        if x > 0 {
+            visit(x - 1, y);
+        }
+        if x + 1 < nx {
+            visit(x + 1, y);
+        }
+        if y + 1 < ny {
+            visit(x, y + 1);
+        }
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{dilate, flood, flood_queue, tail_mask};
+    use proptest::prelude::*;
+
+    #[test]
+    fn dilation_sets_exactly_the_bits_within_chebyshev_radius() {
+        // Rows of 70 bits (two words, the second partial), a few set cells at the edges too.
+        let (nx, ny) = (70, 9);
+        let wl = 2;
+        let set = [(0, 0), (63, 4), (64, 4), (69, 8), (30, 2)];
+        let mut bits = vec![0u64; wl * ny];
+        for &(x, y) in &set {
+            bits[y * wl + x / 64] |= 1 << (x % 64);
+        }
+        for r in 0..4usize {
+            let d = dilate(&bits, nx, ny, r);
+            for y in 0..ny {
+                for x in 0..nx {
+                    let want = set
+                        .iter()
+                        .any(|&(a, b)| a.abs_diff(x) <= r && b.abs_diff(y) <= r);
+                    let got = d[y * wl + x / 64] >> (x % 64) & 1 == 1;
+                    assert_eq!(got, want, "r {r} at ({x}, {y})");
+                }
+            }
+            // Nothing past the row's end.
+            assert!(d.chunks(wl).all(|row| row[1] >> (nx % 64) == 0), "r {r}");
+        }
+    }
+
+    /// Random free masks with a few seeds in them, as bit rows.
+    fn rows(
+        nx: usize,
+        ny: usize,
+        free_bits: &[bool],
+        seeds: &[(usize, usize)],
+    ) -> (Vec<u64>, Vec<u64>) {
+        let wl = nx.div_ceil(64);
+        let (mut free, mut seed) = (vec![0u64; wl * ny], vec![0u64; wl * ny]);
+        for y in 0..ny {
+            for x in 0..nx {
+                if free_bits[(y * nx + x) % free_bits.len()] {
+                    free[y * wl + x / 64] |= 1 << (x % 64);
+                }
+            }
+        }
+        for &(x, y) in seeds {
+            let (x, y) = (x % nx, y % ny);
+            seed[y * wl + x / 64] |= free[y * wl + x / 64] & (1 << (x % 64));
+        }
+        (free, seed)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 200,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(11),
+            ..ProptestConfig::default()
+        })]
+
+        /// The bit sweeps reach exactly the cells the queue reaches, rows across words too.
+        #[test]
+        fn bit_flood_equals_the_queue(
+            nx in 1usize..200,
+            ny in 1usize..40,
+            free_bits in proptest::collection::vec(proptest::bool::weighted(0.6), 1..500),
+            seeds in proptest::collection::vec((0usize..200, 0usize..40), 0..4),
+        ) {
+            let (free, seed) = rows(nx, ny, &free_bits, &seeds);
+            let got = flood(&free, &seed, nx, ny);
+            prop_assert_eq!(&got, &flood_queue(&free, &seed, nx, ny));
+            // Nothing outside the free cells, nothing past a row's end.
+            let wl = nx.div_ceil(64);
+            for (k, (g, f)) in got.iter().zip(&free).enumerate() {
+                prop_assert_eq!(g & !f, 0);
+                if k % wl == wl - 1 {
+                    prop_assert_eq!(g & !tail_mask(nx), 0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_spiral_corridor_is_followed_to_its_end() {
+        // A corridor that winds inwards: every turn needs another sweep, up or down.
+        let (nx, ny) = (130, 41);
+        let mut wall = vec![vec![false; nx]; ny];
+        for (k, y) in (0..ny).step_by(4).enumerate() {
+            for x in 0..nx {
+                wall[y][x] = y > 0;
+            }
+            // A gap at alternating ends links each corridor row to the next.
+            if y > 0 {
+                let gap = if k % 2 == 0 { 1 } else { nx - 2 };
+                wall[y][gap] = false;
+            }
+        }
+        let bits: Vec<bool> = wall.iter().flatten().map(|w| !w).collect();
+        let (free, seed) = rows(nx, ny, &bits, &[(0, 0)]);
+        let got = flood(&free, &seed, nx, ny);
+        assert_eq!(got, flood_queue(&free, &seed, nx, ny));
+        // The innermost corridor is reached.
+        let wl = nx.div_ceil(64);
+        assert_eq!(got[(ny - 2) * wl], u64::MAX);
+    }
+}
