@@ -301,9 +301,12 @@ impl World {
         }
         let wpr = bw.div_ceil(64);
         let mut boundary_blocks = vec![0u64; wpr * bh];
-        for b in 0..bw * bh {
-            if counts[b + 1] > counts[b] {
-                boundary_blocks[(b / bw) * wpr + (b % bw) / 64] |= 1 << ((b % bw) % 64);
+        for bj in 0..bh {
+            for bi in 0..bw {
+                let b = bj * bw + bi;
+                if counts[b + 1] > counts[b] {
+                    boundary_blocks[bj * wpr + bi / 64] |= 1 << (bi % 64);
+                }
             }
         }
         let mut fill = counts.clone();
@@ -446,42 +449,39 @@ impl World {
 /// Occupied cells with at least one free 4-neighbour, in row-major order (word-parallel).
 fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
     let wpr = g.words_per_row;
-    let full_last = if g.w.is_multiple_of(64) {
-        u64::MAX
+    // Bits beyond the map's last column, which read as occupied.
+    let pad = if g.w.is_multiple_of(64) {
+        0
     } else {
-        (1u64 << (g.w % 64)) - 1
+        !((1u64 << (g.w % 64)) - 1)
     };
+    let pad_of = |k: usize| if k + 1 == wpr { pad } else { 0 };
     let ones = vec![u64::MAX; wpr];
     for j in 0..g.h {
         let r = g.row(j);
         let up = if j + 1 < g.h { g.row(j + 1) } else { &ones };
         let down = if j > 0 { g.row(j - 1) } else { &ones };
+        // The words before and after, carried along the row (outside the map is occupied).
+        let (mut prev, mut cur) = (u64::MAX, r[0] | pad_of(0));
         for k in 0..wpr {
-            let mut word = r[k];
-            if k == wpr - 1 {
-                word &= full_last;
-            }
-            if word == 0 {
-                continue;
-            }
-            // Bits beyond the map read as occupied.
-            let pad = |k: usize, v: u64| if k == wpr - 1 { v | !full_last } else { v };
-            let cur = pad(k, r[k]);
-            let prev = if k > 0 { r[k - 1] } else { u64::MAX };
+            let padk = pad_of(k);
             let next = if k + 1 < wpr {
-                pad(k + 1, r[k + 1])
+                r[k + 1] | pad_of(k + 1)
             } else {
                 u64::MAX
             };
-            let left = (cur << 1) | (prev >> 63);
-            let right = (cur >> 1) | (next << 63);
-            let interior = cur & left & right & pad(k, up[k]) & pad(k, down[k]);
-            let mut b = word & !interior;
-            while b != 0 {
-                let t = b.trailing_zeros() as usize;
-                visit(k * 64 + t, j);
-                b &= b - 1;
+            let word = cur & !padk;
+            if word != 0 {
+                let left = (cur << 1) | (prev >> 63);
+                let right = (cur >> 1) | (next << 63);
+                let interior = cur & left & right & (up[k] | padk) & (down[k] | padk);
+                let mut b = word & !interior;
+                while b != 0 {
+                    visit(k * 64 + b.trailing_zeros() as usize, j);
+                    b &= b - 1;
+                }
             }
+            (prev, cur) = (cur, next);
         }
     }
 }
@@ -513,6 +513,44 @@ mod tests {
         // whose neighbours are all wall.
         assert_eq!(boundary, 56 + 352);
         assert_eq!(w.nearest_obstacle(Point::new(40.5, 15.5), 50.0), Some(11.0));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 100,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(5),
+            ..proptest::prelude::ProptestConfig::default()
+        })]
+
+        /// Boundary cells are the occupied cells with a free 4-neighbour (outside the map
+        /// counts as occupied), in row-major order, for widths across word boundaries.
+        #[test]
+        fn boundary_cells_equal_their_definition(
+            w in 1usize..150,
+            h in 1usize..12,
+            cells in proptest::collection::vec(proptest::bool::weighted(0.55), 1..400),
+        ) {
+            let mut g = BitGrid::new(w, h);
+            for j in 0..h {
+                for i in 0..w {
+                    if cells[(j * w + i) % cells.len()] {
+                        g.set(i, j);
+                    }
+                }
+            }
+            let mut got = vec![];
+            boundary_cells(&g, |i, j| got.push((i, j)));
+            let mut want = vec![];
+            for j in 0..h as i64 {
+                for i in 0..w as i64 {
+                    let free = |a: i64, b: i64| !g.get(a, b);
+                    if g.get(i, j) && (free(i - 1, j) || free(i + 1, j) || free(i, j - 1) || free(i, j + 1)) {
+                        want.push((i as usize, j as usize));
+                    }
+                }
+            }
+            proptest::prop_assert_eq!(got, want);
+        }
     }
 
     #[test]
