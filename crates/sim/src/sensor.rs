@@ -51,8 +51,8 @@ struct BlockMemory {
     /// One bit per cell (row-major within the block): sensed, and in memory.
     known_bits: [u64; BLOCK * BLOCK / 64],
     mem_bits: [u64; BLOCK * BLOCK / 64],
-    /// Sensed cells (their count skips blocks whose boundary is all known).
-    known: Vec<u32>,
+    /// Sensed cells with their centres (their count skips blocks whose boundary is all known).
+    known: Vec<(u32, Point)>,
     /// Memory obstacle cells, with their centres (see `World::block_centers`).
     mem: Vec<(u32, Point)>,
 }
@@ -170,8 +170,8 @@ impl MemoryMap {
         self.blocks.iter().map(|b| b.known.len()).sum()
     }
 
-    fn add_mem(&mut self, w: usize, c: u32, redefined: bool) {
-        let (i, j) = (c as usize % w, c as usize / w);
+    /// Cell `c` at `(i, j)` enters the memory (when not there already).
+    fn add_mem(&mut self, i: usize, j: usize, c: u32, redefined: bool) {
         if self.set_bit(i, j, |b| &mut b.mem_bits) {
             let p = cell_center(i, j, self.cell_m);
             let b = (j / BLOCK) * self.bw + i / BLOCK;
@@ -204,7 +204,7 @@ impl MemoryMap {
         let p = world.center(c);
         let (bi0, bi1, bj0, bj1) = world.blocks_around(p, r_f);
         let cell = world.spec.cell_m;
-        let mut partners: Vec<u32> = Vec::new();
+        let mut partners: Vec<(u32, Point)> = Vec::new();
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
                 if world.block_distance(p, bi, bj) > r_f {
@@ -213,24 +213,22 @@ impl MemoryMap {
                 let Some(block) = self.block(bj * self.bw + bi) else {
                     continue;
                 };
-                for &q in &block.known {
-                    let qp = world.center(q);
+                for &(q, qp) in &block.known {
                     let d = (qp - p).norm();
                     // Neighbouring cells leave no gap to close.
                     if d <= r_f && d > 1.5 * cell && (qp - vehicle).norm() <= r_s {
-                        partners.push(q);
+                        partners.push((q, qp));
                     }
                 }
             }
         }
         let b = (cj / BLOCK) * self.bw + ci / BLOCK;
-        self.block_mut(b).known.push(c);
-        self.add_mem(w, c, false);
+        self.block_mut(b).known.push((c, p));
+        self.add_mem(ci, cj, c, false);
         if let Some(bel) = self.belief.as_mut() {
             bel.hold(c);
         }
-        for q in partners {
-            let qp = world.center(q);
+        for (q, qp) in partners {
             let mid = Point::from((p.coords + qp.coords) * 0.5);
             let (mi, mj) = world.cell_of(mid);
             if self.is_obstacle(mi, mj) {
@@ -239,12 +237,16 @@ impl MemoryMap {
             let a = (p.x / cell, p.y / cell);
             let b = (qp.x / cell, qp.y / cell);
             let (wi, hi) = (w as i64, world.h() as i64);
+            // The segment's cells, kept only for the log-odds memory's bookkeeping.
+            let keep = self.belief.is_some();
             let mut cells = Vec::new();
             for_each_cell_on_segment(a, b, |i, j| {
                 if i >= 0 && j >= 0 && i < wi && j < hi {
                     let idx = (j as usize * w + i as usize) as u32;
-                    self.add_mem(w, idx, true);
-                    cells.push(idx);
+                    self.add_mem(i as usize, j as usize, idx, true);
+                    if keep {
+                        cells.push(idx);
+                    }
                 }
             });
             if let Some(bel) = self.belief.as_mut() {
@@ -300,8 +302,8 @@ impl MemoryMap {
                 let Some(block) = self.block(bj * self.bw + bi) else {
                     continue;
                 };
-                for &c in &block.known {
-                    let v = world.center(c) - vehicle;
+                for &(c, p) in &block.known {
+                    let v = p - vehicle;
                     let d2 = v.norm_squared();
                     let d = d2.sqrt();
                     let in_view = d2 <= r2 && (d == 0.0 || v.dot(&dir) >= cos_fov * d);
@@ -334,7 +336,7 @@ impl MemoryMap {
         let (i, j) = (c as usize % w, c as usize / w);
         self.unset_bit(i, j, |b| &mut b.known_bits);
         let b = (j / BLOCK) * self.bw + i / BLOCK;
-        self.block_mut(b).known.retain(|&k| k != c);
+        self.block_mut(b).known.retain(|&(k, _)| k != c);
         for x in self.belief_mut().release(c) {
             let (i, j) = (x as usize % w, x as usize / w);
             self.unset_bit(i, j, |b| &mut b.mem_bits);
@@ -617,7 +619,7 @@ mod tests {
                     return Err(format!("cell {c} twice in the memory lists"));
                 }
             }
-            for &c in &b.known {
+            for &(c, _) in &b.known {
                 if !in_known.insert(c) {
                     return Err(format!("cell {c} twice in the known lists"));
                 }
