@@ -421,11 +421,18 @@ impl World {
     /// Distance from `p` to the rectangle of block `(bi, bj)`.
     #[inline]
     pub fn block_distance(&self, p: Point, bi: usize, bj: usize) -> f64 {
+        self.block_distance2(p, bi, bj).sqrt()
+    }
+
+    /// The square of [`World::block_distance`] (its square root is that distance, bit for
+    /// bit), for callers that compare it without taking the root.
+    #[inline]
+    pub fn block_distance2(&self, p: Point, bi: usize, bj: usize) -> f64 {
         let bs = BLOCK as f64 * self.spec.cell_m;
         let (x0, y0) = (bi as f64 * bs, bj as f64 * bs);
         let dx = (x0 - p.x).max(p.x - x0 - bs).max(0.0);
         let dy = (y0 - p.y).max(p.y - y0 - bs).max(0.0);
-        (dx * dx + dy * dy).sqrt()
+        dx * dx + dy * dy
     }
 
     /// Distance from `p` to the nearest boundary cell centre within `radius` (None beyond).

@@ -82,6 +82,47 @@ pub fn ceil(x: f64) -> f64 {
     }
 }
 
+/// `x2.sqrt() < r`, decided without the root unless `x2` is within rounding of `r * r`
+/// (`x2 >= 0`): the same answer, bit for bit, for a test that runs for every block in view.
+///
+/// ```
+/// use fuzzypilot_sim::math::sqrt_lt;
+/// for (x2, r) in [(24.0, 5.0), (25.0, 5.0), (26.0, 5.0), (0.0, 0.0), (1e300, f64::INFINITY)] {
+///     assert_eq!(sqrt_lt(x2, r), x2.sqrt() < r);
+/// }
+/// ```
+#[inline]
+pub fn sqrt_lt(x2: f64, r: f64) -> bool {
+    let r2 = r * r;
+    if x2 < r2 * (1.0 - 1e-9) {
+        true
+    } else if x2 > r2 * (1.0 + 1e-9) {
+        false
+    } else {
+        x2.sqrt() < r
+    }
+}
+
+/// `x2.sqrt() > r`, decided as [`sqrt_lt`] is.
+///
+/// ```
+/// use fuzzypilot_sim::math::sqrt_gt;
+/// for (x2, r) in [(24.0, 5.0), (25.0, 5.0), (26.0, 5.0), (0.0, 0.0), (1.0, f64::INFINITY)] {
+///     assert_eq!(sqrt_gt(x2, r), x2.sqrt() > r);
+/// }
+/// ```
+#[inline]
+pub fn sqrt_gt(x2: f64, r: f64) -> bool {
+    let r2 = r * r;
+    if x2 > r2 * (1.0 + 1e-9) {
+        true
+    } else if x2 < r2 * (1.0 - 1e-9) {
+        false
+    } else {
+        x2.sqrt() > r
+    }
+}
+
 /// The unit vector of a heading in radians.
 #[inline]
 pub fn heading_vec(theta: f64) -> Vec2 {
@@ -90,7 +131,7 @@ pub fn heading_vec(theta: f64) -> Vec2 {
 
 #[cfg(test)]
 mod tests {
-    use super::{ceil, floor, wrap_angle};
+    use super::{ceil, floor, sqrt_gt, sqrt_lt, wrap_angle};
     use proptest::prelude::*;
 
     proptest! {
@@ -113,6 +154,12 @@ mod tests {
                     r += std::f64::consts::TAU;
                 }
                 prop_assert!(wrap_angle(x).to_bits() == r.to_bits() || x.is_nan() || x.is_infinite());
+                // The root comparisons near and far from the square.
+                let (x2, rr) = (small.abs(), (small.abs() * (1.0 + x.fract() * 1e-12)).sqrt());
+                for r in [rr, rr.next_up(), rr.next_down(), small.abs(), 0.0] {
+                    prop_assert_eq!(sqrt_lt(x2, r), x2.sqrt() < r);
+                    prop_assert_eq!(sqrt_gt(x2, r), x2.sqrt() > r);
+                }
             }
         }
     }

@@ -11,7 +11,7 @@
 
 use crate::grid::{BLOCK, World, cell_center, for_each_cell_on_segment};
 use crate::logodds::{Belief, MemoryConfig, MemoryModel};
-use crate::math::{Point, Vec2, floor};
+use crate::math::{Point, Vec2, floor, sqrt_gt, sqrt_lt};
 
 /// What the sensor returns for the planner: the nearest obstacle in the field of view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -541,7 +541,7 @@ pub fn sense(
     let below = opts.clearance_below * (1.0 + 1e-12);
     let (mut clearance, mut clear2) = (f64::INFINITY, below * below);
     let r2 = opts.r_s * opts.r_s;
-    let mut lower = reach;
+    let mut lower2 = f64::INFINITY;
     scratch.clear();
     if let Some(v) = visible.as_deref_mut() {
         v.clear();
@@ -550,9 +550,11 @@ pub fn sense(
     world.for_each_boundary_block((bi0, bi1, bj0, bj1), |bi, bj| {
         let b = bj * world.bw + bi;
         let cells = world.block_boundary(b);
-        let bd = world.block_distance(pos, bi, bj);
-        lower = lower.min(bd);
-        if bd > opts.r_s {
+        // Squared block distances: the root is taken once, of the least (the same bits as
+        // the least of the roots), and the tests against r_s and the clearance need none.
+        let bd2 = world.block_distance2(pos, bi, bj);
+        lower2 = lower2.min(bd2);
+        if sqrt_gt(bd2, opts.r_s) {
             return;
         }
         // A block whose cells are all known has nothing to teach; scan it only when it
@@ -561,7 +563,7 @@ pub fn sense(
             && memory
                 .as_deref()
                 .is_none_or(|m| m.known_in_block(b) < cells.len());
-        if !(learn || want_visible || bd < clearance.min(below)) {
+        if !(learn || want_visible || sqrt_lt(bd2, clearance.min(below))) {
             return;
         }
         for (&c, &p) in cells.iter().zip(world.block_boundary_centers(b)) {
@@ -598,7 +600,7 @@ pub fn sense(
     }
     SenseSummary {
         clearance: clearance.is_finite().then_some(clearance),
-        lower_bound: lower,
+        lower_bound: reach.min(lower2.sqrt()),
     }
 }
 
