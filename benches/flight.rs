@@ -1,12 +1,13 @@
-//! One sensor pass, one whole FLC flight, one environment generation.
+//! One sensor pass, one whole flight per planner, one environment generation and its stages.
 use criterion::{Criterion, criterion_group, criterion_main};
 use fuzzypilot_baselines::{
     ApfConfig, ApfPlanner, DwaConfig, DwaPlanner, OrcaConfig, OrcaPlanner, TangentBugConfig,
     TangentBugPlanner, VfhConfig, VfhPlanner,
 };
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, GeneratorConfig, Planner, RouteConfig, SensePass, UavParams,
-    Uncertainty, env_seed, fly, fly_uncertain, generate, sense,
+    Density, FlcPlanner, FlightConfig, GeneratorConfig, MemoryMap, Planner, Reachability,
+    RouteConfig, SensePass, UavParams, Uncertainty, World, env_seed, fly, fly_uncertain, generate,
+    sense,
 };
 use std::hint::black_box;
 
@@ -146,6 +147,47 @@ fn bench(c: &mut Criterion) {
     };
     c.bench_function("dynamics/step", |b| {
         b.iter(|| fuzzypilot_sim::step(&uav, black_box(&st), black_box(cmd)))
+    });
+    // The generator's stages, each on moderate environment 0 (docs/performance.md).
+    let polys = || g.scenario.obstacles.iter().map(|o| o.vertices.as_slice());
+    c.bench_function("generate/occupancy_moderate_0", |b| {
+        b.iter(|| World::occupancy(black_box(g.scenario.world), polys()))
+    });
+    let (occ, area) = World::occupancy(g.scenario.world, polys());
+    c.bench_function("generate/world_from_occupancy_moderate_0", |b| {
+        b.iter(|| World::from_occupancy(g.scenario.world, black_box(occ.clone()), area))
+    });
+    c.bench_function("generate/reachability_moderate_0", |b| {
+        b.iter(|| Reachability::new(&g.world, black_box(p), 0.5 * uav.r_f))
+    });
+    // A paper-memory sensor pass 10 m or more off an obstacle's corner, looking at it,
+    // learning what is in view into a fresh memory.
+    let v = g.scenario.obstacles[0].vertices[0];
+    let near = (1..200)
+        .map(|k| fuzzypilot_sim::math::Point::new(v[0] - k as f64, v[1] - k as f64))
+        .find(|q| {
+            !g.world.blocked(*q) && g.world.nearest_obstacle(*q, 50.0).is_some_and(|d| d > 10.0)
+        })
+        .expect("a free point near obstacle 0");
+    let learn = SensePass {
+        learn: true,
+        ..pass
+    };
+    c.bench_function("sense/learn_pass", |b| {
+        b.iter(|| {
+            let mut m = MemoryMap::new(&g.world);
+            let heading = std::f64::consts::FRAC_PI_4;
+            sense(
+                &g.world,
+                Some(&mut m),
+                black_box(near),
+                heading,
+                learn,
+                None,
+                &mut scratch,
+            );
+            m
+        })
     });
     c.bench_function("generate/moderate", |b| {
         b.iter(|| {

@@ -267,6 +267,24 @@ fn blocked_near(
             )
         })
         .collect();
+    // A column's fine cells as masks of at most two words (a lattice cell of 10 m spans
+    // them for fine cells down to 0.16 m; wider spans take `any_in`).
+    let masks: Vec<Option<(usize, u64, usize, u64)>> = cols
+        .iter()
+        .map(|&(i0, i1)| {
+            if i1 <= i0 || (i1 - 1) / 64 > i0 / 64 + 1 {
+                return None;
+            }
+            let (k0, k1) = (i0 / 64, (i1 - 1) / 64);
+            let lo = u64::MAX << (i0 % 64);
+            let hi = u64::MAX >> (63 - (i1 - 1) % 64);
+            Some(if k0 == k1 {
+                (k0, lo & hi, k1, 0)
+            } else {
+                (k0, lo, k1, hi)
+            })
+        })
+        .collect();
     // Lattice cells holding an occupied fine cell, one bit each: OR the fine rows of each
     // lattice row together, then test each lattice column's bits.
     let wl = nx.div_ceil(64);
@@ -280,8 +298,12 @@ fn blocked_near(
                 *a |= *w;
             }
         }
-        for (ci, &(i0, i1)) in cols.iter().enumerate() {
-            if BitGrid::any_in(&acc, i0, i1) {
+        for (ci, (&(i0, i1), m)) in cols.iter().zip(&masks).enumerate() {
+            let hit = match *m {
+                Some((k0, lo, k1, hi)) => (acc[k0] & lo) | (acc[k1] & hi) != 0,
+                None => BitGrid::any_in(&acc, i0, i1),
+            };
+            if hit {
                 blocked[cj * wl + ci / 64] |= 1 << (ci % 64);
             }
         }
@@ -411,6 +433,45 @@ mod tests {
                     prop_assert_eq!(g & !tail_mask(nx), 0);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn blocked_lattice_cells_are_those_holding_an_occupied_cell() {
+        use super::blocked_near;
+        use crate::grid::BitGrid;
+        use crate::scenario::WorldSpec;
+        // Fine cells of 1 m (two-word masks) and 0.125 m (spans of 80 bits: any_in).
+        for cell_m in [1.0, 0.125] {
+            let spec = WorldSpec {
+                width_m: 730.0,
+                height_m: 50.0,
+                cell_m,
+            };
+            let (w, h) = spec.cells();
+            let mut occ = BitGrid::new(w, h);
+            let mut k = 7usize;
+            for _ in 0..300 {
+                k = (k * 1103515245 + 12345) % (1 << 31);
+                occ.set(k % w, (k / w) % h);
+            }
+            let (nx, ny) = (73, 5);
+            // Clearance 0: no dilation, the blocked lattice itself.
+            let got = blocked_near(&occ, &spec, 10.0, nx, ny, 0.0);
+            let mut want = vec![0u64; 2 * ny];
+            for j in 0..h {
+                for i in 0..w {
+                    if occ.get(i as i64, j as i64) {
+                        let (ci, cj) = (
+                            (i as f64 * cell_m / 10.0) as usize,
+                            (j as f64 * cell_m / 10.0) as usize,
+                        );
+                        want[cj * 2 + ci / 64] |= 1 << (ci % 64);
+                    }
+                }
+            }
+            assert!(want.iter().any(|&w| w != 0));
+            assert_eq!(got, want, "cell {cell_m}");
         }
     }
 

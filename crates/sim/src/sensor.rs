@@ -547,6 +547,21 @@ pub fn sense(
         v.clear();
     }
     let want_visible = visible.is_some();
+    // The field-of-view test `d == 0 || dot >= cos_fov * d` of a cell within r_s, d being the
+    // root of d2: for a view up to ±90° its sign or the bound d <= sqrt(r2) decides it for
+    // nearly every cell, and the root is taken only for the rest (the same answers).
+    let cos_r = cos_fov * r2.sqrt();
+    let in_view = |dot: f64, d2: f64| {
+        if d2 == 0.0 {
+            true
+        } else if cos_fov >= 0.0 && dot < 0.0 {
+            false
+        } else if cos_fov >= 0.0 && dot >= cos_r {
+            true
+        } else {
+            dot >= cos_fov * d2.sqrt()
+        }
+    };
     world.for_each_boundary_block((bi0, bi1, bj0, bj1), |bi, bj| {
         let b = bj * world.bw + bi;
         let cells = world.block_boundary(b);
@@ -579,8 +594,7 @@ pub fn sense(
             if !(learn || want_visible) {
                 continue;
             }
-            let d = d2.sqrt();
-            if d > 0.0 && v.dot(&dir) < cos_fov * d {
+            if !in_view(v.dot(&dir), d2) {
                 continue;
             }
             if let Some(vis) = visible.as_deref_mut() {
