@@ -468,27 +468,29 @@ fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
         let r = g.row(j);
         let up = if j + 1 < g.h { g.row(j + 1) } else { &ones };
         let down = if j > 0 { g.row(j - 1) } else { &ones };
-        // The words before and after, carried along the row (outside the map is occupied).
-        let (mut prev, mut cur) = (u64::MAX, r[0] | pad_of(0));
-        for k in 0..wpr {
+        for (k, &rk) in r.iter().enumerate() {
+            // Most words of a map are empty: skipped before anything else is read.
             let padk = pad_of(k);
+            let word = rk & !padk;
+            if word == 0 {
+                continue;
+            }
+            // The words before and after (outside the map is occupied).
+            let cur = rk | padk;
+            let prev = if k > 0 { r[k - 1] } else { u64::MAX };
             let next = if k + 1 < wpr {
                 r[k + 1] | pad_of(k + 1)
             } else {
                 u64::MAX
             };
-            let word = cur & !padk;
-            if word != 0 {
-                let left = (cur << 1) | (prev >> 63);
-                let right = (cur >> 1) | (next << 63);
-                let interior = cur & left & right & (up[k] | padk) & (down[k] | padk);
-                let mut b = word & !interior;
-                while b != 0 {
-                    visit(k * 64 + b.trailing_zeros() as usize, j);
-                    b &= b - 1;
-                }
+            let left = (cur << 1) | (prev >> 63);
+            let right = (cur >> 1) | (next << 63);
+            let interior = cur & left & right & (up[k] | padk) & (down[k] | padk);
+            let mut b = word & !interior;
+            while b != 0 {
+                visit(k * 64 + b.trailing_zeros() as usize, j);
+                b &= b - 1;
             }
-            (prev, cur) = (cur, next);
         }
     }
 }
