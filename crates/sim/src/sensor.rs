@@ -419,8 +419,9 @@ impl MemoryMap {
                 if self.block(b).is_none_or(|m| m.mem.is_empty()) {
                     continue;
                 }
-                let d = world.block_distance(pos, bi, bj);
-                if d > r_s {
+                // Squared: the blocks are ordered and cut off by it without a root each.
+                let d2 = world.block_distance2(pos, bi, bj);
+                if sqrt_gt(d2, r_s) {
                     continue;
                 }
                 // A block wholly behind the vehicle is outside any field of view up to ±90°.
@@ -437,7 +438,7 @@ impl MemoryMap {
                     overflow = true;
                     break;
                 }
-                blocks[nb] = (d, b);
+                blocks[nb] = (d2, b);
                 nb += 1;
             }
         }
@@ -473,8 +474,12 @@ impl MemoryMap {
                 }
             }
         } else {
-            for &(d, b) in list.iter() {
-                if best.is_some_and(|(_, _, bd)| d > bd) {
+            // Nearest blocks first, until a block is farther than the best cell. (Blocks
+            // whose distances have one root but two squares may come in either order; a
+            // cell centre lies half a cell inside its block, so the later of them cannot
+            // hold a nearer cell than what cut it off.)
+            for &(d2, b) in list.iter() {
+                if best.is_some_and(|(_, _, bd)| sqrt_gt(d2, bd)) {
                     break;
                 }
                 scan(b, &mut best);
