@@ -43,7 +43,7 @@ pub fn wrap_angle(a: f64) -> f64 {
 #[inline]
 pub fn floor(x: f64) -> f64 {
     // From 2^52 on every f64 is an integer (and infinities and NaN are their own floor).
-    if !(x.abs() < 4_503_599_627_370_496.0) {
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
         return x;
     }
     let t = (x as i64) as f64;
@@ -66,7 +66,7 @@ pub fn floor(x: f64) -> f64 {
 /// ```
 #[inline]
 pub fn ceil(x: f64) -> f64 {
-    if !(x.abs() < 4_503_599_627_370_496.0) {
+    if x.is_nan() || x.abs() >= 4_503_599_627_370_496.0 {
         return x;
     }
     let t = (x as i64) as f64;

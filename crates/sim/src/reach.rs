@@ -481,8 +481,8 @@ mod tests {
         let (nx, ny) = (130, 41);
         let mut wall = vec![vec![false; nx]; ny];
         for (k, y) in (0..ny).step_by(4).enumerate() {
-            for x in 0..nx {
-                wall[y][x] = y > 0;
+            for cell in wall[y].iter_mut() {
+                *cell = y > 0;
             }
             // A gap at alternating ends links each corridor row to the next.
             if y > 0 {
