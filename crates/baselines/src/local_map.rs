@@ -21,7 +21,7 @@ pub(crate) struct PointMemory {
     count: Vec<u8>,
     bw: usize,
     bh: usize,
-    buckets: Vec<Vec<u32>>,
+    buckets: Vec<Vec<(u32, Point)>>,
     scratch: Vec<u32>,
     /// The log-odds model and each cell's belief (None: counts only, the default).
     belief: Option<(LogOdds, Vec<f32>)>,
@@ -107,7 +107,11 @@ impl PointMemory {
             let v = &mut self.count[c as usize];
             if *v == 0 {
                 let (i, j) = (c as usize % self.w, c as usize / self.w);
-                self.buckets[(j / BUCKET) * self.bw + i / BUCKET].push(c);
+                let q = Point::new(
+                    (i as f64 + 0.5) * self.cell_m,
+                    (j as f64 + 0.5) * self.cell_m,
+                );
+                self.buckets[(j / BUCKET) * self.bw + i / BUCKET].push((c, q));
             }
             *v = v.saturating_add(inc).min(cap.max(1));
         }
@@ -173,7 +177,7 @@ impl PointMemory {
     fn forget(&mut self, c: u32) {
         self.count[c as usize] = 0;
         let (i, j) = (c as usize % self.w, c as usize / self.w);
-        self.buckets[(j / BUCKET) * self.bw + i / BUCKET].retain(|&k| k != c);
+        self.buckets[(j / BUCKET) * self.bw + i / BUCKET].retain(|&(k, _)| k != c);
     }
 
     /// Calls `f(centre, count)` for every remembered cell whose centre is within `r` of `p`, in
@@ -195,12 +199,9 @@ impl PointMemory {
         let r2 = r * r;
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
-                for &c in &self.buckets[bj * self.bw + bi] {
-                    let (i, j) = (c as usize % self.w, c as usize / self.w);
-                    let q = Point::new(
-                        (i as f64 + 0.5) * self.cell_m,
-                        (j as f64 + 0.5) * self.cell_m,
-                    );
+                // Each cell with its centre: a query divided every cell back into
+                // coordinates (two integer divisions a cell, most of VFH+'s time).
+                for &(c, q) in &self.buckets[bj * self.bw + bi] {
                     if (q - p).norm_squared() <= r2 {
                         f(q, self.count[c as usize]);
                     }
