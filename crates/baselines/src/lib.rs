@@ -42,6 +42,7 @@ mod grid_route;
 mod local_map;
 mod map_error;
 mod orca;
+mod sectors;
 mod tangentbug;
 mod tracker;
 mod vfh;

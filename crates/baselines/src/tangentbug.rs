@@ -206,7 +206,7 @@ impl TangentBugPlanner {
             let k0 = ((beta - gamma) / alpha).ceil() as i64;
             let k1 = ((beta + gamma) / alpha).floor() as i64;
             let lower = (d - rho).max(0.0);
-            let idx = |k: i64| k.rem_euclid(n as i64) as usize;
+            let idx = |k: i64| crate::sectors::sector(k, n);
             if lower >= to_target && (k0..=k1).all(|k| range[idx(k)] <= lower) {
                 continue;
             }

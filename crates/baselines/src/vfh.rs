@@ -209,7 +209,7 @@ impl VfhPlanner {
             let k0 = ((beta - gamma) / alpha).ceil() as i64;
             let k1 = ((beta + gamma) / alpha).floor() as i64;
             for k in k0..=k1 {
-                polar[k.rem_euclid(n as i64) as usize] += m;
+                polar[crate::sectors::sector(k, n)] += m;
             }
             let rel = wrap_angle(beta - s.heading);
             if rel < 0.0 && (q - c_right).norm() < reach {
