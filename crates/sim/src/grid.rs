@@ -237,9 +237,9 @@ pub struct World {
     /// The centre of every cell of `block_cells` (the sensor reads them every step; computing
     /// them from the index costs an integer division each).
     block_centers: Vec<Point>,
-    /// One bit per block that holds boundary cells (rows of `bw.div_ceil(64)` words): most
-    /// blocks of a map hold none, and the sensor visits only those that do.
-    boundary_blocks: Vec<u64>,
+    /// One bit per block that holds boundary cells: most blocks of a map hold none, and the
+    /// sensor visits only those that do.
+    boundary_blocks: BitGrid,
     /// Obstacle cells / all cells, measured before the border ring is added.
     pub obstacle_area_frac: f64,
 }
@@ -299,13 +299,12 @@ impl World {
         for k in 1..counts.len() {
             counts[k] += counts[k - 1];
         }
-        let wpr = bw.div_ceil(64);
-        let mut boundary_blocks = vec![0u64; wpr * bh];
+        let mut boundary_blocks = BitGrid::new(bw, bh);
         for bj in 0..bh {
             for bi in 0..bw {
                 let b = bj * bw + bi;
                 if counts[b + 1] > counts[b] {
-                    boundary_blocks[bj * wpr + bi / 64] |= 1 << (bi % 64);
+                    boundary_blocks.set(bi, bj);
                 }
             }
         }
@@ -378,10 +377,9 @@ impl World {
         (bi0, bi1, bj0, bj1): (usize, usize, usize, usize),
         mut f: impl FnMut(usize, usize),
     ) {
-        let wpr = self.bw.div_ceil(64);
         let (k0, k1) = (bi0 / 64, bi1 / 64);
         for bj in bj0..=bj1 {
-            let row = &self.boundary_blocks[bj * wpr..(bj + 1) * wpr];
+            let row = self.boundary_blocks.row(bj);
             for (k, &word) in row.iter().enumerate().take(k1 + 1).skip(k0) {
                 let mut m = word;
                 if k == k0 {

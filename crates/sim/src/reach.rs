@@ -165,10 +165,6 @@ fn flood(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
     r
 }
 
-/// Lattice rows longer than this many words take the queue (a map over 40 km wide), where
-/// the doubling steps of a row would cost more than they save.
-const MAX_WORDS: usize = 64;
-
 /// Which points a disc of radius `clearance` can reach from the start, on a coarse lattice.
 pub struct Reachability {
     cell: f64,
@@ -223,11 +219,7 @@ impl Reachability {
             let (w, m) = bit(x, y);
             seed[w] |= free[w] & m;
         }
-        let mut reached = if wl <= MAX_WORDS {
-            flood(&free, &seed, nx, ny)
-        } else {
-            flood_queue(&free, &seed, nx, ny)
-        };
+        let mut reached = flood(&free, &seed, nx, ny);
         let (w, m) = bit(sx, sy);
         reached[w] |= m;
         Reachability {
@@ -320,8 +312,8 @@ fn blocked_near(
     }
 }
 
-/// [`flood`] by a queue of cells: the reference the bit sweeps are tested against, and the
-/// way for lattice rows too long for them.
+/// [`flood`] by a queue of cells: the reference the bit sweeps are tested against.
+#[cfg(test)]
 fn flood_queue(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
     let wl = nx.div_ceil(64);
     let get = |v: &[u64], x: usize, y: usize| v[y * wl + x / 64] >> (x % 64) & 1 == 1;

@@ -290,11 +290,8 @@ impl MemoryMap {
         }
         // Misses: the sensed cells in view that this update reported nothing at.
         let mut missed = Vec::new();
-        let (dir, cos_fov, r2) = (
-            Vec2::new(heading.cos(), heading.sin()),
-            pass.fov_half.cos(),
-            r_s * r_s,
-        );
+        let r2 = r_s * r_s;
+        let cone = ViewCone::new(heading, pass.fov_half, r2);
         let bel = self.belief.as_ref().expect("a log-odds memory");
         let (bi0, bi1, bj0, bj1) = world.blocks_around(vehicle, r_s);
         for bj in bj0..=bj1 {
@@ -305,9 +302,7 @@ impl MemoryMap {
                 for &(c, p) in &block.known {
                     let v = p - vehicle;
                     let d2 = v.norm_squared();
-                    let d = d2.sqrt();
-                    let in_view = d2 <= r2 && (d == 0.0 || v.dot(&dir) >= cos_fov * d);
-                    if in_view && !bel.reported_now(c) {
+                    if d2 <= r2 && cone.sees(v, d2) && !bel.reported_now(c) {
                         missed.push(c);
                     }
                 }
@@ -498,6 +493,45 @@ impl MemoryMap {
     }
 }
 
+/// The field of view from a pose, for cells within range.
+#[derive(Debug, Clone, Copy)]
+struct ViewCone {
+    dir: Vec2,
+    cos_fov: f64,
+    /// `cos_fov` times the root of the squared range: a bound on `cos_fov * d`.
+    cos_r: f64,
+}
+
+impl ViewCone {
+    /// The cone of half angle `fov_half` around `heading`, for cells within `sqrt(r2)`.
+    fn new(heading: f64, fov_half: f64, r2: f64) -> ViewCone {
+        let cos_fov = fov_half.cos();
+        ViewCone {
+            dir: Vec2::new(heading.cos(), heading.sin()),
+            cos_fov,
+            cos_r: cos_fov * r2.sqrt(),
+        }
+    }
+
+    /// `d == 0 || v·dir >= cos_fov * d` for the offset `v` of a cell, `d2` its squared length
+    /// (at most the range's): for a view up to ±90° the sign of `v·dir` or the bound on
+    /// `cos_fov * d` decides it for nearly every cell, and the root `d` is taken only for the
+    /// rest (the same answers).
+    #[inline]
+    fn sees(&self, v: Vec2, d2: f64) -> bool {
+        let dot = v.dot(&self.dir);
+        if d2 == 0.0 {
+            true
+        } else if self.cos_fov >= 0.0 && dot < 0.0 {
+            false
+        } else if self.cos_fov >= 0.0 && dot >= self.cos_r {
+            true
+        } else {
+            dot >= self.cos_fov * d2.sqrt()
+        }
+    }
+}
+
 /// Options of one sensor pass.
 #[derive(Debug, Clone, Copy)]
 pub struct SensePass {
@@ -538,8 +572,6 @@ pub fn sense(
 ) -> SenseSummary {
     let reach = opts.r_s + BLOCK as f64 * world.spec.cell_m;
     let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
-    let dir = Vec2::new(heading.cos(), heading.sin());
-    let cos_fov = opts.fov_half.cos();
     // The clearance and its square: a cell lowers it only when its squared distance does
     // (no NaN-aware `min` chained through every cell). Both start a little above the bound
     // the caller wants it below, so that rounding never drops a cell nearer than the bound.
@@ -552,21 +584,7 @@ pub fn sense(
         v.clear();
     }
     let want_visible = visible.is_some();
-    // The field-of-view test `d == 0 || dot >= cos_fov * d` of a cell within r_s, d being the
-    // root of d2: for a view up to ±90° its sign or the bound d <= sqrt(r2) decides it for
-    // nearly every cell, and the root is taken only for the rest (the same answers).
-    let cos_r = cos_fov * r2.sqrt();
-    let in_view = |dot: f64, d2: f64| {
-        if d2 == 0.0 {
-            true
-        } else if cos_fov >= 0.0 && dot < 0.0 {
-            false
-        } else if cos_fov >= 0.0 && dot >= cos_r {
-            true
-        } else {
-            dot >= cos_fov * d2.sqrt()
-        }
-    };
+    let cone = ViewCone::new(heading, opts.fov_half, r2);
     world.for_each_boundary_block((bi0, bi1, bj0, bj1), |bi, bj| {
         let b = bj * world.bw + bi;
         let cells = world.block_boundary(b);
@@ -599,7 +617,7 @@ pub fn sense(
             if !(learn || want_visible) {
                 continue;
             }
-            if !in_view(v.dot(&dir), d2) {
+            if !cone.sees(v, d2) {
                 continue;
             }
             if let Some(vis) = visible.as_deref_mut() {

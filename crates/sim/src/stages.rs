@@ -182,10 +182,7 @@ impl Sensing {
         noise: Option<&mut NoiseState>,
         threats: &Threats,
     ) -> Option<Nearest> {
-        let pass = SensePass {
-            clearance_below: self.min_clear,
-            ..self.pass
-        };
+        let pass = self.pass_now();
         if let SensorPath::Exact { budget, travelled } = &mut self.path {
             self.updated = *travelled >= *budget;
             if !self.updated {
@@ -229,10 +226,7 @@ impl Sensing {
         noise: Option<&mut NoiseState>,
         threats: &Threats,
     ) {
-        let pass = SensePass {
-            clearance_below: self.min_clear,
-            ..self.pass
-        };
+        let pass = self.pass_now();
         let SensorPath::Reports {
             seen,
             budget,
@@ -289,6 +283,15 @@ impl Sensing {
         self.visible = reported;
         if !self.needs.visible {
             self.visible.clear();
+        }
+    }
+
+    /// The pass of this step: the flight's options, wanting the clearance only below the
+    /// least one seen so far.
+    fn pass_now(&self) -> SensePass {
+        SensePass {
+            clearance_below: self.min_clear,
+            ..self.pass
         }
     }
 
