@@ -15,6 +15,7 @@ fn main() {
                 k_att: 1.0,
                 k_rep,
                 rho0_m: rho0,
+                ..ApfConfig::default()
             };
             let (fails, mean) = tuning::score(&envs, || ApfPlanner::new(cfg).unwrap());
             println!(

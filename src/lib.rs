@@ -29,7 +29,9 @@ pub use error::StudyError;
 pub use fis_csv::eval_csv;
 pub use planners::{PlannerKind, Planners, Problem, optimality};
 pub use rows::{EnvKey, Flown, MapKey, MapRow, Row, RowKey, RunRow, complete_keys, sort_rows};
-pub use study::{FlcConfig, FollowerConfig, StudyConfig, StudySpec, run_environment, run_study};
+pub use study::{
+    FlcConfig, FlcObstacles, FollowerConfig, StudyConfig, StudySpec, run_environment, run_study,
+};
 pub use summary::{Summary, render_tables, summarize};
 
 /// The local planners' settings where their tuning started (examples/local_anchors.toml):

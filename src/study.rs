@@ -78,6 +78,25 @@ pub struct FlcConfig {
     /// (docs/robustness.md). Absent: the paper's speeds, "very slow" included.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub speed_floor_mps: Option<f64>,
+    /// What the obstacle inputs read: the memory map in view (`"memory"`, the paper's) or the
+    /// boundary cells in view this step (`"view"`: no memory, no redefinition).
+    #[serde(skip_serializing_if = "is_default_obstacles")]
+    pub obstacles: FlcObstacles,
+}
+
+/// `[flc] obstacles`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FlcObstacles {
+    /// The memory map with redefinition (the paper's).
+    #[default]
+    Memory,
+    /// The cells in view now.
+    View,
+}
+
+fn is_default_obstacles(o: &FlcObstacles) -> bool {
+    *o == FlcObstacles::Memory
 }
 
 fn is_default_flc(f: &FlcConfig) -> bool {
@@ -187,7 +206,8 @@ impl StudyConfig {
     pub fn flc(&self, engine: Arc<Engine>) -> Result<FlcPlanner, StudyError> {
         Ok(FlcPlanner::new(engine)?
             .with_route(self.flc_route)?
-            .with_speed_floor(self.flc.speed_floor_mps))
+            .with_speed_floor(self.flc.speed_floor_mps)
+            .with_view_only(self.flc.obstacles == FlcObstacles::View)?)
     }
 }
 

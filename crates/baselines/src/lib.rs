@@ -48,7 +48,7 @@ mod tracker;
 mod vfh;
 mod visibility;
 
-pub use apf::{ApfConfig, ApfPlanner};
+pub use apf::{ApfConfig, ApfPlanner, Repulsion};
 pub use dwa::{DwaConfig, DwaPlanner};
 pub use follower::PathFollower;
 pub use grid_route::{GridRoute, any_angle_path, line_of_sight, octile_length};

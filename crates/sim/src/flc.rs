@@ -11,6 +11,7 @@ use crate::dynamics::Command;
 use crate::error::SimError;
 use crate::planner::{Observation, Planner, SensorNeeds};
 use crate::route::{MemoryRoute, RouteConfig};
+use crate::sensor::nearest_of;
 use crate::vocabulary::Inputs;
 
 /// The paper's controller as FLL text (`crates/sim/data/paper_flc.fll`).
@@ -48,6 +49,9 @@ pub struct FlcPlanner {
     route: Option<MemoryRoute>,
     /// The least speed it commands (m/s; `[flc] speed_floor_mps`): none in the paper.
     speed_floor: f64,
+    /// Reads the nearest cell in view now instead of its memory map (`[flc] obstacles =
+    /// "view"`).
+    view_only: bool,
 }
 
 impl FlcPlanner {
@@ -79,6 +83,7 @@ impl FlcPlanner {
             heading_out,
             route: None,
             speed_floor: 0.0,
+            view_only: false,
         })
     }
 
@@ -107,6 +112,30 @@ impl FlcPlanner {
     pub fn with_speed_floor(mut self, floor: Option<f64>) -> Self {
         self.speed_floor = floor.unwrap_or(0.0);
         self
+    }
+
+    /// With `on`, the obstacle inputs read the nearest boundary cell in view this step: no
+    /// memory and no redefinition, the rules alone (issue 26's "rules or memory?"). Only the
+    /// inputs that read the nearest cell work without a memory: a controller that reads the
+    /// memory's scan (`free_ahead`, the gaps, the halves), or the route extension, is an error.
+    pub fn with_view_only(mut self, on: bool) -> Result<Self, SimError> {
+        if on {
+            let scanning = self.inputs.scanning();
+            if !scanning.is_empty() {
+                return Err(SimError::Params(format!(
+                    "flc: obstacles = \"view\" reads only the nearest cell in view; the controller's inputs {} read the memory map",
+                    scanning.join(", ")
+                )));
+            }
+            if self.route.is_some() {
+                return Err(SimError::Params(
+                    "flc: obstacles = \"view\" keeps no memory for the route extension to plan on"
+                        .into(),
+                ));
+            }
+        }
+        self.view_only = on;
+        Ok(self)
     }
 
     /// The route state, when the extension is on.
@@ -145,12 +174,22 @@ impl Planner for FlcPlanner {
 
     fn needs(&self) -> SensorNeeds {
         SensorNeeds {
-            memory: true,
-            visible: false,
+            memory: !self.view_only,
+            visible: self.view_only,
         }
     }
 
     fn command(&mut self, obs: &Observation<'_>) -> Command {
+        let view;
+        let obs = if self.view_only {
+            view = Observation {
+                nearest: nearest_of(obs.visible, obs.state.pos, obs.state.heading),
+                ..*obs
+            };
+            &view
+        } else {
+            obs
+        };
         let (goal, distance) = match self.route.as_mut() {
             Some(r) => r.subgoal(obs),
             None => (obs.target, (obs.target - obs.state.pos).norm()),

@@ -59,7 +59,7 @@ pub use generator::{
     Density, Generated, GeneratorConfig, ObstacleType, TypePer, env_seed, generate, obstacle_types,
 };
 pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
-pub use logodds::{LogOdds, MemoryConfig, MemoryModel};
+pub use logodds::{LogOdds, MemoryConfig, MemoryModel, Redefinition};
 pub use moving::{Motion, MovingObstacle, Threats, Track};
 pub use params::{
     MAX_CELL_OF_RF, MAX_STEP_OF_RF, UavParams, require_count, require_in_range, require_positive,
@@ -72,7 +72,7 @@ pub use scenario::{
     validate_polygon,
 };
 pub use scenes::c_pocket;
-pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, sense};
+pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, nearest_of, sense};
 pub use stepper::Flight;
 pub use threat_draw::{MotionMix, MovingConfig, PerDensity, Placement};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};

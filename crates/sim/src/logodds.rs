@@ -32,6 +32,43 @@ pub enum MemoryModel {
     LogOdds,
 }
 
+/// How a newly sensed cell is joined to the memory cells around it (`[memory] redefinition`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Redefinition {
+    /// Eq. 10-12 as the study reads them: a newly sensed cell is joined to every *sensed* cell
+    /// within `r_f` (and within `r_s` of the vehicle); redefined cells are never joined again.
+    #[default]
+    Paper,
+    /// The paper's "redefine the obstacle and navigate out" read literally: a newly sensed
+    /// cell is joined to every memory obstacle cell within `r_f`, redefined ones included, so
+    /// redefined segments grow from one another (docs/reproduction.md).
+    Chained,
+    /// No redefinition: the memory holds what was sensed and nothing more.
+    Off,
+}
+
+impl Redefinition {
+    /// How far a memory cell can lie from the nearest sensed cell (m), for redefinition
+    /// distance `r_f` on cells of `cell_m`; sensing may be skipped while every obstacle is
+    /// farther than `r_s` plus this. A redefined segment joins two cells at most `r_f` apart,
+    /// so its points lie within `r_f / 2` of a sensed end. A chained one may end at a redefined
+    /// cell; the bound `D` of its points satisfies `D = (r_f + D) / 2`, that is `r_f`. The
+    /// centre of a cell a segment crosses lies within half a diagonal of the segment: one cell
+    /// more for a segment, two for a chain (`D = (r_f + D) / 2 + 0.71 cell`).
+    pub fn reach(self, r_f: f64, cell_m: f64) -> f64 {
+        match self {
+            Redefinition::Paper => 0.5 * r_f + cell_m,
+            Redefinition::Chained => r_f + 2.0 * cell_m,
+            Redefinition::Off => 0.0,
+        }
+    }
+}
+
+fn is_paper_redefinition(r: &Redefinition) -> bool {
+    *r == Redefinition::Paper
+}
+
 /// `[memory]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -50,6 +87,10 @@ pub struct MemoryConfig {
     /// (off when absent).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub decay_s: Option<f64>,
+    /// How sensed cells are joined into obstacles (`paper`, `chained` or `off`), for every
+    /// planner that keeps the memory map (the FLC; the APF with `[apf] memory = true`).
+    #[serde(skip_serializing_if = "is_paper_redefinition")]
+    pub redefinition: Redefinition,
 }
 
 impl Default for MemoryConfig {
@@ -61,6 +102,7 @@ impl Default for MemoryConfig {
             clamp_min: 0.12,
             clamp_max: 0.97,
             decay_s: None,
+            redefinition: Redefinition::Paper,
         }
     }
 }
@@ -97,6 +139,11 @@ impl MemoryConfig {
             && !(d.is_finite() && d > 0.0)
         {
             return bad(format!("decay_s must be a positive number, got {d}"));
+        }
+        if self.redefinition == Redefinition::Chained && self.model == MemoryModel::LogOdds {
+            // The log-odds memory holds a segment by its two sensed ends; a chained segment
+            // may end at a redefined cell, which no report holds.
+            return bad("redefinition = \"chained\" needs model = \"paper\"".into());
         }
         Ok(())
     }

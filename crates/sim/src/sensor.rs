@@ -10,7 +10,7 @@
 //! filled region and would add nothing that changes what the planner reads (the nearest cell).
 
 use crate::grid::{BLOCK, World, cell_center, for_each_cell_on_segment};
-use crate::logodds::{Belief, MemoryConfig, MemoryModel};
+use crate::logodds::{Belief, MemoryConfig, MemoryModel, Redefinition};
 use crate::math::{Point, Vec2, floor, sqrt_gt, sqrt_lt};
 
 /// What the sensor returns for the planner: the nearest obstacle in the field of view.
@@ -22,6 +22,28 @@ pub struct Nearest {
     pub bearing: f64,
     /// The cell centre.
     pub point: Point,
+}
+
+/// The nearest of `cells` (centres of cells in view) from `pos` with `heading`: the least
+/// distance, ties to the lower row, then the lower column (the memory's tie rule, by cell
+/// index). None when `cells` is empty.
+pub fn nearest_of(cells: &[Point], pos: Point, heading: f64) -> Option<Nearest> {
+    let mut best: Option<(f64, Point)> = None;
+    for &p in cells {
+        let d2 = (p - pos).norm_squared();
+        let better = best.is_none_or(|(b2, q)| d2 < b2 || (d2 == b2 && (p.y, p.x) < (q.y, q.x)));
+        if better {
+            best = Some((d2, p));
+        }
+    }
+    best.map(|(d2, p)| {
+        let v = p - pos;
+        Nearest {
+            distance: d2.sqrt(),
+            bearing: crate::math::wrap_angle(v.y.atan2(v.x) - heading),
+            point: p,
+        }
+    })
 }
 
 /// The vehicle's own map of what it has sensed and redefined.
@@ -43,6 +65,8 @@ pub struct MemoryMap {
     added: Vec<u32>,
     /// The log-odds memory's beliefs (None: the paper's append-only memory).
     belief: Option<Box<Belief>>,
+    /// Which memory cells a newly sensed one is joined to.
+    redefinition: Redefinition,
 }
 
 /// What the memory holds of one block.
@@ -118,12 +142,19 @@ impl MemoryMap {
             redefined: Vec::new(),
             added: Vec::new(),
             belief: None,
+            redefinition: Redefinition::Paper,
         }
+    }
+
+    /// The same memory redefining as `r` says (`[memory] redefinition`).
+    pub fn with_redefinition(mut self, r: Redefinition) -> Self {
+        self.redefinition = r;
+        self
     }
 
     /// An empty memory of the size of `world` with the model of `[memory]`.
     pub fn with_model(world: &World, cfg: &MemoryConfig) -> Self {
-        let mut m = MemoryMap::new(world);
+        let mut m = MemoryMap::new(world).with_redefinition(cfg.redefinition);
         if cfg.model == MemoryModel::LogOdds {
             m.belief = Some(Box::new(Belief::new(cfg)));
         }
@@ -142,6 +173,7 @@ impl MemoryMap {
             redefined: Vec::new(),
             added: Vec::new(),
             belief: None,
+            redefinition: Redefinition::Paper,
         }
     }
 
@@ -205,15 +237,20 @@ impl MemoryMap {
         let (bi0, bi1, bj0, bj1) = world.blocks_around(p, r_f);
         let cell = world.spec.cell_m;
         let mut partners: Vec<(u32, Point)> = Vec::new();
+        let redefine = self.redefinition;
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
-                if world.block_distance(p, bi, bj) > r_f {
+                if redefine == Redefinition::Off || world.block_distance(p, bi, bj) > r_f {
                     continue;
                 }
                 let Some(block) = self.block(bj * self.bw + bi) else {
                     continue;
                 };
-                for &(q, qp) in &block.known {
+                let cells = match redefine {
+                    Redefinition::Chained => &block.mem,
+                    _ => &block.known,
+                };
+                for &(q, qp) in cells {
                     let d = (qp - p).norm();
                     // Neighbouring cells leave no gap to close.
                     if d <= r_f && d > 1.5 * cell && (qp - vehicle).norm() <= r_s {

@@ -141,7 +141,11 @@ impl Sensing {
                 clearance_below: f64::INFINITY,
             },
             needs,
-            margin: if needs.memory { 0.5 * p.r_f } else { 0.0 },
+            margin: if needs.memory {
+                memory.redefinition.reach(p.r_f, world.spec.cell_m)
+            } else {
+                0.0
+            },
             path: if reports {
                 SensorPath::Reports {
                     seen: Vec::new(),
@@ -157,7 +161,7 @@ impl Sensing {
             memory: if needs.memory {
                 match reports {
                     true => MemoryMap::with_model(world, memory),
-                    false => MemoryMap::new(world),
+                    false => MemoryMap::new(world).with_redefinition(memory.redefinition),
                 }
             } else {
                 MemoryMap::empty()

@@ -208,6 +208,15 @@ impl Inputs {
         self.slots.iter().map(|(i, _)| i.name()).collect()
     }
 
+    /// The inputs that scan the memory map beyond its nearest cell in view, by name.
+    pub fn scanning(&self) -> Vec<&'static str> {
+        self.slots
+            .iter()
+            .filter(|(i, _)| i.needs_scan())
+            .map(|(i, _)| i.name())
+            .collect()
+    }
+
     /// Forgets the last step (a new flight).
     pub fn reset(&mut self) {
         self.last = None;
