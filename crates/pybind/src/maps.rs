@@ -95,7 +95,11 @@ impl MapPy {
                     Ok((s, route))
                 })
                 .map_err(study_err)?;
-            Ok(Scenario { inner: s, route })
+            Ok(Scenario {
+                inner: s,
+                route,
+                rejected: None,
+            })
         })
     }
 

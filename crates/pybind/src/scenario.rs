@@ -17,6 +17,8 @@ pub(crate) struct Scenario {
     /// The optimal route when it is known beforehand (a map problem's exact any-angle route;
     /// the visibility graph of thousands of map rectangles is not built).
     pub(crate) route: Option<fuzzypilot_baselines::OptimalPath>,
+    /// Draws the generator rejected before this one (None unless generated).
+    pub(crate) rejected: Option<usize>,
 }
 
 #[pymethods]
@@ -28,6 +30,7 @@ impl Scenario {
             Ok(Scenario {
                 inner: ScenarioModel::load(&path).map_err(sim_err)?,
                 route: None,
+                rejected: None,
             })
         })
     }
@@ -39,6 +42,7 @@ impl Scenario {
             Ok(Scenario {
                 inner: ScenarioModel::from_json(text).map_err(sim_err)?,
                 route: None,
+                rejected: None,
             })
         })
     }
@@ -92,6 +96,13 @@ impl Scenario {
         (self.inner.world.width_m, self.inner.world.height_m)
     }
 
+    /// Draws the generator rejected before it kept this environment (its area outside the
+    /// density's band, no reachable target); None for a scenario that was not generated.
+    #[getter]
+    fn rejected_draws(&self) -> Option<usize> {
+        self.rejected
+    }
+
     /// Obstacle area fraction measured on the grid.
     fn obstacle_area_frac(&self, py: Python<'_>) -> PyResult<f64> {
         let s = self.inner.clone();
@@ -128,6 +139,7 @@ pub(crate) fn generate(
         Ok(Scenario {
             inner: g.scenario,
             route: None,
+            rejected: Some(g.attempts),
         })
     })
 }
@@ -141,6 +153,7 @@ pub(crate) fn c_pocket(mouth: f64, depth: f64) -> PyResult<Scenario> {
         Ok(Scenario {
             inner: s,
             route: None,
+            rejected: None,
         })
     })
 }

@@ -44,3 +44,38 @@ def test_map_runs_pair_by_map_and_problem():
     rows = stats.paired(runs, "a")
     assert [r["density"] for r in rows] == ["berlin", "denver", "all"]
     assert (rows[-1]["n"], rows[-1]["n01"], rows[-1]["n10"]) == (4, 2, 0)
+
+
+def test_mcnemar_p_is_the_binomial_tail_and_refuses_negative_counts():
+    assert stats.mcnemar_p(2, 1) == pytest.approx(1.0)
+    assert stats.mcnemar_p(0, 6) == pytest.approx(sps.binomtest(0, 6, 0.5).pvalue)
+    with pytest.raises(ValueError, match="negative"):
+        stats.mcnemar_p(-1, 3)
+
+
+def test_factorial_effects_by_hand_on_a_two_by_two():
+    # Rates: (-,-) 0.1, (+,-) 0.3, (-,+) 0.2, (+,+) 0.6 over 100 trials each.
+    cells = {(-1, -1): (10, 100), (1, -1): (30, 100), (-1, 1): (20, 100), (1, 1): (60, 100)}
+    e = {r["effect"]: r for r in stats.factorial_effects(cells, ["a", "b"])}
+    assert e["a"]["value"] == pytest.approx((0.3 + 0.6) / 2 - (0.1 + 0.2) / 2)
+    assert e["b"]["value"] == pytest.approx((0.2 + 0.6) / 2 - (0.1 + 0.3) / 2)
+    assert e["a x b"]["value"] == pytest.approx((0.1 + 0.6) / 2 - (0.3 + 0.2) / 2)
+    var = sum(r * (1 - r) / 100 for r in (0.1, 0.3, 0.2, 0.6)) / 4
+    assert e["a"]["half_width"] == pytest.approx(1.96 * np.sqrt(var))
+    with pytest.raises(ValueError, match="needs all 4 cells"):
+        stats.factorial_effects({(-1, -1): (1, 2)}, ["a", "b"])
+
+
+def test_factorial_effects_are_twice_the_coded_regression_coefficients():
+    rng = np.random.default_rng(4)
+    names = ["a", "b", "c", "d"]
+    levels = list(__import__("itertools").product((-1, 1), repeat=4))
+    cells = {lv: (int(rng.integers(0, 50)), 50) for lv in levels}
+    x = np.array(levels, dtype=float)
+    cols = [np.ones(16)] + [x[:, i] for i in range(4)]
+    pairs = [(i, j) for i in range(4) for j in range(i + 1, 4)]
+    cols += [x[:, i] * x[:, j] for i, j in pairs]
+    y = np.array([cells[lv][0] / 50 for lv in levels])
+    beta, *_ = np.linalg.lstsq(np.column_stack(cols), y, rcond=None)
+    got = [r["value"] for r in stats.factorial_effects(cells, names)]
+    assert got == pytest.approx(list(2 * beta[1:]), abs=1e-12)

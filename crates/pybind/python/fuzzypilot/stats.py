@@ -11,12 +11,16 @@ of them reached the target. With ``n01`` environments that ``a`` reached and ``b
     st = fp.montecarlo(runs=300, seed=5000, planners=["flc", "vfh"])
     stats.mcnemar(st.runs, "flc", "vfh")        # {'n01': ..., 'n10': ..., 'p': ...}
     stats.paired(st.runs, "flc")                  # one row per other planner and density
+
+:func:`factorial_effects` gives the main effects and interactions of a two-level factorial
+design on a rate (examples/factorial.py, docs/reproduction.md).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 
 def _binom_two_sided(k: int, n: int) -> float:
@@ -26,6 +30,47 @@ def _binom_two_sided(k: int, n: int) -> float:
     k = min(k, n - k)
     tail = sum(math.comb(n, i) for i in range(k + 1)) / 2.0 ** n
     return min(1.0, 2.0 * tail)
+
+
+def mcnemar_p(n01: int, n10: int) -> float:
+    """McNemar's exact two-sided p-value for ``n01`` pairs where only the first succeeded and
+    ``n10`` where only the second did."""
+    if n01 < 0 or n10 < 0:
+        raise ValueError(f"discordant counts must not be negative, got {n01} and {n10}")
+    return _binom_two_sided(min(n01, n10), n01 + n10)
+
+
+def factorial_effects(cells: Dict[Tuple[int, ...], Tuple[int, int]], names: Sequence[str],
+                      order: int = 2) -> List[Dict[str, Any]]:
+    """Effects of a two-level full factorial on a rate. ``cells`` maps each combination of
+    levels (a tuple of -1 / +1, one per name) to ``(events, trials)``; every combination must
+    be there. For each set of up to ``order`` factors, the effect is the mean rate where the
+    product of their levels is +1 minus the mean where it is -1 (for one factor: the rate's
+    change from its low to its high level, averaged over the others). ``half_width`` is the
+    95 % normal half-width treating the cells as independent binomials, ``p`` its two-sided
+    normal p-value. Returns one dict per effect, mains first."""
+    k = len(names)
+    need = set(itertools.product((-1, 1), repeat=k))
+    if set(cells) != need:
+        missing = sorted(need - set(cells))
+        raise ValueError(f"a 2^{k} design needs all {2 ** k} cells; missing {missing[:3]}")
+    scale = 2.0 / 2 ** k
+    out = []
+    for m in range(1, order + 1):
+        for combo in itertools.combinations(range(k), m):
+            eff, var = 0.0, 0.0
+            for levels, (events, trials) in cells.items():
+                if trials <= 0:
+                    raise ValueError(f"cell {levels} has no trials")
+                r = events / trials
+                sign = math.prod(levels[i] for i in combo)
+                eff += sign * r * scale
+                var += scale ** 2 * r * (1.0 - r) / trials
+            se = math.sqrt(var)
+            p = 1.0 if se == 0.0 else math.erfc(abs(eff) / se / math.sqrt(2.0))
+            out.append({"effect": " x ".join(names[i] for i in combo), "value": eff,
+                        "half_width": 1.96 * se, "p": p})
+    return out
 
 
 def _group(runs) -> str:
@@ -64,7 +109,7 @@ def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> 
         "n10": n10,
         "fail_a": sum(1 for k in keys if not ra[k]) / n,
         "fail_b": sum(1 for k in keys if not rb[k]) / n,
-        "p": _binom_two_sided(min(n01, n10), n01 + n10),
+        "p": mcnemar_p(n01, n10),
     }
 
 

@@ -20,7 +20,7 @@ a variable symmetric about 0 keeps each negative term the mirror of its positive
 
 Objective (smaller is better), on the tuning seed only: ``w_f * failure rate + w_d * mean excess
 distance of the reached flights + w_c * mean control effort`` (weights ``--weights``, default
-1, 0.1, 0.01: failures first). Seeds 0 and 2000, the seeds the docs report results on, are refused.
+1, 0.1, 0.01: failures first). The seeds the docs report results on (0, 2000, 5000, 7000, 9000 and the confirmation seed 8000) are refused.
 """
 
 from __future__ import annotations
@@ -42,8 +42,9 @@ import numpy as np
 
 import fuzzypilot as fp
 
-#: Master seeds whose results the docs report: never tuned on.
-HELD_OUT_SEEDS = (0, 2000)
+#: Master seeds whose results the docs report: never tuned on. 8000 is the confirmation seed
+#: of docs/reproduction.md, which no tuning and no design decision has used.
+HELD_OUT_SEEDS = (0, 2000, 5000, 7000, 8000, 9000)
 DEFAULT_VARIABLES = ("obstacle_distance", "obstacle_angle", "heading_change")
 #: The tuned gains of every planner target, as (name, low, high); the search is in their
 #: logarithms. Safety radii stay at r_f / 2 (the 20 m gap ruling) and are not tuned.

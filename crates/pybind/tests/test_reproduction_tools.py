@@ -1,0 +1,110 @@
+"""The instruments of docs/reproduction.md: examples/factorial.py's cells and analysis,
+examples/density_causes.py's geometry, and the generator's rejected draws."""
+
+import importlib.util
+import itertools
+import json
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import shapely
+from shapely.geometry import Polygon
+
+import fuzzypilot as fp
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_every_factorial_cell_is_a_config_the_study_accepts(tmp_path):
+    tomli_w = pytest.importorskip("tomli_w")
+    fx = load("factorial")
+    for planner, factors in (("flc", fx.FLC_FACTORS), ("apf", fx.APF_FACTORS)):
+        cells = fx.cells_of(factors)
+        assert len(cells) == 32
+        for k, lv in enumerate(cells[::7]):
+            cfg = tmp_path / f"{planner}{k}.toml"
+            cfg.write_text(tomli_w.dumps(fx.config(lv)))
+            st = fp.montecarlo(runs=1, seed=3, planners=[planner], densities=["complex"], config=str(cfg))
+            assert len(st.runs) == 1
+    # The levels do what they say.
+    hi = fx.config(dict.fromkeys(fx.LEVELS, 1))
+    assert hi["generator"]["route_clearance_m"] == 50.0
+    assert len(hi["generator"]["obstacle_types"]) == 1
+    assert hi["generator"]["obstacle_types"][0]["vertices"][0] == [-625.0, -375.0]
+    assert hi["apf"] == {"repulsion": "nearest_per_obstacle", "k_rep": 3000.0}
+    assert hi["flc_route"] == {"enabled": True} and hi["flight"] == {"stuck_window_s": 1200.0}
+    assert Path(hi["controller"]).name == "tuned_flc.fll" and Path(hi["controller"]).is_absolute()
+    assert fx.config(dict.fromkeys(fx.LEVELS, -1)).keys() == {"generator"}
+
+
+def synthetic(fx, factors, fails):
+    """One frame per cell of ``factors``: 20 environments per density; environment i fails
+    when ``fails(levels, i)``."""
+    out = []
+    for lv in fx.cells_of(factors):
+        rows = [{"density": d, "env_index": i, "outcome": "stuck" if fails(lv, i) else "reached"}
+                for d in fx.DENSITIES for i in range(20)]
+        out.append((lv, pd.DataFrame(rows)))
+    return out
+
+
+def test_the_factorial_finds_a_paired_main_effect_and_nothing_else():
+    fx = load("factorial")
+    # The route fixes environments 0-9 (failing at -) and breaks none.
+    cells = synthetic(fx, fx.FLC_FACTORS, lambda lv, i: i < 10 and lv["route"] < 0)
+    base, rows = fx.effects(cells, fx.FLC_FACTORS, None)
+    e = {r["effect"]: r for r in rows}
+    assert base == pytest.approx(0.5)
+    assert e["route"]["value"] == pytest.approx(-0.5)
+    assert e["route"]["test"] == "McNemar"
+    # 16 cells x 60 environments x half of them fixed, none broken.
+    assert e["route"]["p"] == pytest.approx(fp.stats.mcnemar_p(480, 0))
+    assert e["family"]["test"] == "normal" and e["family"]["value"] == pytest.approx(0.0)
+    assert all(abs(r["value"]) < 1e-12 for r in rows if r["effect"] != "route")
+    assert "| route | -50.0" in fx.effects_table("flc", cells, fx.FLC_FACTORS)
+
+
+def test_the_density_geometry_of_a_c_and_of_a_ring():
+    dc = load("density_causes")
+    c = [[1000, 1000], [2000, 1000], [2000, 1250], [1250, 1250], [1250, 1750], [2000, 1750],
+         [2000, 2000], [1000, 2000]]
+    ring_out = [[2500, 2500], [3200, 2500], [3200, 3200], [2500, 3200]]
+    scene = {"world": {"width_m": 3500, "height_m": 3500}, "obstacles": [{"vertices": c}],
+             "start": {"x": 100, "y": 100, "heading_deg": 0, "speed_mps": 10},
+             "targets": [{"x": 400, "y": 500}]}
+    g = dc.geometry(fp.Scenario.from_json(json.dumps(scene)))
+    # The C's pocket: 750 x 500 m, open, reachable; nothing enclosed.
+    assert g["clusters"] == 1
+    assert g["concave_pct"] == pytest.approx(100 * 750 * 500 / 3500 ** 2)
+    assert g["enclosed_pct"] == pytest.approx(0.0, abs=1e-9)
+    assert g["straight_m"] == pytest.approx(500.0)
+    # Four walls enclosing a 500 m square: enclosed free area, counted once.
+    walls = [[[2500, 2500], [3200, 2500], [3200, 2600], [2500, 2600]],
+             [[2500, 3100], [3200, 3100], [3200, 3200], [2500, 3200]],
+             [[2500, 2500], [2600, 2500], [2600, 3200], [2500, 3200]],
+             [[3100, 2500], [3200, 2500], [3200, 3200], [3100, 3200]]]
+    scene["obstacles"] = [{"vertices": w} for w in walls]
+    g = dc.geometry(fp.Scenario.from_json(json.dumps(scene)))
+    assert g["clusters"] == 1
+    assert g["enclosed_pct"] == pytest.approx(100 * 500 * 500 / 3500 ** 2)
+    hull = shapely.unary_union([Polygon(w) for w in walls]).convex_hull
+    assert hull.area == pytest.approx(Polygon(ring_out).area)
+    assert g["concave_pct"] == pytest.approx(0.0, abs=1e-9)  # the hull's hole is not reachable
+
+
+def test_a_generated_scenario_counts_its_rejected_draws():
+    counts = [fp.generate("complex", s).rejected_draws for s in range(12)]
+    assert all(isinstance(c, int) and c >= 0 for c in counts)
+    assert any(c > 0 for c in counts)  # the complex band rejects draws below 50 %
+    assert fp.c_pocket(60.0, 100.0).rejected_draws is None
+    assert list(itertools.islice(counts, 3)) == [fp.generate("complex", s).rejected_draws for s in range(3)]
