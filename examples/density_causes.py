@@ -8,7 +8,8 @@ optimal distance to the target, the obstacle clusters left after overlap, the fr
 the start cannot reach (enclosed), and the concave free area a planner can enter (the part of
 each cluster's convex hull that is free and reachable, as a share of the map). Then it shows
 the failure rate against the straight-line distance within each density, the comparison that
-separates length from clutter. Needs shapely and pandas beside fuzzypilot.
+separates length from clutter, and each density's rate at the moderate environments'
+distances (direct standardisation over the distance bands). Needs shapely and pandas beside fuzzypilot.
 """
 
 from __future__ import annotations
@@ -93,6 +94,18 @@ def tables(envs: pd.DataFrame) -> str:
             cols.append("-" if b.empty else
                         f"{100 * b.flc_failed.mean():.0f} / {100 * b.apf_failed.mean():.0f} ({len(b)})")
         lines.append(f"| {d} | " + " | ".join(cols) + " |")
+    # Direct standardisation: each density's rates per distance band, weighted by the moderate
+    # environments' distances: the failure rate it would have on missions as long as those.
+    ref = envs[envs.density == "moderate"].length.value_counts(normalize=True)
+    lines += ["", "Failure rate at the moderate environments' distances (FLC / APF %):", "",
+              "| density | as flown | at moderate's distances |", "|---|---|---|"]
+    for d in DENSITIES:
+        e = envs[envs.density == d]
+        by = e.groupby("length", observed=False)[["flc_failed", "apf_failed"]].mean()
+        std = [100 * sum(ref.get(lb, 0.0) * by.loc[lb, c] for lb in labels if not np.isnan(by.loc[lb, c]))
+               for c in ("flc_failed", "apf_failed")]
+        lines.append(f"| {d} | {100 * e.flc_failed.mean():.1f} / {100 * e.apf_failed.mean():.1f} | "
+                     f"{std[0]:.1f} / {std[1]:.1f} |")
     return "\n".join(lines)
 
 

@@ -13,11 +13,14 @@ Six factors, each at the study's default (-) and one alternative (+):
 
 The FLC's failure rate is a 2^5 design over the factors that act on it (all but repulsion),
 the APF's over all but membership. Every cell of the three generator factors flies the same
-environments, so the flight factors (repulsion, route, membership) are paired: their main
-effects come with McNemar's exact p over the paired flights, the generator factors' with a
-normal p. It prints, per planner and density, the main effects and two-way interactions in
+environments, so the flight factors (repulsion, route, membership) are paired: every effect's
+standard error is computed environment by environment (the flight cells of one environment
+are not independent), and a flight factor's main effect gets McNemar's exact p over the
+paired flights instead (the other flight factor at its default, so that each environment is one
+pair). It prints, per planner and density, the main effects and two-way interactions in
 percentage points, then the FLC against the APF in every cell (McNemar). With ``--out`` it
-writes the tables (factorial.md), the cells (cells.csv) and a figure of the main effects
+writes the tables (factorial.md), the cells (cells.csv), every flight with its cell's levels
+(runs.csv; 0 marks a factor that does not act on the planner) and a figure of the main effects
 (factorial_effects.png). It runs on the campaign layer: a LocalCluster of its own unless
 ``--scheduler`` names one; it needs the ``[cluster]`` extra only.
 """
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import math
 import time
 from pathlib import Path
 
@@ -97,23 +101,55 @@ def effects(cells, factors, density):
         f = failed(df, density)
         table[tuple(lv[k] for k in factors)] = (sum(f.values()), len(f))
     rows = stats.factorial_effects(table, factors)
-    # The flight factors are paired: the same environments at both levels.
     for r in rows:
-        if r["effect"] in factors and r["effect"] not in GENERATOR:
+        combo = [factors.index(n) for n in r["effect"].split(" x ")]
+        value, se = by_environment(cells, factors, density, combo)
+        assert abs(value - r["value"]) < 1e-9, (r, value)
+        r["half_width"] = 1.96 * se
+        r["p"] = 1.0 if se == 0.0 else math.erfc(abs(value) / se / math.sqrt(2.0))
+        r["test"] = "normal"
+        # A flight factor's two levels fly the same environments: McNemar's exact test.
+        if len(combo) == 1 and r["effect"] not in GENERATOR:
             r["p"], r["test"] = paired_p(cells, factors, r["effect"], density), "McNemar"
-        else:
-            r["test"] = "normal"
     base = table[tuple(-1 for _ in factors)]
     return base[0] / base[1], rows
 
 
+def by_environment(cells, factors, density, combo):
+    """An effect and its standard error with the cells that share environments taken
+    together. The effect is a contrast of the cells' rates, so it is the sum over generator
+    cells of the mean over their environments of each environment's contrast over the flight
+    cells; environments are independent draws, flight cells of one environment are not (the
+    per-cell binomial error of ``stats.factorial_effects`` treats them as independent)."""
+    scale = 2.0 / 2 ** len(factors)
+    groups = {}
+    for lv, df in cells:
+        groups.setdefault(tuple(lv[g] for g in GENERATOR), []).append((lv, failed(df, density)))
+    value = var = 0.0
+    for members in groups.values():
+        envs = sorted(members[0][1])
+        z = [0.0] * len(envs)
+        for lv, f in members:
+            w = scale * math.prod(lv[factors[i]] for i in combo)
+            for k, e in enumerate(envs):
+                z[k] += w * f[e]
+        mean = sum(z) / len(z)
+        value += mean
+        if len(z) > 1:
+            var += sum((x - mean) ** 2 for x in z) / (len(z) - 1) / len(z)
+    return value, math.sqrt(var)
+
+
 def paired_p(cells, factors, name, density) -> float:
-    """McNemar's p of factor ``name``'s two levels, pooled over the other factors' cells."""
+    """McNemar's p of flight factor ``name``'s two levels over every generator cell, the other
+    flight factor at its default: each environment gives one pair (pooling over the other
+    flight factor too would count an environment twice)."""
     by = {tuple(lv[k] for k in factors): df for lv, df in cells}
     i = factors.index(name)
+    others = [j for j, f in enumerate(factors) if f not in GENERATOR and j != i]
     n01 = n10 = 0
     for key, df in by.items():
-        if key[i] > 0:
+        if key[i] > 0 or any(key[j] > 0 for j in others):
             continue
         hi = key[:i] + (1,) + key[i + 1:]
         a, b = failed(df, density), failed(by[hi], density)
@@ -200,8 +236,9 @@ def main() -> None:
     text = "\n\n".join([
         f"Two-level factorial, {a.runs} environments per density and cell, seed {a.seed} "
         f"({time.time() - t0:.0f} s). Effects in percentage points with 95 % half-widths; "
-        "* p < 0.05; p is McNemar's exact test for a paired flight factor's main effect, a "
-        "normal test otherwise.",
+        "* p < 0.05; p is McNemar's exact test for a flight factor's main effect (its two "
+        "levels on the same environments, the other flight factor at its default), a normal "
+        "test with the error computed environment by environment otherwise.",
         effects_table("flc", res["flc"], FLC_FACTORS),
         effects_table("apf", res["apf"], APF_FACTORS),
         "**FLC against APF** (failures %, McNemar p), membership and repulsion at their defaults:",
@@ -222,8 +259,12 @@ def main() -> None:
                     rows.append({"planner": planner, **{k: lv.get(k, 0) for k in LEVELS}, "density": d,
                                  "failures": sum(f.values()), "runs": len(f)})
         pd.DataFrame(rows).to_csv(out / "cells.csv", index=False)
+        # Every flight, with its cell's levels, for analyses beyond these tables.
+        flights = [df.assign(**{k: lv.get(k, 0) for k in LEVELS})
+                   for planner in ("flc", "apf") for lv, df in res[planner]]
+        pd.concat(flights, ignore_index=True).to_csv(out / "runs.csv", index=False)
         figure(res, out / "factorial_effects.png")
-        print(f"wrote {out / 'factorial.md'}, {out / 'cells.csv'}, {out / 'factorial_effects.png'}")
+        print(f"wrote factorial.md, cells.csv, runs.csv and factorial_effects.png in {out}")
 
 
 if __name__ == "__main__":

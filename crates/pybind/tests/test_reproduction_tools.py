@@ -67,8 +67,8 @@ def test_the_factorial_finds_a_paired_main_effect_and_nothing_else():
     assert base == pytest.approx(0.5)
     assert e["route"]["value"] == pytest.approx(-0.5)
     assert e["route"]["test"] == "McNemar"
-    # 16 cells x 60 environments x half of them fixed, none broken.
-    assert e["route"]["p"] == pytest.approx(fp.stats.mcnemar_p(480, 0))
+    # 8 generator cells (membership at its default) x 60 environments, half fixed, none broken.
+    assert e["route"]["p"] == pytest.approx(fp.stats.mcnemar_p(240, 0))
     assert e["family"]["test"] == "normal" and e["family"]["value"] == pytest.approx(0.0)
     assert all(abs(r["value"]) < 1e-12 for r in rows if r["effect"] != "route")
     assert "| route | -50.0" in fx.effects_table("flc", cells, fx.FLC_FACTORS)
@@ -108,3 +108,21 @@ def test_a_generated_scenario_counts_its_rejected_draws():
     assert any(c > 0 for c in counts)  # the complex band rejects draws below 50 %
     assert fp.c_pocket(60.0, 100.0).rejected_draws is None
     assert list(itertools.islice(counts, 3)) == [fp.generate("complex", s).rejected_draws for s in range(3)]
+
+
+def test_effects_on_shared_environments_have_the_clustered_error():
+    fx = load("factorial")
+    # Only the generator matters: the four flight cells of a generator cell fly alike, so
+    # they are one measurement, not four. The clustered error is then twice the independent
+    # cells' (times sqrt(n / (n - 1)) for the sample variance), n = 60 environments per cell.
+    cells = synthetic(fx, fx.FLC_FACTORS, lambda lv, i: (i < 10 and lv["family"] < 0) or i % 7 == 0)
+    table = {}
+    for lv, df in cells:
+        f = fx.failed(df, None)
+        table[tuple(lv[k] for k in fx.FLC_FACTORS)] = (sum(f.values()), len(f))
+    plain = {r["effect"]: r for r in fp.stats.factorial_effects(table, fx.FLC_FACTORS)}
+    _, rows = fx.effects(cells, fx.FLC_FACTORS, None)
+    e = {r["effect"]: r for r in rows}
+    assert e["family"]["value"] == pytest.approx(plain["family"]["value"])
+    assert e["family"]["half_width"] == pytest.approx(2 * (60 / 59) ** 0.5 * plain["family"]["half_width"])
+    assert e["route"]["value"] == 0.0 and e["route"]["p"] == 1.0
