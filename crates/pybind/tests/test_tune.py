@@ -79,6 +79,7 @@ def test_a_local_planners_settings_are_tuned_and_the_preset_flies(tmp_path):
     (dict(trials=0), "the budget is empty"),
     (dict(seed=0), "seed 0 is held out"),
     (dict(seed=2000), "seed 2000 is held out"),
+    (dict(seed=8000), "seed 8000 is held out"),
     (dict(target="rrt"), "unknown target `rrt` \\(expected flc, apf, dwa, vfh, tangentbug\\)"),
     (dict(weights=[1, -1, 0]), "weights must be three non-negative numbers"),
 ])
