@@ -37,9 +37,10 @@ def main() -> None:
         f = m[(m.planner == p) & (m.outcome != "reached")]
         t = pd.crosstab(f.failure_mode, f.outcome_3h, margins=True, margins_name="all")
         arrived = f[f.outcome_3h == "reached"]
+        when = (f" (median {arrived.time_s_3h.median():.0f} s, latest {arrived.time_s_3h.max():.0f} s)"
+                if len(arrived) else "")
         print(f"\n{p.upper()}: {len(f)} failures of {len(m[m.planner == p])} flights; "
-              f"after 3 hours {len(arrived)} arrived (median {arrived.time_s_3h.median():.0f} s, "
-              f"latest {arrived.time_s_3h.max():.0f} s)\n")
+              f"after 3 hours {len(arrived)} arrived{when}\n")
         print(t.to_string())
 
 

@@ -126,3 +126,39 @@ def test_effects_on_shared_environments_have_the_clustered_error():
     assert e["family"]["value"] == pytest.approx(plain["family"]["value"])
     assert e["family"]["half_width"] == pytest.approx(2 * (60 / 59) ** 0.5 * plain["family"]["half_width"])
     assert e["route"]["value"] == 0.0 and e["route"]["p"] == 1.0
+
+
+def run_example(name, *args):
+    import subprocess
+
+    return subprocess.run([sys.executable, str(EXAMPLES / f"{name}.py"), *args],
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_paired_compares_configs_on_the_same_worlds_and_refuses_others(tmp_path):
+    p = run_example("paired", "--runs", "2", "--seed", "31", "default", str(EXAMPLES / "tuned_flc.toml"))
+    assert p.returncode == 0, p.stderr
+    rows = [l for l in p.stdout.splitlines() if l.startswith("| ")]
+    assert rows[1].startswith("| default |") and "p " not in rows[1]
+    # The reference against itself: nothing broken, nothing fixed.
+    p = run_example("paired", "--runs", "2", "--seed", "31", "default", "default")
+    assert "(+0 -0, p 1)" in p.stdout
+    wide = tmp_path / "wide.toml"
+    wide.write_text("[generator]\nroute_clearance_m = 50.0\n")
+    p = run_example("paired", "--runs", "2", "--seed", "31", "default", str(wide))
+    assert p.returncode == 1 and "flies other environments than default: not paired" in p.stderr
+
+
+def test_traps_follows_every_failure_into_the_long_flight():
+    p = run_example("traps", "--runs", "2", "--seed", "31")
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.count("after 3 hours") == 2
+    lines = p.stdout.splitlines()
+    for planner in ("FLC", "APF"):
+        k = next(i for i, l in enumerate(lines) if l.startswith(planner + ":"))
+        failures, flights = int(lines[k].split()[1]), int(lines[k].split()[4])
+        assert flights == 6
+        if failures:
+            # The table's margin counts every failure once, by mode and by its long flight.
+            total = next(l for l in lines[k + 1:] if l.startswith("all"))
+            assert int(total.split()[-1]) == failures
