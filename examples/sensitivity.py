@@ -5,7 +5,9 @@
 Each row is one study (FLC and APF on the same environments) with one assumption changed from
 the defaults: the obstacle family, the start's and the targets' clearance, the clearance of the
 route the generator guarantees, the stuck window and the sensor's field of view. Failure rates
-come with Wilson 95 % intervals (from summary.json).
+come with Wilson 95 % intervals (from summary.json). The FLC and the APF fly the same
+environments in each row, so the last column compares them flight by flight: McNemar's exact
+p over the row's 900 environments, and which planner reached more.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import time
 from pathlib import Path
 
 import fuzzypilot as fp
+from fuzzypilot import stats
 
 RECT = [[-500, -300], [500, -300], [500, 300], [-500, 300]]
 HEPTAGON = [[-480, -120], [-250, -420], [180, -430], [470, -150], [420, 260], [60, 450], [-380, 300]]
@@ -54,14 +57,17 @@ def main() -> None:
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     tmp = Path(tempfile.mkdtemp())
-    lines = ["| setting | FLC simple | FLC moderate | FLC complex | APF simple | APF moderate | APF complex |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| setting | FLC simple | FLC moderate | FLC complex | APF simple | APF moderate | APF complex | FLC vs APF, all |",
+             "|---|---|---|---|---|---|---|---|"]
     t0 = time.time()
     for k, (name, text) in enumerate(SETTINGS):
         cfg = tmp / f"s{k}.toml"
         cfg.write_text(text)
         st = fp.montecarlo(runs=a.runs, seed=a.seed, planners=["flc", "apf"], config=str(cfg))
         row = [cell(st.summary, p, d) for p in ("flc", "apf") for d in ("simple", "moderate", "complex")]
+        m = stats.mcnemar(st.runs, "flc", "apf")
+        better = "FLC" if m["n01"] > m["n10"] else "APF" if m["n10"] > m["n01"] else "even"
+        row.append(f"p {m['p']:.2g} ({better})")
         lines.append(f"| {name} | " + " | ".join(row) + " |")
         print(lines[-1], flush=True)
     text = "\n".join(lines) + f"\n\n{a.runs} environments per density, seed {a.seed}; {time.time() - t0:.0f} s.\n"
