@@ -15,6 +15,7 @@
 //! assert_eq!(s.cells[0].failures, 0); // the optimal reference never fails on generated maps
 //! ```
 
+mod environments;
 mod error;
 mod fis_csv;
 pub mod gym;
@@ -25,6 +26,7 @@ pub mod rows;
 mod study;
 pub mod summary;
 
+pub use environments::Environments;
 pub use error::StudyError;
 pub use fis_csv::eval_csv;
 pub use planners::{PlannerKind, Planners, Problem, optimality};

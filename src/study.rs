@@ -5,13 +5,14 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use fuzzypilot_baselines::{
-    ApfConfig, DwaConfig, MapError, OrcaConfig, TangentBugConfig, VfhConfig, optimal_path,
+    ApfConfig, DwaConfig, MapError, OptimalPath, OrcaConfig, TangentBugConfig, VfhConfig,
+    optimal_path,
 };
 use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
     Density, FlcPlanner, FlightConfig, Generated, GeneratorConfig, MemoryConfig, MovingConfig,
-    PositionNoise, RouteConfig, SensorNoise, UavParams, Uncertainty, Wind, env_seed, generate,
-    require_positive,
+    PositionNoise, RouteConfig, Scenario, SensorNoise, UavParams, Uncertainty, Wind, World,
+    env_seed, generate, require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -265,15 +266,7 @@ pub fn run_environment(
     let seed = env_seed(spec.seed, density, index);
     let g = cfg.generate(density, seed)?;
     let route = optimal_path(&g.scenario).ok();
-    let problem = Problem {
-        scenario: &g.scenario,
-        world: &g.world,
-        route: route.as_ref(),
-        map_error: cfg.map_error.as_ref(),
-        seed,
-        area: g.world.obstacle_area_frac,
-        moving: cfg.moving.is_some(),
-    };
+    let problem = problem_of(cfg, &g.scenario, &g.world, route.as_ref(), seed);
     let key = EnvKey {
         density,
         env_index: index,
@@ -283,6 +276,25 @@ pub fn run_environment(
         key,
         planners.fly_problem(&problem, &spec.planners)?,
     ))
+}
+
+/// The problem every planner flies on a generated environment of seed `seed`.
+pub(crate) fn problem_of<'a>(
+    cfg: &'a StudyConfig,
+    scenario: &'a Scenario,
+    world: &'a World,
+    route: Option<&'a OptimalPath>,
+    seed: u64,
+) -> Problem<'a> {
+    Problem {
+        scenario,
+        world,
+        route,
+        map_error: cfg.map_error.as_ref(),
+        seed,
+        area: world.obstacle_area_frac,
+        moving: cfg.moving.is_some(),
+    }
 }
 
 /// Runs the study on the current rayon pool. `skip` holds `(density, index)` pairs already

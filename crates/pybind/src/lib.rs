@@ -45,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<maps::MapPy>()?;
     m.add_class::<gym::NavBatch>()?;
+    m.add_class::<study::EnvironmentsPy>()?;
     m.add_function(wrap_pyfunction!(gym::gym_outcomes, m)?)?;
     m.add_function(wrap_pyfunction!(maps::load_map, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate, m)?)?;

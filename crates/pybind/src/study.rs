@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use fuzzypilot::output::{RowAppender, read_rows, write_rows};
 use fuzzypilot::{
-    EnvKey, Flown, PlannerKind, Row, RunRow, StudyError, StudySpec, render_tables, run_study,
-    sort_rows, summarize,
+    EnvKey, Environments, Flown, PlannerKind, Row, RunRow, StudyError, StudySpec, render_tables,
+    run_study, sort_rows, summarize,
 };
 use fuzzypilot_sim::{Density, FailureMode, Outcome};
 use numpy::IntoPyArray;
@@ -16,6 +16,62 @@ use pyo3::types::PyDict;
 
 use crate::errors::{FuzzyPilotError, ParameterError, guard, sim_err, study_err};
 use crate::scenario::load_config;
+
+/// Planner names (the paper's three when `None`).
+fn planner_kinds(planners: Option<Vec<String>>) -> PyResult<Vec<PlannerKind>> {
+    match planners {
+        Some(v) => v
+            .iter()
+            .map(|s| PlannerKind::parse(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(study_err),
+        None => Ok(PlannerKind::PAPER.to_vec()),
+    }
+}
+
+/// Runs `work` on a rayon pool of `threads` (every core when `None`), the GIL released.
+fn on_pool<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    work: impl FnOnce() -> Result<T, StudyError> + Send,
+) -> PyResult<T> {
+    if threads == Some(0) {
+        return Err(ParameterError::new_err("threads must be at least 1"));
+    }
+    py.detach(move || {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| StudyError::Options(e.to_string()))?;
+        pool.install(work)
+    })
+    .map_err(study_err)
+}
+
+/// The spec of `runs` environments per density (all three when `None`).
+fn spec_of(
+    runs: usize,
+    seed: u64,
+    planners: Vec<PlannerKind>,
+    densities: Option<Vec<String>>,
+    first: u64,
+) -> PyResult<StudySpec> {
+    let densities = match densities {
+        Some(v) => v
+            .iter()
+            .map(|s| Density::parse(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(sim_err)?,
+        None => Density::ALL.to_vec(),
+    };
+    Ok(StudySpec {
+        runs,
+        densities,
+        planners,
+        seed,
+        first,
+    })
+}
 
 /// Runs the Monte Carlo study; returns `(columns dict, summary JSON text, tables text)`.
 #[pyfunction]
@@ -32,45 +88,68 @@ pub(crate) fn montecarlo<'py>(
     first: u64,
 ) -> PyResult<(Bound<'py, PyDict>, String, String)> {
     guard(|| {
-        let planners = match planners {
-            Some(v) => v
-                .iter()
-                .map(|s| PlannerKind::parse(s))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(study_err)?,
-            None => PlannerKind::PAPER.to_vec(),
-        };
-        let densities = match densities {
-            Some(v) => v
-                .iter()
-                .map(|s| Density::parse(s))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(sim_err)?,
-            None => Density::ALL.to_vec(),
-        };
-        if threads == Some(0) {
-            return Err(ParameterError::new_err("threads must be at least 1"));
-        }
+        let spec = spec_of(runs, seed, planner_kinds(planners)?, densities, first)?;
         let cfg = load_config(config)?;
-        let spec = StudySpec {
-            runs,
-            densities,
-            planners,
-            seed,
-            first,
-        };
-        let rows = py
-            .detach(move || -> Result<_, StudyError> {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads.unwrap_or(0))
-                    .build()
-                    .map_err(|e| StudyError::Options(e.to_string()))?;
-                pool.install(|| run_study(&spec, &cfg, &Default::default(), |_| Ok(())))
-            })
-            .map_err(study_err)?;
+        let rows = on_pool(py, threads, || {
+            run_study(&spec, &cfg, &Default::default(), |_| Ok(()))
+        })?;
         let (json, tables) = summary_of(&rows, seed, runs)?;
         Ok((columns(py, &rows)?, json, tables))
     })
+}
+
+/// A study's environments and optimal routes, generated once and flown under many configs
+/// (`fuzzypilot.Environments`): the same rows as `montecarlo` with the same arguments.
+#[pyclass(name = "Environments", module = "fuzzypilot._core", frozen)]
+pub(crate) struct EnvironmentsPy {
+    envs: Environments,
+    seed: u64,
+    runs: usize,
+}
+
+#[pymethods]
+impl EnvironmentsPy {
+    #[new]
+    #[pyo3(signature = (runs=300, seed=0, densities=None, threads=None, config=None, first=0))]
+    fn new(
+        py: Python<'_>,
+        runs: usize,
+        seed: u64,
+        densities: Option<Vec<String>>,
+        threads: Option<usize>,
+        config: Option<PathBuf>,
+        first: u64,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let spec = spec_of(runs, seed, vec![PlannerKind::Optimal], densities, first)?;
+            let cfg = load_config(config)?;
+            let envs = on_pool(py, threads, || Environments::generate(&spec, &cfg))?;
+            Ok(EnvironmentsPy { envs, seed, runs })
+        })
+    }
+
+    /// How many environments are held.
+    fn __len__(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Flies `planners` under `config`; returns `(columns dict, summary JSON, tables text)`.
+    #[pyo3(signature = (planners=None, threads=None, config=None))]
+    fn fly<'py>(
+        &self,
+        py: Python<'py>,
+        planners: Option<Vec<String>>,
+        threads: Option<usize>,
+        config: Option<PathBuf>,
+    ) -> PyResult<(Bound<'py, PyDict>, String, String)> {
+        guard(|| {
+            let kinds = planner_kinds(planners)?;
+            let cfg = load_config(config)?;
+            let rows = on_pool(py, threads, || self.envs.fly(&cfg, &kinds))?;
+            let (json, tables) = summary_of(&rows, self.seed, self.runs)?;
+            Ok((columns(py, &rows)?, json, tables))
+        })
+    }
 }
 
 /// Summary JSON and printed tables of rows.

@@ -84,3 +84,25 @@ def test_one_version_for_the_cli_the_package_and_its_metadata(cli):
 
     assert cli("--version").stdout.strip() == f"fuzzypilot {fp.__version__}"
     assert version("fuzzypilot") == fp.__version__
+
+
+def test_held_environments_fly_the_montecarlo_rows_under_each_config(tmp_path):
+    from conftest import ROOT
+
+    envs = fp.Environments(2, seed=41, densities=["simple", "complex"], threads=1)
+    assert len(envs) == 4
+    for cfg in [None, ROOT / "examples" / "best_flc.toml"]:
+        held = envs.fly(["flc", "apf"], threads=2, config=cfg)
+        once = fp.montecarlo(2, seed=41, planners=["flc", "apf"], densities=["simple", "complex"],
+                             threads=1, config=cfg)
+        assert held.runs.equals(once.runs)
+        assert held.summary == once.summary and held.tables == once.tables
+    # A config with other worlds is refused by the section's name, not flown on the wrong ones.
+    other = tmp_path / "other.toml"
+    other.write_text("[generator]\narea_band = false\n")
+    with pytest.raises(fp.ParameterError, match=r"\[generator\].*generate them again"):
+        envs.fly(["flc"], config=other)
+    with pytest.raises(fp.ParameterError, match="threads"):
+        envs.fly(["flc"], threads=0)
+    with pytest.raises(fp.ParameterError, match="unknown planner|planner"):
+        envs.fly(["nope"])

@@ -51,6 +51,7 @@ __all__ = [
     "simulate",
     "optimal",
     "montecarlo",
+    "Environments",
     "redefined_cells",
     "paper_fll",
     "FuzzyPilotError",
@@ -143,9 +144,40 @@ def montecarlo(runs: int = 300, seed: int = 0, planners: Optional[Sequence[str]]
         None if config is None else str(config),
         first,
     )
+    return _study_result(cols, summary, tables, config)
+
+
+def _study_result(cols: dict, summary: str, tables: str, config: Optional[PathLike]) -> StudyResult:
     try:
         import pandas as pd
         table: Any = pd.DataFrame(cols)
     except ImportError:
         table = {k: (v if isinstance(v, np.ndarray) else np.asarray(v)) for k, v in cols.items()}
     return StudyResult(table, json.loads(summary), tables, None if config is None else str(config))
+
+
+class Environments:
+    """A study's environments and optimal routes, generated once and held in memory, to fly
+    under many configs: ``Environments(300, seed=1000).fly(["flc"], config=c)`` gives the rows
+    of ``montecarlo(300, seed=1000, planners=["flc"], config=c)``, without generating the
+    worlds again. ``config`` here decides the worlds (its ``[generator]``, ``[uav]`` and
+    ``[moving]``); a ``fly`` config that differs in those is a ``ParameterError``. The default
+    study's 900 environments hold about 2 GB (2.3 MB each on the default 3500 m map).
+    """
+
+    def __init__(self, runs: int = 300, seed: int = 0, densities: Optional[Sequence[str]] = None,
+                 threads: Optional[int] = None, config: Optional[PathLike] = None, first: int = 0):
+        self._envs = _core.Environments(
+            runs, seed, None if densities is None else list(densities), threads,
+            None if config is None else str(config), first)
+
+    def __len__(self) -> int:
+        return len(self._envs)
+
+    def fly(self, planners: Optional[Sequence[str]] = None, threads: Optional[int] = None,
+            config: Optional[PathLike] = None) -> StudyResult:
+        """Flies ``planners`` (the paper's three by default) on every environment."""
+        cols, summary, tables = self._envs.fly(
+            None if planners is None else list(planners), threads,
+            None if config is None else str(config))
+        return _study_result(cols, summary, tables, config)

@@ -9,8 +9,9 @@ tangentbug) by CMA-ES, the instrument the paper names ("tuned based on the dista
 The optimiser is optuna's CMA-ES sampler (the ``cmaes`` package behind it) with an SQLite study
 file as its storage: a killed run keeps every finished trial and resumes where it stopped, and
 several machines can share one study through a database URL (``--storage``). Every trial is one
-in-process study (``fp.montecarlo``) on the tuning seed's environments: no process start and no
-recompilation per trial.
+in-process study on the tuning seed's environments, generated once (``fp.Environments``, about
+2 GB for 300 per density) and flown by every trial: no process start, no recompilation and no
+generation per trial.
 
 Parameters: the breakpoints of every term of the chosen variables, as the log-gaps between
 consecutive distinct breakpoints, normalised to the variable's range. So every point of the
@@ -289,10 +290,14 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
             _write_config(base, cfg_path, None, {g: math.exp(params[g]) for g in names}, target)
         return cfg_path
 
+    held: List[fp.Environments] = []  # generated at the first local score, flown by every one
+
     def evaluate(params: Dict[str, float], tag: str) -> Dict[str, float]:
         cfg_path = trial_config(params, tag)
-        study_runs = fp.montecarlo(runs=runs, seed=seed, planners=[target], densities=densities,
-                                   threads=threads, config=str(cfg_path)).runs
+        if not held:  # a trial changes the controller or gains, never the worlds
+            held.append(fp.Environments(runs, seed=seed, densities=densities, threads=threads,
+                                        config=str(cfg_path)))
+        study_runs = held[0].fly([target], threads=threads, config=str(cfg_path)).runs
         return score(study_runs, weights)
 
     def record(trial, s: Dict[str, float]) -> float:
