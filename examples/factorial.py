@@ -95,24 +95,23 @@ def failed(df, density=None) -> dict:
 
 
 def effects(cells, factors, density):
-    """The factorial's effects for one planner and density (None: all densities)."""
-    table = {}
-    for lv, df in cells:
-        f = failed(df, density)
-        table[tuple(lv[k] for k in factors)] = (sum(f.values()), len(f))
-    rows = stats.factorial_effects(table, factors)
-    for r in rows:
-        combo = [factors.index(n) for n in r["effect"].split(" x ")]
-        value, se = by_environment(cells, factors, density, combo)
-        assert abs(value - r["value"]) < 1e-9, (r, value)
-        r["half_width"] = 1.96 * se
-        r["p"] = 1.0 if se == 0.0 else math.erfc(abs(value) / se / math.sqrt(2.0))
-        r["test"] = "normal"
-        # A flight factor's two levels fly the same environments: McNemar's exact test.
-        if len(combo) == 1 and r["effect"] not in GENERATOR:
-            r["p"], r["test"] = paired_p(cells, factors, r["effect"], density), "McNemar"
-    base = table[tuple(-1 for _ in factors)]
-    return base[0] / base[1], rows
+    """The factorial's effects (mains, then two-factor interactions) for one planner and
+    density (None: all densities), with the base cell's failure rate."""
+    rows = []
+    for m in (1, 2):
+        for combo in itertools.combinations(range(len(factors)), m):
+            value, se = by_environment(cells, factors, density, combo)
+            name = " x ".join(factors[i] for i in combo)
+            r = {"effect": name, "value": value, "half_width": 1.96 * se,
+                 "p": 1.0 if se == 0.0 else math.erfc(abs(value) / se / math.sqrt(2.0)),
+                 "test": "normal"}
+            # A flight factor's two levels fly the same environments: McNemar's exact test.
+            if m == 1 and name not in GENERATOR:
+                r["p"], r["test"] = paired_p(cells, factors, name, density), "McNemar"
+            rows.append(r)
+    base = failed(dict((tuple(lv[k] for k in factors), df) for lv, df in cells)
+                  [tuple(-1 for _ in factors)], density)
+    return sum(base.values()) / len(base), rows
 
 
 def by_environment(cells, factors, density, combo):

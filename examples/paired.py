@@ -27,11 +27,10 @@ def outcomes(df):
 
 
 def compare(ref: dict, now: dict, density=None) -> str:
-    keys = [k for k in now if density is None or k[0] == density]
-    fail = 100 * sum(now[k][0] for k in keys) / len(keys)
-    n01 = sum(ref[k][0] and not now[k][0] for k in keys)
-    n10 = sum(now[k][0] and not ref[k][0] for k in keys)
-    return f"{fail:.1f} (+{n10} -{n01}, p {stats.mcnemar_p(n01, n10):.2g})"
+    """The failure rate under a config, and McNemar's test against the first config."""
+    reached = lambda o: {k: not v[0] for k, v in o.items() if density is None or k[0] == density}  # noqa: E731
+    r = stats.compare_outcomes(reached(ref), reached(now))
+    return f"{100 * r['fail_b']:.1f} (+{r['n01']} -{r['n10']}, p {r['p']:.2g})"
 
 
 def main() -> None:

@@ -36,13 +36,12 @@ def outcomes(df, planner):
 
 
 def cell(base, now, density) -> str:
-    keys = [k for k in now if k[0] == density]
-    fail = 100 * sum(now[k] for k in keys) / len(keys)
-    n01 = sum(base[k] and not now[k] for k in keys)  # fixed by the setting
-    n10 = sum(now[k] and not base[k] for k in keys)  # broken by it
-    if n01 == n10 == 0:
-        return f"{fail:.1f}"
-    return f"{fail:.1f} (+{n10} -{n01}, p {stats.mcnemar_p(n01, n10):.2g})"
+    """The failure rate with the setting, and McNemar's test against the defaults."""
+    reached = lambda f: {k: not v for k, v in f.items() if k[0] == density}  # noqa: E731
+    r = stats.compare_outcomes(reached(base), reached(now))
+    if r["n01"] == r["n10"] == 0:  # the setting fixed (n10) and broke (n01) nothing
+        return f"{100 * r['fail_b']:.1f}"
+    return f"{100 * r['fail_b']:.1f} (+{r['n01']} -{r['n10']}, p {r['p']:.2g})"
 
 
 def main() -> None:

@@ -12,7 +12,7 @@ use fuzzypilot_fuzzy::Engine;
 use fuzzypilot_sim::{
     Density, FlcPlanner, FlightConfig, Generated, GeneratorConfig, MemoryConfig, MovingConfig,
     PositionNoise, RouteConfig, Scenario, SensorNoise, UavParams, Uncertainty, Wind, World,
-    env_seed, generate, require_positive,
+    env_seed, generate, is_default, require_positive,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -48,7 +48,7 @@ pub struct StudyConfig {
     /// The FLC's route extension (off by default: the paper's FLC).
     pub flc_route: RouteConfig,
     /// The FLC adapter's options (none by default: the paper's FLC).
-    #[serde(skip_serializing_if = "is_default_flc")]
+    #[serde(skip_serializing_if = "is_default")]
     pub flc: FlcConfig,
     /// A noisy sensor (off by default; docs/robustness.md).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -60,7 +60,7 @@ pub struct StudyConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wind: Option<Wind>,
     /// How the FLC's memory believes a noisy sensor (`model = "paper"` by default).
-    #[serde(skip_serializing_if = "is_paper_memory")]
+    #[serde(skip_serializing_if = "is_default")]
     pub memory: MemoryConfig,
     /// A wrong a-priori map for the optimal planner, whose flight is then judged (off by
     /// default: the optimal is the unjudged reference).
@@ -81,7 +81,7 @@ pub struct FlcConfig {
     pub speed_floor_mps: Option<f64>,
     /// What the obstacle inputs read: the memory map in view (`"memory"`, the paper's) or the
     /// boundary cells in view this step (`"view"`: no memory, no redefinition).
-    #[serde(skip_serializing_if = "is_default_obstacles")]
+    #[serde(skip_serializing_if = "is_default")]
     pub obstacles: FlcObstacles,
 }
 
@@ -94,18 +94,6 @@ pub enum FlcObstacles {
     Memory,
     /// The cells in view now.
     View,
-}
-
-fn is_default_obstacles(o: &FlcObstacles) -> bool {
-    *o == FlcObstacles::Memory
-}
-
-fn is_default_flc(f: &FlcConfig) -> bool {
-    *f == FlcConfig::default()
-}
-
-fn is_paper_memory(m: &MemoryConfig) -> bool {
-    *m == MemoryConfig::default()
 }
 
 /// Path follower settings.

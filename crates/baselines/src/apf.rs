@@ -15,7 +15,9 @@
 //! knows cells, not polygons.
 
 use fuzzypilot_sim::math::{Point, Vec2, floor};
-use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
+use fuzzypilot_sim::{
+    Command, Observation, Planner, SensorNeeds, SimError, is_default, require_positive,
+};
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 
@@ -28,10 +30,6 @@ pub enum Repulsion {
     Cells,
     /// The nearest cell of each obstacle (a group of touching cells) within `rho0`.
     NearestPerObstacle,
-}
-
-fn is_default<T: Default + PartialEq>(v: &T) -> bool {
-    *v == T::default()
 }
 
 /// APF gains. The defaults come from the sweep of `examples/tune_apf.rs` over 90 tuning
@@ -109,19 +107,6 @@ impl ApfPlanner {
         let rho0 = self.cfg.rho0_m.min(obs.params.r_s);
         let k_rep = self.cfg.k_rep;
         let push = |p: Point, rho: f64| (pos - p) * (k_rep * (rho0 - rho) / rho);
-        if !self.cfg.memory && self.cfg.repulsion == Repulsion::Cells {
-            // The study's APF, summed in the sensor's order.
-            let mut f = f;
-            let mut nearest = f64::INFINITY;
-            for &p in obs.visible {
-                let rho = (pos - p).norm();
-                if rho < rho0 && rho > 0.0 {
-                    f += push(p, rho);
-                    nearest = nearest.min(rho);
-                }
-            }
-            return (f, nearest);
-        }
         self.near.clear();
         if self.cfg.memory {
             let p = obs.params;

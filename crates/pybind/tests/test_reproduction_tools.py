@@ -123,7 +123,9 @@ def test_effects_on_shared_environments_have_the_clustered_error():
     plain = {r["effect"]: r for r in fp.stats.factorial_effects(table, fx.FLC_FACTORS)}
     _, rows = fx.effects(cells, fx.FLC_FACTORS, None)
     e = {r["effect"]: r for r in rows}
-    assert e["family"]["value"] == pytest.approx(plain["family"]["value"])
+    assert list(e) == list(plain)  # the same effects, mains first, in the same order
+    for name, r in plain.items():  # a contrast of the cells' rates, however it is grouped
+        assert e[name]["value"] == pytest.approx(r["value"], abs=1e-12)
     assert e["family"]["half_width"] == pytest.approx(2 * (60 / 59) ** 0.5 * plain["family"]["half_width"])
     assert e["route"]["value"] == 0.0 and e["route"]["p"] == 1.0
 

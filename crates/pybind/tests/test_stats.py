@@ -79,3 +79,15 @@ def test_factorial_effects_are_twice_the_coded_regression_coefficients():
     beta, *_ = np.linalg.lstsq(np.column_stack(cols), y, rcond=None)
     got = [r["value"] for r in stats.factorial_effects(cells, names)]
     assert got == pytest.approx(list(2 * beta[1:]), abs=1e-12)
+
+
+def test_compare_outcomes_counts_discordant_worlds_over_the_shared_ones():
+    a = {("simple", 0): True, ("simple", 1): True, ("simple", 2): False, ("simple", 3): True}
+    b = {("simple", 0): False, ("simple", 1): True, ("simple", 2): False, ("simple", 9): False}
+    r = fp.stats.compare_outcomes(a, b)
+    # Worlds 0, 1 and 2 are shared: 0 reached by a only, none by b only, 2 failed by both.
+    assert (r["n"], r["n01"], r["n10"]) == (3, 1, 0)
+    assert r["fail_a"] == pytest.approx(1 / 3) and r["fail_b"] == pytest.approx(2 / 3)
+    assert r["p"] == 1.0  # one discordant world: the exact two-sided p is 1
+    with pytest.raises(ValueError, match="share no world"):
+        fp.stats.compare_outcomes(a, {("complex", 0): True})

@@ -138,7 +138,7 @@ pub struct GeneratorConfig {
     /// `obstacle` (default): each obstacle's type is drawn on its own; `environment`: one type
     /// drawn per environment for all its obstacles (the paper's "in each simulation, the
     /// obstacle type", read literally; docs/reproduction.md).
-    #[serde(skip_serializing_if = "TypePer::is_default")]
+    #[serde(skip_serializing_if = "crate::params::is_default")]
     pub type_per: TypePer,
     /// Redraw until the obstacle area falls in the density's band (default). `false`: keep
     /// the first draw whatever its area (the paper's "the obstacle area was not consistent
@@ -156,12 +156,6 @@ pub enum TypePer {
     Obstacle,
     /// One type for all the obstacles of an environment.
     Environment,
-}
-
-impl TypePer {
-    fn is_default(&self) -> bool {
-        *self == TypePer::Obstacle
-    }
 }
 
 fn is_true(b: &bool) -> bool {

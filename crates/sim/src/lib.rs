@@ -62,7 +62,8 @@ pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygo
 pub use logodds::{LogOdds, MemoryConfig, MemoryModel, Redefinition};
 pub use moving::{Motion, MovingObstacle, Threats, Track};
 pub use params::{
-    MAX_CELL_OF_RF, MAX_STEP_OF_RF, UavParams, require_count, require_in_range, require_positive,
+    MAX_CELL_OF_RF, MAX_STEP_OF_RF, UavParams, is_default, require_count, require_in_range,
+    require_positive,
 };
 pub use planner::{Observation, Planner, SensorNeeds};
 pub use reach::Reachability;

@@ -65,10 +65,6 @@ impl Redefinition {
     }
 }
 
-fn is_paper_redefinition(r: &Redefinition) -> bool {
-    *r == Redefinition::Paper
-}
-
 /// `[memory]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -89,7 +85,7 @@ pub struct MemoryConfig {
     pub decay_s: Option<f64>,
     /// How sensed cells are joined into obstacles (`paper`, `chained` or `off`), for every
     /// planner that keeps the memory map (the FLC; the APF with `[apf] memory = true`).
-    #[serde(skip_serializing_if = "is_paper_redefinition")]
+    #[serde(skip_serializing_if = "crate::params::is_default")]
     pub redefinition: Redefinition,
 }
 

@@ -190,6 +190,12 @@ pub fn require_in_range(section: &str, named: &[(&str, f64, f64)]) -> Result<(),
     Ok(())
 }
 
+/// Whether a config value is its type's default: the `skip_serializing_if` of every opt-in
+/// section, so a default config writes back without the sections it did not set.
+pub fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
 /// Checks that every named value is a finite positive number; the error names the first that
 /// is not, as `section: name must be a positive number, got v`.
 ///

@@ -89,21 +89,19 @@ def _outcomes(runs, planner: str, groups: Optional[Sequence[str]]) -> Dict[tuple
     return out
 
 
-def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> Dict[str, Any]:
-    """McNemar's exact test of planners ``a`` and ``b`` over the environments both flew (of
-    ``densities``, default all; for the runs of ``fuzzypilot maps``, the problems of the maps
-    named): ``n`` environments, ``n01`` reached by ``a`` only, ``n10`` by ``b`` only, each one's
-    failure rate, and the two-sided ``p``. Raises ``ValueError`` when they share none."""
-    ra, rb = _outcomes(runs, a, densities), _outcomes(runs, b, densities)
-    keys = sorted(set(ra) & set(rb))
+def compare_outcomes(reached_a: Dict[Any, bool], reached_b: Dict[Any, bool]) -> Dict[str, Any]:
+    """McNemar's exact test of two sets of flights, each a map from what identifies a world
+    (for example ``(density, env_index)``) to whether the flight there reached its targets, over
+    the worlds both have: ``n`` worlds, ``n01`` reached by ``a`` only, ``n10`` by ``b`` only, each
+    one's failure rate, and the two-sided ``p``. Raises ``ValueError`` when they share none."""
+    keys = sorted(set(reached_a) & set(reached_b))
     if not keys:
-        raise ValueError(f"planners `{a}` and `{b}` share no environment in this table")
+        raise ValueError("the two sets of flights share no world")
+    ra, rb = reached_a, reached_b
     n01 = sum(1 for k in keys if ra[k] and not rb[k])
     n10 = sum(1 for k in keys if rb[k] and not ra[k])
     n = len(keys)
     return {
-        "a": a,
-        "b": b,
         "n": n,
         "n01": n01,
         "n10": n10,
@@ -111,6 +109,18 @@ def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> 
         "fail_b": sum(1 for k in keys if not rb[k]) / n,
         "p": mcnemar_p(n01, n10),
     }
+
+
+def mcnemar(runs, a: str, b: str, densities: Optional[Sequence[str]] = None) -> Dict[str, Any]:
+    """McNemar's exact test of planners ``a`` and ``b`` over the environments both flew (of
+    ``densities``, default all; for the runs of ``fuzzypilot maps``, the problems of the maps
+    named): :func:`compare_outcomes` with the planners' names ``a`` and ``b``. Raises
+    ``ValueError`` when they share none."""
+    try:
+        r = compare_outcomes(_outcomes(runs, a, densities), _outcomes(runs, b, densities))
+    except ValueError:
+        raise ValueError(f"planners `{a}` and `{b}` share no environment in this table") from None
+    return {"a": a, "b": b, **r}
 
 
 def paired(runs, planner: str, others: Optional[Sequence[str]] = None) -> List[Dict[str, Any]]:
