@@ -288,7 +288,9 @@ impl World {
         let (w, h) = (occ.w, occ.h);
         let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
         // Each boundary cell with its block, bucketed by block (a counting sort).
-        let mut boundary: Vec<(u32, u32, u32)> = Vec::new();
+        // About a cell per 150 of the map on the study's maps: one allocation, not a dozen
+        // growths and their copies.
+        let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
         boundary_cells(&occ, |i, j| {
             boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
         });
@@ -462,19 +464,16 @@ fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
     };
     let pad_of = |k: usize| if k + 1 == wpr { pad } else { 0 };
     let ones = vec![u64::MAX; wpr];
+    let mut edge = vec![0u64; wpr];
     for j in 0..g.h {
         let r = g.row(j);
         let up = if j + 1 < g.h { g.row(j + 1) } else { &ones };
         let down = if j > 0 { g.row(j - 1) } else { &ones };
-        for (k, &rk) in r.iter().enumerate() {
-            // Most words of a map are empty: skipped before anything else is read.
+        // The boundary bits of word k: occupied, and not occupied on all four sides (outside
+        // the map is occupied).
+        let edge_of = |k: usize| {
             let padk = pad_of(k);
-            let word = rk & !padk;
-            if word == 0 {
-                continue;
-            }
-            // The words before and after (outside the map is occupied).
-            let cur = rk | padk;
+            let cur = r[k] | padk;
             let prev = if k > 0 { r[k - 1] } else { u64::MAX };
             let next = if k + 1 < wpr {
                 r[k + 1] | pad_of(k + 1)
@@ -483,8 +482,27 @@ fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
             };
             let left = (cur << 1) | (prev >> 63);
             let right = (cur >> 1) | (next << 63);
-            let interior = cur & left & right & (up[k] | padk) & (down[k] | padk);
-            let mut b = word & !interior;
+            (r[k] & !padk) & !(cur & left & right & (up[k] | padk) & (down[k] | padk))
+        };
+        // The words between the first and the last have both neighbours and no padding: one
+        // branch-free pass the compiler vectorizes (a branch per word, on whether it is
+        // empty, mispredicted at every obstacle's edge, cost more than the arithmetic).
+        if wpr > 2 {
+            // Slices of one length: no bounds check in the loop.
+            let m = wpr - 2;
+            let (before, cur, after) = (&r[..m], &r[1..m + 1], &r[2..m + 2]);
+            let (up, down, e) = (&up[1..m + 1], &down[1..m + 1], &mut edge[1..m + 1]);
+            for i in 0..m {
+                let c = cur[i];
+                let left = (c << 1) | (before[i] >> 63);
+                let right = (c >> 1) | (after[i] << 63);
+                e[i] = c & !(left & right & up[i] & down[i]);
+            }
+        }
+        edge[0] = edge_of(0);
+        edge[wpr - 1] = edge_of(wpr - 1);
+        for (k, &e) in edge.iter().enumerate() {
+            let mut b = e;
             while b != 0 {
                 visit(k * 64 + b.trailing_zeros() as usize, j);
                 b &= b - 1;
@@ -533,7 +551,7 @@ mod tests {
         /// counts as occupied), in row-major order, for widths across word boundaries.
         #[test]
         fn boundary_cells_equal_their_definition(
-            w in 1usize..150,
+            w in 1usize..300,
             h in 1usize..12,
             cells in proptest::collection::vec(proptest::bool::weighted(0.55), 1..400),
         ) {
