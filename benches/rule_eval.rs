@@ -6,12 +6,23 @@ fn bench(c: &mut Criterion) {
     let engine = fuzzypilot_sim::paper_engine();
     let mut ws = engine.workspace();
     let mut out = [0.0; 2];
-    // An obstacle in view (several rules fire) and open sky (few fire).
-    c.bench_function("paper_flc/evaluate/obstacle_in_view", |b| {
+    // An obstacle in view (several rules fire) and open sky (few fire), each a full
+    // evaluation: a workspace returns an output's last value when its levels repeat, so the
+    // workspace forgets them first (a few stores).
+    for (name, x) in [
+        ("obstacle_in_view", [20.0, 10.0, 3000.0, 30.0]),
+        ("open_sky", [100.0, 0.0, 3000.0, 12.0]),
+    ] {
+        c.bench_function(&format!("paper_flc/evaluate/{name}"), |b| {
+            b.iter(|| {
+                ws.reset();
+                engine.process(black_box(&x), &mut ws, &mut out)
+            })
+        });
+    }
+    // The same row again: both outputs' levels repeat (half a flight's evaluations do).
+    c.bench_function("paper_flc/evaluate/levels_repeated", |b| {
         b.iter(|| engine.process(black_box(&[20.0, 10.0, 3000.0, 30.0]), &mut ws, &mut out))
-    });
-    c.bench_function("paper_flc/evaluate/open_sky", |b| {
-        b.iter(|| engine.process(black_box(&[100.0, 0.0, 3000.0, 12.0]), &mut ws, &mut out))
     });
     let n = 10_000;
     let x: Vec<f64> = (0..n)

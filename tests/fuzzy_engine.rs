@@ -390,3 +390,40 @@ RuleBlock:
         assert!((o1[0] - ((1.0 - x) * 2.0 + x * 8.0)).abs() < 1e-12);
     }
 }
+
+proptest! {
+    /// A workspace remembers each exact output's last levels and value; a sequence of
+    /// evaluations through one workspace, with repeats, plateaus and no rule firing, gives
+    /// bit for bit what a fresh workspace gives for each row (the paper's controller, and the
+    /// other exact defuzzifiers).
+    #[test]
+    fn a_reused_workspace_gives_a_fresh_one_s_outputs_bit_for_bit(
+        rows in proptest::collection::vec(
+            (0usize..4, 0.0f64..120.0, -90.0f64..90.0, 0.0f64..4000.0, -180.0f64..180.0), 1..40),
+        defuzz in 0usize..5,
+    ) {
+        let paper = fuzzypilot_sim::paper_engine();
+        let name = ["Centroid", "Bisector", "SmallestOfMaximum", "LargestOfMaximum", "MeanOfMaximum"][defuzz];
+        let one = engine(&ONE.replace("DEFUZZ", name));
+        let (mut ws, mut ws1) = (paper.workspace(), one.workspace());
+        let mut prev = [50.0, 0.0, 3000.0, 0.0];
+        for (kind, a, b, c, d) in rows {
+            // 0: the row before again; 1: a plateau of the inputs (far, ahead); else fresh.
+            let x = match kind {
+                0 => prev,
+                1 => [120.0, 0.0, 4000.0, 0.0],
+                _ => [a, b, c, d],
+            };
+            let mut out = [0.0; 2];
+            paper.evaluate(&x, &mut ws, &mut out).unwrap();
+            let fresh = eval(&paper, &x);
+            prop_assert_eq!(out[0].to_bits(), fresh[0].to_bits());
+            prop_assert_eq!(out[1].to_bits(), fresh[1].to_bits());
+            let u = [(a / 120.0).min(1.0)];
+            let mut y = [0.0];
+            one.evaluate(&u, &mut ws1, &mut y).unwrap();
+            prop_assert_eq!(y[0].to_bits(), eval(&one, &u)[0].to_bits());
+            prev = x;
+        }
+    }
+}

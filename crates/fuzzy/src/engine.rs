@@ -106,6 +106,11 @@ pub struct Workspace {
     /// Scratch for Function terms' variable values.
     formula: Vec<f64>,
     pl: PlScratch,
+    /// Each exactly integrable output's levels at its last defuzzification, and its value:
+    /// the same levels give the same value, and half the evaluations of a flight repeat the
+    /// last one's levels (a plateau of the inputs' terms).
+    memo_levels: Vec<[f64; 2]>,
+    memo_out: Vec<f64>,
 }
 
 impl Workspace {
@@ -115,9 +120,11 @@ impl Workspace {
         &self.activations
     }
 
-    /// Forgets the previous outputs (for `lock_previous`), as at the start of a new run.
+    /// Forgets the previous outputs (for `lock_previous`) and the remembered levels, as at
+    /// the start of a new run: the next evaluation computes every output in full.
     pub fn reset(&mut self) {
         self.previous.iter_mut().for_each(|p| *p = f64::NAN);
+        self.memo_levels.iter_mut().for_each(|l| *l = [f64::NAN; 2]);
     }
 }
 
@@ -172,6 +179,9 @@ impl Engine {
             previous: vec![f64::NAN; self.n_outputs()],
             formula: Vec::new(),
             pl: PlScratch::default(),
+            // NaN levels match no levels: the first defuzzification computes.
+            memo_levels: vec![[f64::NAN; 2]; self.level_off.last().copied().unwrap_or(0)],
+            memo_out: vec![f64::NAN; self.n_outputs()],
         }
     }
 
@@ -440,6 +450,34 @@ impl Engine {
         })
     }
 
+    /// An exactly integrable output's value from its levels `ws.levels[span]`.
+    fn defuzzify_exact(
+        &self,
+        d: &Defuzzifier,
+        table: &defuzz::PlTable,
+        span: std::ops::Range<usize>,
+        ws: &mut Workspace,
+    ) -> f64 {
+        let levels = &ws.levels[span];
+        if let Defuzzifier::Centroid { .. } = d {
+            return defuzz::centroid_table(table, levels, &mut ws.pl);
+        }
+        let mut segs = std::mem::take(&mut ws.pl.segs);
+        segs.clear();
+        defuzz::fold_pieces(table, levels, &mut ws.pl, (), |(), g| segs.push(g));
+        let y = match d {
+            Defuzzifier::Bisector { .. } => defuzz::bisector_exact(&segs),
+            Defuzzifier::SmallestOfMaximum { .. } => defuzz::maxima_exact(&segs).0,
+            Defuzzifier::LargestOfMaximum { .. } => defuzz::maxima_exact(&segs).1,
+            _ => {
+                let (lo, hi) = defuzz::maxima_exact(&segs);
+                0.5 * (lo + hi)
+            }
+        };
+        ws.pl.segs = segs;
+        y
+    }
+
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
         let v = &self.fis.outputs[o];
         // An exact output with no activated term has no pieces, hence no area: NaN below.
@@ -489,26 +527,25 @@ impl Engine {
                 }
             }
             d if self.exact[o] => {
-                let levels = &ws.levels[self.level_off[o]..self.level_off[o + 1]];
+                let span = self.level_off[o]..self.level_off[o + 1];
+                let levels = &ws.levels[span.clone()];
                 let Some(table) = &self.tables[o] else {
                     return f64::NAN;
                 };
-                if let Defuzzifier::Centroid { .. } = d {
-                    return defuzz::centroid_table(table, levels, &mut ws.pl);
-                }
-                let mut segs = std::mem::take(&mut ws.pl.segs);
-                segs.clear();
-                defuzz::fold_pieces(table, levels, &mut ws.pl, (), |(), g| segs.push(g));
-                let y = match d {
-                    Defuzzifier::Bisector { .. } => defuzz::bisector_exact(&segs),
-                    Defuzzifier::SmallestOfMaximum { .. } => defuzz::maxima_exact(&segs).0,
-                    Defuzzifier::LargestOfMaximum { .. } => defuzz::maxima_exact(&segs).1,
-                    _ => {
-                        let (lo, hi) = defuzz::maxima_exact(&segs);
-                        0.5 * (lo + hi)
-                    }
+                // Bit for bit: a value is a function of the levels alone.
+                let same = |a: &[f64; 2], b: &[f64; 2]| {
+                    a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits()
                 };
-                ws.pl.segs = segs;
+                if ws.memo_levels[span.clone()]
+                    .iter()
+                    .zip(levels)
+                    .all(|(a, b)| same(a, b))
+                {
+                    return ws.memo_out[o];
+                }
+                let y = self.defuzzify_exact(&d, table, span.clone(), ws);
+                ws.memo_levels[span.clone()].copy_from_slice(&ws.levels[span]);
+                ws.memo_out[o] = y;
                 y
             }
             d => {
