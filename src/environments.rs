@@ -62,11 +62,7 @@ impl Environments {
     pub fn generate(spec: &StudySpec, cfg: &StudyConfig) -> Result<Environments, StudyError> {
         spec.validate()?;
         cfg.validate()?;
-        let jobs: Vec<(Density, u64)> = spec
-            .densities
-            .iter()
-            .flat_map(|&d| (spec.first..spec.first + spec.runs as u64).map(move |i| (d, i)))
-            .collect();
+        let jobs: Vec<(Density, u64)> = spec.environments().collect();
         let envs = jobs
             .par_iter()
             .map(|&(density, index)| {

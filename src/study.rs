@@ -229,6 +229,14 @@ impl Default for StudySpec {
 }
 
 impl StudySpec {
+    /// Every environment of the spec as `(density, index)`, density by density.
+    pub fn environments(&self) -> impl Iterator<Item = (Density, u64)> + '_ {
+        let indices = self.first..self.first + self.runs as u64;
+        self.densities
+            .iter()
+            .flat_map(move |&d| indices.clone().map(move |i| (d, i)))
+    }
+
     /// Checks the options.
     pub fn validate(&self) -> Result<(), StudyError> {
         if self.runs == 0 {
@@ -296,12 +304,7 @@ pub fn run_study(
 ) -> Result<Vec<RunRow>, StudyError> {
     spec.validate()?;
     let planners = Planners::new(cfg)?;
-    let jobs: Vec<(Density, u64)> = spec
-        .densities
-        .iter()
-        .flat_map(|&d| (spec.first..spec.first + spec.runs as u64).map(move |i| (d, i)))
-        .filter(|k| !skip.contains(k))
-        .collect();
+    let jobs: Vec<(Density, u64)> = spec.environments().filter(|k| !skip.contains(k)).collect();
     let mut all = run_parallel(
         &jobs,
         |&(d, i)| run_environment(spec, &planners, d, i),

@@ -121,6 +121,7 @@ impl EnvironmentsPy {
         first: u64,
     ) -> PyResult<Self> {
         guard(|| {
+            // A spec needs a planner to be valid; generating uses none of them.
             let spec = spec_of(runs, seed, vec![PlannerKind::Optimal], densities, first)?;
             let cfg = load_config(config)?;
             let envs = on_pool(py, threads, || Environments::generate(&spec, &cfg))?;

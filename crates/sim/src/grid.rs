@@ -288,8 +288,8 @@ impl World {
         let (w, h) = (occ.w, occ.h);
         let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
         // Each boundary cell with its block, bucketed by block (a counting sort).
-        // About a cell per 150 of the map on the study's maps: one allocation, not a dozen
-        // growths and their copies.
+        // Fewer than one cell in 128 is a boundary cell on the study's maps (one in 400 on
+        // moderate environment 0): one allocation, not a dozen growths and their copies.
         let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
         boundary_cells(&occ, |i, j| {
             boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
@@ -485,8 +485,8 @@ fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
             (r[k] & !padk) & !(cur & left & right & (up[k] | padk) & (down[k] | padk))
         };
         // The words between the first and the last have both neighbours and no padding: one
-        // branch-free pass the compiler vectorizes (a branch per word, on whether it is
-        // empty, mispredicted at every obstacle's edge, cost more than the arithmetic).
+        // branch-free pass (a branch per word on whether it is empty, taken and not taken
+        // at every obstacle's edge, was slower; generate/world_from_occupancy_moderate_0).
         if wpr > 2 {
             // Slices of one length: no bounds check in the loop.
             let m = wpr - 2;
