@@ -277,8 +277,18 @@ fn blocked_near(
             })
         })
         .collect();
+    // The columns whose fine cells meet word k of a row: `by_word[k]..by_word[k + 1]`
+    // (the spans' ends rise with the column).
+    let by_word: Vec<(usize, usize)> = (0..acc.len())
+        .map(|k| {
+            let lo = cols.partition_point(|&(_, i1)| i1 <= 64 * k);
+            let hi = cols.partition_point(|&(i0, _)| i0 < 64 * (k + 1));
+            (lo, hi.max(lo))
+        })
+        .collect();
     // Lattice cells holding an occupied fine cell, one bit each: OR the fine rows of each
-    // lattice row together, then test each lattice column's bits.
+    // lattice row together, then test the columns of its words that are not empty (most
+    // are: a test per column of the 350 x 350 lattice was a tenth of a learning batch).
     let wl = nx.div_ceil(64);
     let mut blocked = vec![0u64; wl * ny];
     for cj in 0..ny {
@@ -290,13 +300,19 @@ fn blocked_near(
                 *a |= *w;
             }
         }
-        for (ci, (&(i0, i1), m)) in cols.iter().zip(&masks).enumerate() {
-            let hit = match *m {
-                Some((k0, lo, k1, hi)) => (acc[k0] & lo) | (acc[k1] & hi) != 0,
-                None => BitGrid::any_in(&acc, i0, i1),
-            };
-            if hit {
-                blocked[cj * wl + ci / 64] |= 1 << (ci % 64);
+        for (&a, &(c0, c1)) in acc.iter().zip(&by_word) {
+            if a == 0 {
+                continue;
+            }
+            for ci in c0..c1 {
+                let (i0, i1) = cols[ci];
+                let hit = match masks[ci] {
+                    Some((k0, lo, k1, hi)) => (acc[k0] & lo) | (acc[k1] & hi) != 0,
+                    None => BitGrid::any_in(&acc, i0, i1),
+                };
+                if hit {
+                    blocked[cj * wl + ci / 64] |= 1 << (ci % 64);
+                }
             }
         }
     }
@@ -433,8 +449,9 @@ mod tests {
         use super::blocked_near;
         use crate::grid::BitGrid;
         use crate::scenario::WorldSpec;
-        // Fine cells of 1 m (two-word masks) and 0.125 m (spans of 80 bits: any_in).
-        for cell_m in [1.0, 0.125] {
+        // Fine cells of 1 m (two-word masks) and 0.125 m (spans of 80 bits: any_in); dense
+        // and sparse occupancy (most words of a lattice row empty, and skipped).
+        for (cell_m, points) in [(1.0, 300), (0.125, 300), (1.0, 12), (0.125, 12)] {
             let spec = WorldSpec {
                 width_m: 730.0,
                 height_m: 50.0,
@@ -443,7 +460,7 @@ mod tests {
             let (w, h) = spec.cells();
             let mut occ = BitGrid::new(w, h);
             let mut k = 7usize;
-            for _ in 0..300 {
+            for _ in 0..points {
                 k = (k * 1103515245 + 12345) % (1 << 31);
                 occ.set(k % w, (k / w) % h);
             }
@@ -463,7 +480,7 @@ mod tests {
                 }
             }
             assert!(want.iter().any(|&w| w != 0));
-            assert_eq!(got, want, "cell {cell_m}");
+            assert_eq!(got, want, "cell {cell_m}, {points} points");
         }
     }
 
