@@ -1,10 +1,14 @@
 """Env-steps per second of fuzzypilot.gym with random actions on density `simple`, resets
 included (docs/learning.md, docs/performance.md).
 
-    python examples/gym_bench.py [--seconds S]
+    python examples/gym_bench.py [--seconds S] [--pool M]
+
+With ``--pool M`` every environment (the vector's and each ``NavEnv``) cycles through the
+study's first ``M`` environments, each generated once, so that resets cost no generation.
 """
 
 import argparse
+import functools
 import time
 
 import numpy as np
@@ -28,26 +32,27 @@ def rate(env, n, seconds, rng):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--pool", type=int, default=None)
     a = ap.parse_args()
     rng = np.random.default_rng(0)
     print("| env | N | env-steps/s | episodes ended |")
     print("|---|---|---|---|")
     for n in (1, 64, 1024):
-        r, e = rate(NavVectorEnv(n, density="simple"), n, a.seconds, rng)
+        r, e = rate(NavVectorEnv(n, density="simple", pool=a.pool), n, a.seconds, rng)
         print(f"| NavVectorEnv | {n} | {r:,.0f} | {e} |")
-    sync = gym.vector.SyncVectorEnv([lambda: NavEnv(density="simple") for _ in range(64)])
+    make = [functools.partial(_make_env, a.pool) for _ in range(64)]
+    sync = gym.vector.SyncVectorEnv(make)
     r, e = rate(sync, 64, a.seconds, rng)
     print(f"| SyncVectorEnv(NavEnv) | 64 | {r:,.0f} | {e} |")
     # Processes by spawn, not fork: forking after rayon's threads exist deadlocks.
-    make = [_make_env for _ in range(64)]
     asyn = gym.vector.AsyncVectorEnv(make, context="spawn")
     r, e = rate(asyn, 64, a.seconds, rng)
     asyn.close()
     print(f"| AsyncVectorEnv(NavEnv), spawn | 64 | {r:,.0f} | {e} |")
 
 
-def _make_env():
-    return NavEnv(density="simple")
+def _make_env(pool):
+    return NavEnv(density="simple", pool=pool)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 //! Env-steps per second of the learning environments' batch in Rust alone (no Python), with
 //! a fixed pattern of actions on density simple, resets included, and the share of resets:
-//! `cargo run --release --example gym_steps -- [N] [STEPS]` (docs/learning.md).
+//! `cargo run --release --example gym_steps -- [N] [STEPS] [POOL]` (docs/learning.md). With
+//! `POOL`, the episodes cycle through the study's first `POOL` environments, each generated
+//! once.
 use std::time::Instant;
 
 use fuzzypilot::StudyConfig;
@@ -16,8 +18,10 @@ fn main() {
         args.first().copied().unwrap_or(1024),
         args.get(1).copied().unwrap_or(2000),
     );
+    let pool = args.get(2).copied();
     let cfg = StudyConfig::default();
-    let mut b = NavBatch::new(
+    let t_new = Instant::now();
+    let mut b = NavBatch::pooled(
         &cfg,
         Density::Simple,
         0,
@@ -25,13 +29,16 @@ fn main() {
         ObservationKind::Paper,
         RewardWeights::default(),
         None,
+        pool,
     )
     .unwrap();
+    let first = t_new.elapsed().as_secs_f64();
     let (mut obs, mut fin, mut rew) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![0.0; n]);
     let mut ends = vec![StepEnd::default(); n];
     let mut act = vec![0.0; 2 * n];
     let t0 = Instant::now();
     let mut ended = 0;
+    let before = b.generated();
     for k in 0..steps {
         for (j, a) in act.chunks_mut(2).enumerate() {
             a[0] = (((k * 7 + j * 13) % 17) as f64 / 8.0 - 1.0) * 0.5;
@@ -52,10 +59,11 @@ fn main() {
             .unwrap();
     }
     let reset = t1.elapsed().as_secs_f64() / 20.0;
+    let generated = b.generated() - before;
     println!(
-        "N = {n}: {:.0} env-steps/s over {steps} steps, {ended} episodes ended; one reset (an environment generated) {:.2} ms, {:.0} % of the time",
+        "N = {n}, pool {pool:?}: first episodes {first:.2} s; {:.0} env-steps/s over {steps} steps, {ended} episodes ended, {generated} environments generated; one generation {:.2} ms, {:.0} % of the time",
         (n * steps) as f64 / dt,
         reset * 1e3,
-        100.0 * ended as f64 * reset / dt / rayon::current_num_threads() as f64
+        100.0 * generated as f64 * reset / dt / rayon::current_num_threads() as f64
     );
 }

@@ -8,11 +8,13 @@
 
 use fuzzypilot_sim::math::wrap_angle;
 use fuzzypilot_sim::{
-    Command, Density, Flight, FlightConfig, Inputs, Observation, Outcome, Planner, SensorNeeds,
-    UavParams, World, env_seed,
+    Command, Density, Flight, FlightConfig, Inputs, Observation, Outcome, Planner, Scenario,
+    SensorNeeds, UavParams, World, env_seed,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, OnceLock};
 
 use fuzzypilot_baselines::optimal_path;
 
@@ -113,12 +115,17 @@ pub struct StepEnd {
     pub env_index: u64,
 }
 
-type Owned = Flight<fuzzypilot_sim::Scenario, World>;
+type Owned = Flight<Arc<Scenario>, Arc<World>>;
+
+/// A generated environment, shared by every episode that flies it (a pool's).
+type Shared = (Arc<Scenario>, Arc<World>);
 
 /// One environment of the batch: its flight, and what it reads from the flight's
 /// observations (apart, so that an observation, which borrows the flight, can be read).
 struct Slot {
     flight: Owned,
+    /// The episode's place in the environment's sequence (`j`, `j + n`, ...).
+    episode: u64,
     env_index: u64,
     reader: Reader,
     /// Scoring: the environment's seed, optimal route length and obstacle area.
@@ -149,6 +156,11 @@ pub struct NavBatch {
     /// Keep each ended episode's row (`fuzzypilot.gym.evaluate`).
     scoring: bool,
     rows: Vec<RunRow>,
+    /// With a pool of `M` environments, episode `k` flies study environment `k mod M`,
+    /// generated once: `pool[k mod M]`, filled on first use. Empty without a pool.
+    pool: Vec<OnceLock<Shared>>,
+    /// Environments generated so far (the cost a pool saves).
+    generated: AtomicU64,
 }
 
 fn action_to_command(a: [f64; 2], heading: f64, p: &UavParams) -> Command {
@@ -252,8 +264,32 @@ impl NavBatch {
         reward: RewardWeights,
         expert: Option<PlannerKind>,
     ) -> Result<NavBatch, StudyError> {
+        NavBatch::pooled(cfg, density, seed, n, observation, reward, expert, None)
+    }
+
+    /// [`NavBatch::new`] over a pool of the study's first `pool` environments when given:
+    /// episode `k` of the batch (`k = j, j + n, ...` for environment `j`) flies study
+    /// environment `k mod pool`. Each is generated once, when first flown, and kept
+    /// (about 2.3 MB a world on the default map), so that a reset costs no generation.
+    #[allow(clippy::too_many_arguments)]
+    pub fn pooled(
+        cfg: &StudyConfig,
+        density: Density,
+        seed: u64,
+        n: usize,
+        observation: ObservationKind,
+        reward: RewardWeights,
+        expert: Option<PlannerKind>,
+        pool: Option<usize>,
+    ) -> Result<NavBatch, StudyError> {
         if n == 0 {
             return Err(StudyError::Options("num_envs must be at least 1".into()));
+        }
+        if pool == Some(0) {
+            return Err(StudyError::Options(
+                "pool must hold at least 1 environment (or be None: a new one every episode)"
+                    .into(),
+            ));
         }
         if expert == Some(PlannerKind::Optimal) {
             return Err(StudyError::Options(
@@ -291,23 +327,60 @@ impl NavBatch {
             uav: cfg.uav,
             scoring: false,
             rows: Vec::new(),
+            pool: (0..pool.unwrap_or(0)).map(|_| OnceLock::new()).collect(),
+            generated: AtomicU64::new(0),
         };
-        for j in 0..n {
-            let slot = b.episode(j as u64)?;
-            b.slots.push(slot);
-        }
+        b.slots = b.first_episodes()?;
         Ok(b)
     }
 
-    /// Starts the episode of study environment `index`.
-    fn episode(&self, index: u64) -> Result<Slot, StudyError> {
+    /// Every environment's first episode, generated in parallel (each is a function of its
+    /// index alone, so the order of the work does not matter).
+    fn first_episodes(&self) -> Result<Vec<Slot>, StudyError> {
+        (0..self.n as u64)
+            .into_par_iter()
+            .map(|j| self.episode(j))
+            .collect()
+    }
+
+    /// The study environment of episode `k`, with its scenario and world: from the pool
+    /// (generated on first use) or generated now.
+    fn environment(&self, k: u64) -> Result<(u64, Arc<Scenario>, Arc<World>), StudyError> {
+        let generate = |index: u64| {
+            let g = self
+                .planners
+                .config()
+                .generate(self.density, env_seed(self.seed, self.density, index))?;
+            self.generated.fetch_add(1, Ordering::Relaxed);
+            Ok::<_, StudyError>((Arc::new(g.scenario), Arc::new(g.world)))
+        };
+        if self.pool.is_empty() {
+            let (s, w) = generate(k)?;
+            return Ok((k, s, w));
+        }
+        let index = k % self.pool.len() as u64;
+        let cell = &self.pool[index as usize];
+        let shared = match cell.get() {
+            Some(sw) => sw.clone(),
+            None => {
+                // Two threads may generate the same environment at once: the same bits,
+                // and the first kept serves both.
+                let fresh = generate(index)?;
+                cell.get_or_init(|| fresh).clone()
+            }
+        };
+        Ok((index, shared.0.clone(), shared.1.clone()))
+    }
+
+    /// Starts episode `k`: study environment `k`, or `k mod pool`.
+    fn episode(&self, k: u64) -> Result<Slot, StudyError> {
         let cfg = self.planners.config();
+        let (index, scenario, world) = self.environment(k)?;
         let seed = env_seed(self.seed, self.density, index);
-        let g = cfg.generate(self.density, seed)?;
-        let far = g.scenario.uav.r_s * 2.0;
+        let far = scenario.uav.r_s * 2.0;
         let score = self.scoring.then(|| {
-            let d_o = optimal_path(&g.scenario).ok().map(|o| o.length);
-            (seed, d_o, g.world.obstacle_area_frac)
+            let d_o = optimal_path(&scenario).ok().map(|o| o.length);
+            (seed, d_o, world.obstacle_area_frac)
         });
         let expert = match self.expert {
             Some(k) => Some(self.planners.local(k)?),
@@ -318,8 +391,8 @@ impl NavBatch {
             visible: expert.as_ref().is_some_and(|e| e.needs().visible),
         };
         let flight = Flight::start(
-            g.scenario,
-            g.world,
+            scenario,
+            world,
             needs,
             true,
             &self.flight,
@@ -328,6 +401,7 @@ impl NavBatch {
         )?;
         let mut slot = Slot {
             flight,
+            episode: k,
             env_index: index,
             reader: Reader {
                 kind: self.observation,
@@ -407,6 +481,17 @@ impl NavBatch {
         })
     }
 
+    /// How many environments the batch has generated (resets included): one per episode
+    /// without a pool, at most the pool's size with one.
+    pub fn generated(&self) -> u64 {
+        self.generated.load(Ordering::Relaxed)
+    }
+
+    /// The pool's size, when the episodes cycle through one.
+    pub fn pool(&self) -> Option<usize> {
+        (!self.pool.is_empty()).then_some(self.pool.len())
+    }
+
     /// Number of environments.
     pub fn len(&self) -> usize {
         self.n
@@ -452,12 +537,14 @@ impl NavBatch {
                 obs.len()
             )));
         }
-        if let Some(s) = seed {
+        if let Some(s) = seed
+            && s != self.seed
+        {
             self.seed = s;
+            // Another master seed: other worlds.
+            self.pool.iter_mut().for_each(|c| *c = OnceLock::new());
         }
-        let slots: Result<Vec<Slot>, StudyError> =
-            (0..self.n).map(|j| self.episode(j as u64)).collect();
-        self.slots = slots?;
+        self.slots = self.first_episodes()?;
         self.write_obs(obs);
         Ok(())
     }
@@ -567,7 +654,7 @@ impl NavBatch {
                         env_index: slot.env_index,
                     };
                     let last = f.clone();
-                    let next = this.episode(slot.env_index + this.n as u64)?;
+                    let next = this.episode(slot.episode + this.n as u64)?;
                     let old = std::mem::replace(slot, next);
                     Ok((r, end, Some(last), this.row(old)))
                 }

@@ -73,6 +73,68 @@ fn following_the_experts_actions_replays_the_planners_flight() {
     );
 }
 
+#[test]
+fn a_pool_replays_its_environments_generated_once() {
+    // Pool of 2, one environment: episodes 0, 1, 2, 3 fly study environments 0, 1, 0, 1.
+    let cfg = StudyConfig::default();
+    let (seed, d) = (4, Density::Moderate);
+    let mut b = NavBatch::pooled(
+        &cfg,
+        d,
+        seed,
+        1,
+        ObservationKind::Paper,
+        RewardWeights::default(),
+        Some(PlannerKind::Flc),
+        Some(2),
+    )
+    .unwrap();
+    assert_eq!((b.pool(), b.generated()), (Some(2), 1));
+    let planners = Planners::new(&cfg).unwrap();
+    let mut r = buffers(1);
+    for episode in 0..3u64 {
+        let mut steps = 0u64;
+        let end = loop {
+            b.expert_actions(&mut r.act);
+            b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+                .unwrap();
+            steps += 1;
+            if r.ends[0].terminated || r.ends[0].truncated {
+                break r.ends[0];
+            }
+        };
+        // The pooled world is the study's, byte for byte: the FLC flies its flight.
+        let index = episode % 2;
+        let g = cfg.generate(d, env_seed(seed, d, index)).unwrap();
+        let flc = planners
+            .fly(PlannerKind::Flc, &g.scenario, &g.world, None)
+            .unwrap();
+        assert_eq!(end.env_index, index);
+        assert_eq!((end.outcome, steps), (Some(flc.outcome), flc.steps));
+    }
+    // Four episodes started, two environments generated.
+    assert_eq!(b.generated(), 2);
+    // Another master seed: other worlds, generated again.
+    b.reset(Some(5), &mut r.obs).unwrap();
+    assert_eq!(b.generated(), 3);
+    let err = NavBatch::pooled(
+        &cfg,
+        d,
+        seed,
+        1,
+        ObservationKind::Paper,
+        RewardWeights::default(),
+        None,
+        Some(0),
+    )
+    .err()
+    .unwrap();
+    assert!(
+        err.to_string().contains("pool must hold at least 1"),
+        "{err}"
+    );
+}
+
 fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -72,9 +72,10 @@ fn slice_mut<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
 #[pymethods]
 impl NavBatch {
     #[new]
-    #[pyo3(signature = (num_envs, seed=0, density="moderate", observation="paper", config=None, reward=None, expert=None))]
+    #[pyo3(signature = (num_envs, seed=0, density="moderate", observation="paper", config=None, reward=None, expert=None, pool=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         num_envs: usize,
         seed: u64,
         density: &str,
@@ -82,6 +83,7 @@ impl NavBatch {
         config: Option<PathBuf>,
         reward: Option<&Bound<'_, PyDict>>,
         expert: Option<&str>,
+        pool: Option<usize>,
     ) -> PyResult<Self> {
         guard(|| {
             let d = Density::parse(density).map_err(sim_err)?;
@@ -92,12 +94,26 @@ impl NavBatch {
                 .transpose()
                 .map_err(study_err)?;
             let o = ObservationKind::parse(observation).map_err(study_err)?;
-            let inner = Batch::new(&cfg, d, seed, num_envs, o, w, e).map_err(study_err)?;
+            let inner = py
+                .detach(|| Batch::pooled(&cfg, d, seed, num_envs, o, w, e, pool))
+                .map_err(study_err)?;
             Ok(NavBatch {
                 ends: vec![StepEnd::default(); num_envs],
                 inner,
             })
         })
+    }
+
+    /// The pool's size (None: every episode generates its environment).
+    #[getter]
+    fn pool(&self) -> Option<usize> {
+        self.inner.pool()
+    }
+
+    /// Environments generated so far, resets included.
+    #[getter]
+    fn generated(&self) -> u64 {
+        self.inner.generated()
     }
 
     /// Number of environments.

@@ -44,6 +44,29 @@ def test_the_vector_contract_holds(observation, width):
     assert ended > 0
 
 
+def test_a_pool_cycles_through_its_environments_generated_once():
+    # 4 environments over a pool of 6: episode k flies study environment k mod 6, whose first
+    # observation is that of the study's environment k mod 6 every time it starts.
+    v = NavVectorEnv(4, seed=2, density="simple", pool=6)
+    assert v.pool == 6
+    first = dict(enumerate(NavVectorEnv(6, seed=2, density="simple").reset()[0]))
+    obs, _ = v.reset()
+    for j in range(4):
+        np.testing.assert_array_equal(obs[j], first[j])
+    rng = np.random.default_rng(0)
+    starts = 0
+    for _ in range(3000):
+        obs, rew, term, trunc, info = v.step(rng.uniform(-1, 1, (4, 2)))
+        for j in np.flatnonzero(term | trunc):
+            e = info["env_index"][j]
+            assert e == (info["final_info"][j]["env_index"] + 4) % 6
+            np.testing.assert_array_equal(obs[j], first[e])
+            starts += 1
+    assert starts > 6 and v._b.generated == 6
+    with pytest.raises(fp.ParameterError, match="pool must hold at least 1"):
+        NavVectorEnv(2, pool=0)
+
+
 def rollout(n, seed, steps=400):
     v = NavVectorEnv(n, seed=seed, density="moderate")
     v.reset(seed=seed)

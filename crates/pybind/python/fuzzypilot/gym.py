@@ -14,6 +14,11 @@ each the distance to the first remembered obstacle cell it meets, ``r_s`` when n
 the target's distance and bearing, the speed and the heading. Action: ``[heading change, speed]`` in [-1, 1], mapped to ±θ_max per step and
 to [v_min, v_max]; finite values outside [-1, 1] are clipped, NaN and infinities refused.
 
+``pool=M`` makes episode ``k`` of the batch fly study environment ``k mod M`` instead, each
+generated once, when first flown, and kept (about 2.3 MB a world): a reset then costs no
+generation, the way a fixed set of training levels works. The rollouts are those of the
+study's environments ``0 .. M-1``, byte for byte.
+
 Autoreset: same step (``gymnasium.vector.AutoresetMode.SAME_STEP``). An environment whose
 episode ends returns its next episode's first observation, with the final observation in
 ``info["final_obs"]`` and the final info in ``info["final_info"]``. Most learning libraries
@@ -44,17 +49,21 @@ class NavVectorEnv(gym.vector.VectorEnv):
     """``num_envs`` environments stepped together in Rust (see the module's docs).
 
     ``expert`` (a planner name such as ``"flc"``, ``"apf"`` or ``"vfh"``) puts that planner's
-    action for each environment's current observation in ``info["expert"]``.
+    action for each environment's current observation in ``info["expert"]``. ``pool=M``
+    cycles the episodes through the study's first ``M`` environments, generated once.
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
     def __init__(self, num_envs: int, seed: int = 0, density: str = "moderate",
                  observation: str = "paper", config: Optional[PathLike] = None,
-                 reward: Optional[Dict[str, float]] = None, expert: Optional[str] = None):
+                 reward: Optional[Dict[str, float]] = None, expert: Optional[str] = None,
+                 pool: Optional[int] = None):
         self._b = _core.NavBatch(int(num_envs), int(seed), density, observation,
-                                 None if config is None else str(config), reward, expert)
+                                 None if config is None else str(config), reward, expert,
+                                 None if pool is None else int(pool))
         self.num_envs = int(num_envs)
+        self.pool = self._b.pool
         self._expert = expert
         low, high = self._b.obs_bounds()
         self.single_observation_space = spaces.Box(low, high, dtype=np.float64)
@@ -96,8 +105,10 @@ class NavVectorEnv(gym.vector.VectorEnv):
             return info
         done = self._outcome >= 0
         # The study environment each returned observation belongs to: an ended episode's
-        # environment moves on by num_envs.
+        # environment moves on by num_envs (modulo the pool's size).
         info["env_index"] = self._index + np.where(done, self.num_envs, 0)
+        if self.pool is not None:
+            info["env_index"] %= self.pool
         if done.any():
             final = np.empty(self.num_envs, dtype=object)
             finfo = np.empty(self.num_envs, dtype=object)
@@ -111,14 +122,15 @@ class NavVectorEnv(gym.vector.VectorEnv):
 
 class NavEnv(gym.Env):
     """One environment: successive episodes fly the study's environments 0, 1, 2, ... of
-    ``density`` and ``seed`` (``reset(seed=S)`` starts again at environment 0 of seed S)."""
+    ``density`` and ``seed`` (``reset(seed=S)`` starts again at environment 0 of seed S);
+    with ``pool=M``, the environments 0 .. M-1 in turn, each generated once."""
 
     metadata = {"render_modes": []}
 
     def __init__(self, seed: int = 0, density: str = "moderate", observation: str = "paper",
                  config: Optional[PathLike] = None, reward: Optional[Dict[str, float]] = None,
-                 expert: Optional[str] = None):
-        self._v = NavVectorEnv(1, seed, density, observation, config, reward, expert)
+                 expert: Optional[str] = None, pool: Optional[int] = None):
+        self._v = NavVectorEnv(1, seed, density, observation, config, reward, expert, pool)
         self.observation_space = self._v.single_observation_space
         self.action_space = self._v.single_action_space
         self._next: Optional[tuple] = None
