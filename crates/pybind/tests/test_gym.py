@@ -53,10 +53,12 @@ def test_a_pool_cycles_through_its_environments_generated_once():
     obs, _ = v.reset()
     for j in range(4):
         np.testing.assert_array_equal(obs[j], first[j])
-    rng = np.random.default_rng(0)
+    # Circling at full speed and turn: the stuck rule ends every episode in a few thousand
+    # steps.
+    circle = np.ones((4, 2))
     starts = 0
-    for _ in range(3000):
-        obs, rew, term, trunc, info = v.step(rng.uniform(-1, 1, (4, 2)))
+    for _ in range(20000):
+        obs, rew, term, trunc, info = v.step(circle)
         for j in np.flatnonzero(term | trunc):
             e = info["env_index"][j]
             assert e == (info["final_info"][j]["env_index"] + 4) % 6
