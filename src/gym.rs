@@ -4,7 +4,8 @@
 //! config and judged by the study's rules. A step takes one action per environment (heading
 //! change and speed, each in [-1, 1]) and writes observations, rewards and episode ends into
 //! the caller's buffers; an environment whose episode ended resets at once (same-step
-//! autoreset) and reports its final observation.
+//! autoreset) and reports its final observation. With a pool of `M`
+//! ([`NavBatch::pooled`]), episode `k` flies study environment `k mod M`, generated once.
 
 use fuzzypilot_sim::math::wrap_angle;
 use fuzzypilot_sim::{
