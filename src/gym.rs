@@ -118,8 +118,9 @@ pub struct StepEnd {
 
 type Owned = Flight<Arc<Scenario>, Arc<World>>;
 
-/// A generated environment, shared by every episode that flies it (a pool's).
-type Shared = (Arc<Scenario>, Arc<World>);
+/// A generated environment, shared by every episode that flies it (a pool's); None when
+/// its generation failed.
+type Shared = Option<(Arc<Scenario>, Arc<World>)>;
 
 /// One environment of the batch: its flight, and what it reads from the flight's
 /// observations (apart, so that an observation, which borrows the flight, can be read).
@@ -360,17 +361,13 @@ impl NavBatch {
             return Ok((k, s, w));
         }
         let index = k % self.pool.len() as u64;
-        let cell = &self.pool[index as usize];
-        let shared = match cell.get() {
-            Some(sw) => sw.clone(),
-            None => {
-                // Two threads may generate the same environment at once: the same bits,
-                // and the first kept serves both.
-                let fresh = generate(index)?;
-                cell.get_or_init(|| fresh).clone()
-            }
-        };
-        Ok((index, shared.0.clone(), shared.1.clone()))
+        // Once: a thread that needs an environment another is generating waits for it
+        // (generation starts no parallel work of its own, so the wait cannot deadlock).
+        match self.pool[index as usize].get_or_init(|| generate(index).ok()) {
+            Some((s, w)) => Ok((index, s.clone(), w.clone())),
+            // A generation that failed fails the same way again: its error.
+            None => generate(index).map(|(s, w)| (index, s, w)),
+        }
     }
 
     /// Starts episode `k`: study environment `k`, or `k mod pool`.

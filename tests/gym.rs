@@ -135,6 +135,30 @@ fn a_pool_replays_its_environments_generated_once() {
     );
 }
 
+#[test]
+fn a_pool_generates_each_environment_once_under_parallel_starts() {
+    // 64 environments over a pool of 8, started on two threads: eight generations, however
+    // the threads meet on a pooled environment.
+    let threads = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let b = threads.install(|| {
+        NavBatch::pooled(
+            &StudyConfig::default(),
+            Density::Simple,
+            3,
+            64,
+            ObservationKind::Paper,
+            RewardWeights::default(),
+            None,
+            Some(8),
+        )
+        .unwrap()
+    });
+    assert_eq!(b.generated(), 8);
+}
+
 fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
