@@ -55,18 +55,33 @@ impl BitGrid {
         self.bits[j * self.words_per_row + i / 64] &= !(1u64 << (i % 64));
     }
 
-    /// Sets cells `i0..=i1` of row `j`, a word at a time.
-    pub fn set_span(&mut self, j: usize, i0: usize, i1: usize) {
+    /// Sets cells `i0..=i1` of row `j`, a word at a time; returns how many were not set.
+    pub fn set_span(&mut self, j: usize, i0: usize, i1: usize) -> u64 {
         let row = &mut self.bits[j * self.words_per_row..(j + 1) * self.words_per_row];
         let (k0, k1) = (i0 / 64, i1 / 64);
         let lo = u64::MAX << (i0 % 64);
         let hi = u64::MAX >> (63 - i1 % 64);
+        // The newly set bits of an edge word: `mask & !old`.
+        let set = |w: &mut u64, mask: u64| -> u64 {
+            let new = mask & !*w;
+            *w |= mask;
+            u64::from(new.count_ones())
+        };
         if k0 == k1 {
-            row[k0] |= lo & hi;
+            set(&mut row[k0], lo & hi)
         } else {
-            row[k0] |= lo;
-            row[k0 + 1..k1].iter_mut().for_each(|w| *w = u64::MAX);
-            row[k1] |= hi;
+            let mut n = set(&mut row[k0], lo) + set(&mut row[k1], hi);
+            for w in &mut row[k0 + 1..k1] {
+                // Most words a polygon covers were empty: no bit count (a dozen
+                // instructions on baseline x86-64) for those.
+                n += if *w == 0 {
+                    64
+                } else {
+                    u64::from(w.count_zeros())
+                };
+                *w = u64::MAX;
+            }
+            n
         }
     }
 
@@ -103,8 +118,9 @@ impl BitGrid {
     }
 }
 
-/// Rasterizes a polygon by cell centres (even-odd rule) into `grid`.
-pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) {
+/// Rasterizes a polygon by cell centres (even-odd rule) into `grid`; returns how many of its
+/// cells were not set before.
+pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) -> u64 {
     let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in vertices {
         ymin = ymin.min(v[1]);
@@ -113,11 +129,12 @@ pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) {
     let j0 = (ceil(ymin / cell - 0.5).max(0.0)) as usize;
     let j1 = floor(ymax / cell - 0.5).min(grid.h as f64 - 1.0);
     if j1 < 0.0 {
-        return;
+        return 0;
     }
     let Some(&last) = vertices.last() else {
-        return;
+        return 0;
     };
+    let mut added = 0;
     let mut xs: Vec<f64> = Vec::with_capacity(8);
     for j in j0..=(j1 as usize) {
         let y = (j as f64 + 0.5) * cell;
@@ -143,10 +160,11 @@ pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) {
             let i0 = ceil(pair[0] / cell - 0.5).max(0.0);
             let i1 = floor(pair[1] / cell - 0.5).min(grid.w as f64 - 1.0);
             if i1 >= i0 {
-                grid.set_span(j, i0 as usize, i1 as usize);
+                added += grid.set_span(j, i0 as usize, i1 as usize);
             }
         }
     }
+    added
 }
 
 /// Visits every cell the segment `a -> b` (in cell units) passes through (Amanatides-Woo),
@@ -268,10 +286,13 @@ impl World {
     ) -> (BitGrid, f64) {
         let (w, h) = spec.cells();
         let mut occ = BitGrid::new(w, h);
+        // The obstacle cells, counted as they are set (overlaps once): a count of the whole
+        // grid afterwards was a tenth of a draw's work.
+        let mut cells = 0;
         for p in polys {
-            rasterize_polygon(&mut occ, p, spec.cell_m);
+            cells += rasterize_polygon(&mut occ, p, spec.cell_m);
         }
-        let obstacle_area_frac = occ.count() as f64 / (w * h) as f64;
+        let obstacle_area_frac = cells as f64 / (w * h) as f64;
         for i in 0..w {
             occ.set(i, 0);
             occ.set(i, h - 1);
@@ -575,6 +596,27 @@ mod tests {
                 }
             }
             proptest::prop_assert_eq!(got, want);
+        }
+
+        /// The cells newly set by overlapping spans and polygons, summed, are the grid's
+        /// count: the obstacle area a draw is judged by.
+        #[test]
+        fn newly_set_cells_sum_to_the_count(
+            w in 1usize..300,
+            spans in proptest::collection::vec((0usize..4, 0usize..300, 0usize..300), 1..40),
+            squares in proptest::collection::vec((0.0f64..300.0, 0.0f64..4.0, 1.0f64..150.0), 0..6),
+        ) {
+            let mut g = BitGrid::new(w, 4);
+            let mut added = 0;
+            for (j, a, b) in spans {
+                let (i0, i1) = (a.min(b) % w, a.max(b) % w);
+                added += g.set_span(j, i0.min(i1), i0.max(i1));
+            }
+            for (x, y, side) in squares {
+                let sq = [[x, y], [x + side, y], [x + side, y + side], [x, y + side]];
+                added += rasterize_polygon(&mut g, &sq, 1.0);
+            }
+            proptest::prop_assert_eq!(added, g.count());
         }
     }
 
