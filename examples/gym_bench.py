@@ -1,7 +1,7 @@
 """Env-steps per second of fuzzypilot.gym with random actions on density `simple`, resets
 included (docs/learning.md, docs/performance.md).
 
-    python examples/gym_bench.py [--seconds S] [--pool M]
+    python examples/gym_bench.py [--seconds S] [--pool M] [--no-async]
 
 With ``--pool M`` every environment (the vector's and each ``NavEnv``) cycles through the
 study's first ``M`` environments, each generated once, so that resets cost no generation.
@@ -33,6 +33,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--pool", type=int, default=None)
+    ap.add_argument("--no-async", action="store_true", help="skip AsyncVectorEnv (its 64 processes are slow to start)")
     a = ap.parse_args()
     rng = np.random.default_rng(0)
     print("| env | N | env-steps/s | episodes ended |")
@@ -44,6 +45,8 @@ def main():
     sync = gym.vector.SyncVectorEnv(make)
     r, e = rate(sync, 64, a.seconds, rng)
     print(f"| SyncVectorEnv(NavEnv) | 64 | {r:,.0f} | {e} |")
+    if a.no_async:
+        return
     # Processes by spawn, not fork: forking after rayon's threads exist deadlocks.
     asyn = gym.vector.AsyncVectorEnv(make, context="spawn")
     r, e = rate(asyn, 64, a.seconds, rng)

@@ -116,6 +116,13 @@ pub struct StepEnd {
     pub env_index: u64,
 }
 
+/// Batches of fewer environments step on the calling thread. A parallel step hands the
+/// batch to rayon's workers and waits for them, two thread wake-ups per step; on the 2-core
+/// development VM (2026-12-20, `examples/gym_steps`, the two ways alternated) that cost about
+/// 300 µs, so 64 environments stepped 4 times faster, and 256 about 1.4 times faster, on one
+/// thread, and 1,024 about as fast either way (docs/performance.md, fifth round).
+pub const PARALLEL_MIN_ENVS: usize = 1024;
+
 type Owned = Flight<Arc<Scenario>, Arc<World>>;
 
 /// A generated environment, shared by every episode that flies it (a pool's); None when
@@ -370,6 +377,14 @@ impl NavBatch {
         }
     }
 
+    /// Whether starting episode `k` generates a world (always without a pool).
+    fn generates(&self, k: u64) -> bool {
+        self.pool.is_empty()
+            || self.pool[(k % self.pool.len() as u64) as usize]
+                .get()
+                .is_none()
+    }
+
     /// Starts episode `k`: study environment `k`, or `k mod pool`.
     fn episode(&self, k: u64) -> Result<Slot, StudyError> {
         let cfg = self.planners.config();
@@ -483,6 +498,12 @@ impl NavBatch {
     /// without a pool, at most the pool's size with one.
     pub fn generated(&self) -> u64 {
         self.generated.load(Ordering::Relaxed)
+    }
+
+    /// The study environment each environment's current episode flies, in order: what the
+    /// last observations written belong to.
+    pub fn env_indices(&self) -> impl ExactSizeIterator<Item = u64> + '_ {
+        self.slots.iter().map(|s| s.env_index)
     }
 
     /// The pool's size, when the episodes cycle through one.
@@ -600,11 +621,9 @@ impl NavBatch {
             )));
         }
         let (w, p) = (self.reward, self.uav);
-        // The slots step apart from the batch, so that an ended episode's next one can be
-        // generated in the same (parallel) pass.
+        // The slots step apart from the batch, so that the pass can read the batch's settings.
         let mut slots = std::mem::take(&mut self.slots);
-        let this = &*self;
-        type Stepped = Result<(f64, StepEnd, Option<Vec<f64>>, Option<RunRow>), StudyError>;
+        type Stepped = (f64, StepEnd, Option<Vec<f64>>);
         let work = |(j, slot): (usize, &mut Slot)| -> Stepped {
             let st = *slot.flight.state();
             let before = (slot.reader.target - st.pos).norm();
@@ -616,64 +635,83 @@ impl NavBatch {
             let now = *slot.flight.state();
             let mut r = w.progress * (before - (slot.reader.target - now.pos).norm())
                 - w.effort * now.turn_rate * now.turn_rate * p.dt;
-            match slot.flight.observe() {
-                Some(o) => {
-                    slot.reader.read(&o);
-                    let end = StepEnd {
-                        env_index: slot.env_index,
-                        ..StepEnd::default()
-                    };
-                    Ok((r, end, None, None))
-                }
-                None => {
-                    let outcome = slot
-                        .flight
-                        .outcome()
-                        .expect("an ended flight has its outcome");
-                    r += match outcome {
-                        Outcome::Reached => w.reached,
-                        Outcome::Collision => w.collision,
-                        _ => 0.0,
-                    };
-                    // The final observation: the last sensed one, with the vehicle's own
-                    // state and the target's distance and bearing brought up to date.
-                    let f = &mut slot.reader.features;
-                    let v = slot.reader.target - now.pos;
-                    let l = f.len();
-                    f[l - 4] = v.norm();
-                    f[l - 3] = wrap_angle(v.y.atan2(v.x) - now.heading).to_degrees();
-                    f[l - 2] = now.speed;
-                    f[l - 1] = wrap_angle(now.heading).to_degrees();
-                    let terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
-                    let end = StepEnd {
-                        terminated,
-                        truncated: !terminated,
-                        outcome: Some(outcome),
-                        env_index: slot.env_index,
-                    };
-                    let last = f.clone();
-                    let next = this.episode(slot.episode + this.n as u64)?;
-                    let old = std::mem::replace(slot, next);
-                    Ok((r, end, Some(last), this.row(old)))
-                }
+            let mut end = StepEnd {
+                env_index: slot.env_index,
+                ..StepEnd::default()
+            };
+            if let Some(o) = slot.flight.observe() {
+                slot.reader.read(&o);
+                return (r, end, None);
             }
+            let outcome = slot
+                .flight
+                .outcome()
+                .expect("an ended flight has its outcome");
+            r += match outcome {
+                Outcome::Reached => w.reached,
+                Outcome::Collision => w.collision,
+                _ => 0.0,
+            };
+            // The final observation: the last sensed one, with the vehicle's own state and
+            // the target's distance and bearing brought up to date.
+            let f = &mut slot.reader.features;
+            let v = slot.reader.target - now.pos;
+            let l = f.len();
+            f[l - 4] = v.norm();
+            f[l - 3] = wrap_angle(v.y.atan2(v.x) - now.heading).to_degrees();
+            f[l - 2] = now.speed;
+            f[l - 1] = wrap_angle(now.heading).to_degrees();
+            end.terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
+            end.truncated = !end.terminated;
+            end.outcome = Some(outcome);
+            (r, end, Some(f.clone()))
         };
-        let results: Vec<Stepped> = if self.n >= 64 {
+        let results: Vec<Stepped> = if self.n >= PARALLEL_MIN_ENVS {
             slots.par_iter_mut().enumerate().map(work).collect()
         } else {
             slots.iter_mut().enumerate().map(work).collect()
         };
-        self.slots = slots;
-        for (j, res) in results.into_iter().enumerate() {
-            let (r, e, last, row) = res?;
-            self.rows.extend(row);
+        let mut ended = Vec::new();
+        for (j, (r, e, last)) in results.into_iter().enumerate() {
             reward[j] = r;
             ends[j] = e;
             if let Some(f) = last {
                 final_obs[m * j..m * (j + 1)].copy_from_slice(&f);
+                ended.push(j);
             }
         }
+        let restarted = self.restart(&mut slots, &ended);
+        self.slots = slots;
+        restarted?;
         self.write_obs(obs);
+        Ok(())
+    }
+
+    /// Starts the next episode of each slot in `ended` (in order), keeping the ended
+    /// episodes' rows when scoring. Generating a world costs milliseconds, far more than
+    /// handing work to another thread, so two or more restarts that generate go in parallel.
+    fn restart(&mut self, slots: &mut [Slot], ended: &[usize]) -> Result<(), StudyError> {
+        let n = self.n as u64;
+        let generating = ended
+            .iter()
+            .filter(|&&j| self.generates(slots[j].episode + n))
+            .count();
+        let next: Vec<Result<Slot, StudyError>> = if generating >= 2 {
+            ended
+                .par_iter()
+                .map(|&j| self.episode(slots[j].episode + n))
+                .collect()
+        } else {
+            ended
+                .iter()
+                .map(|&j| self.episode(slots[j].episode + n))
+                .collect()
+        };
+        for (&j, s) in ended.iter().zip(next) {
+            let old = std::mem::replace(&mut slots[j], s?);
+            let row = self.row(old);
+            self.rows.extend(row);
+        }
         Ok(())
     }
 }

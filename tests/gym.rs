@@ -111,6 +111,8 @@ fn a_pool_replays_its_environments_generated_once() {
             .unwrap();
         assert_eq!(end.env_index, index);
         assert_eq!((end.outcome, steps), (Some(flc.outcome), flc.steps));
+        // The observation written with the end is the next episode's: environment 1, 0, 1.
+        assert_eq!(b.env_indices().collect::<Vec<_>>(), [(episode + 1) % 2]);
     }
     // Four episodes started, two environments generated.
     assert_eq!(b.generated(), 2);
@@ -196,8 +198,60 @@ fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
 
 #[test]
 fn rollouts_are_the_same_whatever_the_thread_count() {
-    // 64 environments: the batch steps them in parallel.
+    // 64 environments step on the calling thread, restarts generated one by one or in
+    // parallel as they come; at PARALLEL_MIN_ENVS the steps themselves go in parallel.
     assert_eq!(rollout(1, 64), rollout(2, 64));
+    assert!(fuzzypilot::gym::PARALLEL_MIN_ENVS > 64);
+}
+
+#[test]
+fn episodes_that_end_together_restart_alike_whatever_the_thread_count() {
+    // A 5 s time limit (100 steps) and every vehicle flying straight at its least speed:
+    // all 16 episodes time out on the same step, and their 16 next environments are
+    // generated in one parallel pass.
+    let mut cfg = StudyConfig::default();
+    cfg.flight.time_limit_s = Some(5.0);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let n = 16;
+            let mut b = NavBatch::new(
+                &cfg,
+                Density::Simple,
+                3,
+                n,
+                ObservationKind::Paper,
+                RewardWeights::default(),
+                None,
+            )
+            .unwrap();
+            let mut r = buffers(n);
+            for a in r.act.chunks_mut(2) {
+                a.copy_from_slice(&[0.0, -1.0]);
+            }
+            let mut steps = 0;
+            while r.ends.iter().all(|e| e.outcome.is_none()) {
+                b.step(&r.act, &mut r.obs, &mut r.fin, &mut r.rew, &mut r.ends)
+                    .unwrap();
+                steps += 1;
+            }
+            let outcomes: Vec<_> = r.ends.iter().map(|e| (e.outcome, e.env_index)).collect();
+            let now: Vec<u64> = b.env_indices().collect();
+            (steps, outcomes, now, b.generated(), r.obs, r.fin)
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    let (steps, outcomes, now, generated, _, _) = one;
+    assert_eq!(steps, 100);
+    for (j, (o, flown)) in outcomes.into_iter().enumerate() {
+        assert_eq!((o, flown), (Some(Outcome::Timeout), j as u64));
+    }
+    assert_eq!(now, (16..32).collect::<Vec<u64>>());
+    assert_eq!(generated, 32);
 }
 
 #[test]

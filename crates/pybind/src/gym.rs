@@ -153,8 +153,9 @@ impl NavBatch {
     }
 
     /// One step of every environment: `actions` (n, 2) in, the rest written in place:
-    /// `env_index` the study environment of each episode that flew this step, `outcome` the
-    /// index in `OUTCOMES` of how it ended, -1 while it goes on.
+    /// `flown` the study environment of each episode that flew this step, `env_index` the one
+    /// each returned observation belongs to (the next episode's where one ended), `outcome`
+    /// the index in `OUTCOMES` of how it ended, -1 while it goes on. Returns how many ended.
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -165,9 +166,10 @@ impl NavBatch {
         mut reward: PyReadwriteArray1<'_, f64>,
         mut terminated: PyReadwriteArray1<'_, bool>,
         mut truncated: PyReadwriteArray1<'_, bool>,
+        mut flown: PyReadwriteArray1<'_, i64>,
         mut env_index: PyReadwriteArray1<'_, i64>,
         mut outcome: PyReadwriteArray1<'_, i8>,
-    ) -> PyResult<()> {
+    ) -> PyResult<usize> {
         guard(|| {
             let n = self.inner.len();
             let shape = actions.shape();
@@ -191,27 +193,31 @@ impl NavBatch {
                 slice_mut(&mut terminated, "terminated")?,
                 slice_mut(&mut truncated, "truncated")?,
             );
-            let (ix, oc) = (
+            let (fl, ix, oc) = (
+                slice_mut(&mut flown, "flown")?,
                 slice_mut(&mut env_index, "env_index")?,
                 slice_mut(&mut outcome, "outcome")?,
             );
-            if [te.len(), tr.len(), ix.len(), oc.len()]
+            if [te.len(), tr.len(), fl.len(), ix.len(), oc.len()]
                 .iter()
                 .any(|&l| l != n)
             {
                 return Err(ParameterError::new_err(format!(
-                    "terminated, truncated, env_index and outcome must hold {n} values"
+                    "terminated, truncated, flown, env_index and outcome must hold {n} values"
                 )));
             }
-            for (j, e) in self.ends.iter().enumerate() {
+            let mut ended = 0;
+            for (j, (e, now)) in self.ends.iter().zip(self.inner.env_indices()).enumerate() {
                 te[j] = e.terminated;
                 tr[j] = e.truncated;
-                ix[j] = e.env_index as i64;
+                fl[j] = e.env_index as i64;
+                ix[j] = now as i64;
                 oc[j] = e.outcome.map_or(-1, |o| {
+                    ended += 1;
                     OUTCOMES.iter().position(|x| *x == o).unwrap_or(0) as i8
                 });
             }
-            Ok(())
+            Ok(ended)
         })
     }
 

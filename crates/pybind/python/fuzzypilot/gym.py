@@ -76,8 +76,9 @@ class NavVectorEnv(gym.vector.VectorEnv):
         self._rew = np.zeros(n)
         self._term = np.zeros(n, dtype=bool)
         self._trunc = np.zeros(n, dtype=bool)
-        self._act = np.zeros((n, 2))
+        self._flown = np.zeros(n, dtype=np.int64)
         self._index = np.zeros(n, dtype=np.int64)
+        self._ended = 0
         self._outcome = np.full(n, -1, dtype=np.int8)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
@@ -86,12 +87,11 @@ class NavVectorEnv(gym.vector.VectorEnv):
         return self._obs.copy(), self._info(False)
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64)
+        a = np.ascontiguousarray(actions, dtype=np.float64)
         if a.shape != (self.num_envs, 2):
             raise ValueError(f"actions must have shape ({self.num_envs}, 2), got {a.shape}")
-        np.copyto(self._act, a)
-        self._b.step(self._act, self._obs, self._final, self._rew, self._term, self._trunc,
-                     self._index, self._outcome)
+        self._ended = self._b.step(a, self._obs, self._final, self._rew, self._term,
+                                   self._trunc, self._flown, self._index, self._outcome)
         return (self._obs.copy(), self._rew.copy(), self._term.copy(), self._trunc.copy(),
                 self._info(True))
 
@@ -103,18 +103,16 @@ class NavVectorEnv(gym.vector.VectorEnv):
             info["expert"] = e
         if not stepped:
             return info
-        done = self._outcome >= 0
-        # The study environment each returned observation belongs to: an ended episode's
-        # environment moves on by num_envs (modulo the pool's size).
-        info["env_index"] = self._index + np.where(done, self.num_envs, 0)
-        if self.pool is not None:
-            info["env_index"] %= self.pool
-        if done.any():
+        # The study environment each returned observation belongs to (Rust's: after an
+        # episode ends, the next one's).
+        info["env_index"] = self._index.copy()
+        if self._ended:
+            done = self._outcome >= 0
             final = np.empty(self.num_envs, dtype=object)
             finfo = np.empty(self.num_envs, dtype=object)
             for j in np.flatnonzero(done):
                 final[j] = self._final[j].copy()
-                finfo[j] = {"outcome": _OUTCOMES[self._outcome[j]], "env_index": int(self._index[j])}
+                finfo[j] = {"outcome": _OUTCOMES[self._outcome[j]], "env_index": int(self._flown[j])}
             info["final_obs"], info["_final_obs"] = final, done
             info["final_info"], info["_final_info"] = finfo, done
         return info
