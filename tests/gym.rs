@@ -161,13 +161,13 @@ fn a_pool_generates_each_environment_once_under_parallel_starts() {
     assert_eq!(b.generated(), 8);
 }
 
-fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
+fn rollout(threads: usize, n: usize, worlds: Option<usize>, steps: usize) -> (Vec<f64>, Vec<f64>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let mut b = NavBatch::new(
+        let mut b = NavBatch::pooled(
             &StudyConfig::default(),
             Density::Simple,
             7,
@@ -175,13 +175,14 @@ fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
             ObservationKind::Paper,
             RewardWeights::default(),
             None,
+            worlds,
         )
         .unwrap();
         let mut r = buffers(n);
         let mut obs = Vec::new();
         let mut rew = Vec::new();
         b.reset(None, &mut r.obs).unwrap();
-        for k in 0..300 {
+        for k in 0..steps {
             for (j, a) in r.act.chunks_mut(2).enumerate() {
                 // A fixed, varied pattern of actions.
                 a[0] = ((k * 7 + j * 3) % 11) as f64 / 5.0 - 1.0;
@@ -200,8 +201,9 @@ fn rollout(threads: usize, n: usize) -> (Vec<f64>, Vec<f64>) {
 fn rollouts_are_the_same_whatever_the_thread_count() {
     // 64 environments step on the calling thread, restarts generated one by one or in
     // parallel as they come; at PARALLEL_MIN_ENVS the steps themselves go in parallel.
-    assert_eq!(rollout(1, 64), rollout(2, 64));
-    assert!(fuzzypilot::gym::PARALLEL_MIN_ENVS > 64);
+    assert_eq!(rollout(1, 64, None, 300), rollout(2, 64, None, 300));
+    let n = fuzzypilot::gym::PARALLEL_MIN_ENVS;
+    assert_eq!(rollout(1, n, Some(8), 60), rollout(2, n, Some(8), 60));
 }
 
 #[test]
