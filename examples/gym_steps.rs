@@ -1,24 +1,29 @@
 //! Env-steps per second of the learning environments' batch in Rust alone (no Python), with
 //! a fixed pattern of actions on density simple, resets included, and the share of resets:
-//! `cargo run --release --example gym_steps -- [N] [STEPS] [POOL]` (docs/learning.md). With
-//! `POOL`, the episodes cycle through the study's first `POOL` environments, each generated
-//! once.
+//! `cargo run --release --example gym_steps -- [N] [STEPS] [POOL] [serial|parallel|adaptive]`
+//! (docs/learning.md). With `POOL` (0: none), the episodes cycle through the study's first
+//! `POOL` environments, each generated once; the last word fixes how the batch steps
+//! (adaptive by default).
 use std::time::Instant;
 
 use fuzzypilot::StudyConfig;
-use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd, Stepping};
 use fuzzypilot_sim::Density;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().unwrap())
-        .collect();
+    let words: Vec<String> = std::env::args().skip(1).collect();
+    let stepping = match words.get(3).map(String::as_str) {
+        None | Some("adaptive") => Stepping::Adaptive,
+        Some("serial") => Stepping::Serial,
+        Some("parallel") => Stepping::Parallel,
+        Some(w) => panic!("unknown stepping `{w}` (serial, parallel, adaptive)"),
+    };
+    let args: Vec<usize> = words.iter().take(3).map(|a| a.parse().unwrap()).collect();
     let (n, steps) = (
         args.first().copied().unwrap_or(1024),
         args.get(1).copied().unwrap_or(2000),
     );
-    let pool = args.get(2).copied();
+    let pool = args.get(2).copied().filter(|&p| p > 0);
     let cfg = StudyConfig::default();
     let t_new = Instant::now();
     let mut b = NavBatch::pooled(
@@ -32,6 +37,7 @@ fn main() {
         pool,
     )
     .unwrap();
+    b.set_stepping(stepping);
     let first = t_new.elapsed().as_secs_f64();
     let (mut obs, mut fin, mut rew) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![0.0; n]);
     let mut ends = vec![StepEnd::default(); n];
@@ -61,7 +67,7 @@ fn main() {
     let reset = t1.elapsed().as_secs_f64() / 20.0;
     let generated = b.generated() - before;
     println!(
-        "N = {n}, pool {pool:?}: first episodes {first:.2} s; {:.0} env-steps/s over {steps} steps, {ended} episodes ended, {generated} environments generated; one generation {:.2} ms, {:.0} % of the time",
+        "N = {n}, pool {pool:?}, {stepping:?}: first episodes {first:.2} s; {:.0} env-steps/s over {steps} steps, {ended} episodes ended, {generated} environments generated; one generation {:.2} ms, {:.0} % of the time",
         (n * steps) as f64 / dt,
         reset * 1e3,
         100.0 * generated as f64 * reset / dt / rayon::current_num_threads() as f64

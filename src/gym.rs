@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
+use std::time::Instant;
 
 use fuzzypilot_baselines::optimal_path;
 
@@ -23,6 +24,10 @@ use crate::error::StudyError;
 use crate::planners::{PlannerKind, Planners, optimality};
 use crate::rows::{EnvKey, Flown, Row, RunRow};
 use crate::study::StudyConfig;
+
+mod pacing;
+use pacing::Pacer;
+pub use pacing::Stepping;
 
 /// An observation, chosen by name. Every kind ends with the target's distance (m) and
 /// bearing (deg), the speed (m/s) and the heading (deg).
@@ -116,13 +121,6 @@ pub struct StepEnd {
     pub env_index: u64,
 }
 
-/// Batches of fewer environments step on the calling thread. A parallel step hands the
-/// batch to rayon's workers and waits for them, two thread wake-ups per step; on the 2-core
-/// development VM (2026-12-20, `examples/gym_steps`, the two ways alternated) that cost about
-/// 300 µs, so 64 environments stepped 4 times faster, and 256 about 1.4 times faster, on one
-/// thread, and 1,024 about as fast either way (docs/performance.md, fifth round).
-pub const PARALLEL_MIN_ENVS: usize = 1024;
-
 type Owned = Flight<Arc<Scenario>, Arc<World>>;
 
 /// A generated environment, shared by every episode that flies it (a pool's); None when
@@ -170,6 +168,8 @@ pub struct NavBatch {
     pool: Vec<OnceLock<Shared>>,
     /// Environments generated so far (the cost a pool saves).
     generated: AtomicU64,
+    /// Serial or parallel steps (`pacing`).
+    pacer: Pacer,
 }
 
 fn action_to_command(a: [f64; 2], heading: f64, p: &UavParams) -> Command {
@@ -338,6 +338,7 @@ impl NavBatch {
             rows: Vec::new(),
             pool: (0..pool.unwrap_or(0)).map(|_| OnceLock::new()).collect(),
             generated: AtomicU64::new(0),
+            pacer: Pacer::default(),
         };
         b.slots = b.first_episodes()?;
         Ok(b)
@@ -506,6 +507,12 @@ impl NavBatch {
         self.slots.iter().map(|s| s.env_index)
     }
 
+    /// Sets how the batch steps its environments (adaptive by default). The rollouts are the
+    /// same whichever way.
+    pub fn set_stepping(&mut self, stepping: Stepping) {
+        self.pacer.stepping = stepping;
+    }
+
     /// The pool's size, when the episodes cycle through one.
     pub fn pool(&self) -> Option<usize> {
         (!self.pool.is_empty()).then_some(self.pool.len())
@@ -666,11 +673,14 @@ impl NavBatch {
             end.outcome = Some(outcome);
             (r, end, Some(f.clone()))
         };
-        let results: Vec<Stepped> = if self.n >= PARALLEL_MIN_ENVS {
+        let parallel = self.pacer.parallel(self.n);
+        let t0 = Instant::now();
+        let results: Vec<Stepped> = if parallel {
             slots.par_iter_mut().enumerate().map(work).collect()
         } else {
             slots.iter_mut().enumerate().map(work).collect()
         };
+        self.pacer.record(parallel, t0.elapsed());
         let mut ended = Vec::new();
         for (j, (r, e, last)) in results.into_iter().enumerate() {
             reward[j] = r;

@@ -1,7 +1,7 @@
 //! The learning environments' batch (issue 27): the study's environments, the study's rules,
 //! an expert's actions that replay its flight, determinism, and bad actions named.
 
-use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd, Stepping};
 use fuzzypilot::{PlannerKind, Planners, StudyConfig};
 use fuzzypilot_sim::{Density, Outcome, env_seed};
 
@@ -161,7 +161,13 @@ fn a_pool_generates_each_environment_once_under_parallel_starts() {
     assert_eq!(b.generated(), 8);
 }
 
-fn rollout(threads: usize, n: usize, worlds: Option<usize>, steps: usize) -> (Vec<f64>, Vec<f64>) {
+fn rollout(
+    threads: usize,
+    stepping: Stepping,
+    n: usize,
+    worlds: Option<usize>,
+    steps: usize,
+) -> (Vec<f64>, Vec<f64>) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -178,6 +184,7 @@ fn rollout(threads: usize, n: usize, worlds: Option<usize>, steps: usize) -> (Ve
             worlds,
         )
         .unwrap();
+        b.set_stepping(stepping);
         let mut r = buffers(n);
         let mut obs = Vec::new();
         let mut rew = Vec::new();
@@ -199,11 +206,20 @@ fn rollout(threads: usize, n: usize, worlds: Option<usize>, steps: usize) -> (Ve
 
 #[test]
 fn rollouts_are_the_same_whatever_the_thread_count() {
-    // 64 environments step on the calling thread, restarts generated one by one or in
-    // parallel as they come; at PARALLEL_MIN_ENVS the steps themselves go in parallel.
-    assert_eq!(rollout(1, 64, None, 300), rollout(2, 64, None, 300));
-    let n = fuzzypilot::gym::PARALLEL_MIN_ENVS;
-    assert_eq!(rollout(1, n, Some(8), 60), rollout(2, n, Some(8), 60));
+    // Serial, parallel or adaptive steps, on one thread or two, restarts generated one by one
+    // or in parallel as they come: the same rollouts.
+    let want = rollout(1, Stepping::Serial, 64, None, 300);
+    for (threads, stepping) in [
+        (2, Stepping::Serial),
+        (2, Stepping::Parallel),
+        (2, Stepping::Adaptive),
+        (1, Stepping::Parallel),
+    ] {
+        assert!(
+            rollout(threads, stepping, 64, None, 300) == want,
+            "{threads} {stepping:?}"
+        );
+    }
 }
 
 #[test]

@@ -1,0 +1,131 @@
+//! How a learning batch steps its environments: on the calling thread or across rayon's
+//! workers. The results are the same either way (each environment is stepped alone), so the
+//! choice is one of speed, and the faster way depends on the machine: a parallel step hands
+//! the batch to the workers and waits for them, two thread wake-ups a step, which cost about
+//! 300 µs on the 2-core development VM (2026-12-20) and a few µs on most machines
+//! (docs/performance.md, fifth round of issue 27).
+
+use std::time::Duration;
+
+/// How a batch steps its environments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stepping {
+    /// Whichever way took less time lately (the default): see [`Pacer`].
+    #[default]
+    Adaptive,
+    /// Always on the calling thread.
+    Serial,
+    /// Always across rayon's workers.
+    Parallel,
+}
+
+/// The adaptive choice, in rounds of [`Pacer::ROUND`] steps: [`Pacer::TRIAL`] steps on the
+/// calling thread, as many across the workers, then the rest of the round the way whose trial
+/// took less time. Only a trial's last steps are timed: the first ones of a way pay for
+/// waking it (threads asleep, cold caches) and would make a switch look dearer than it is.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Pacer {
+    pub(crate) stepping: Stepping,
+    /// Steps taken since the batch began.
+    steps: u64,
+    /// The timed trial steps of this round, serial [0] and parallel [1].
+    trial: [Duration; 2],
+    /// This round's choice, once its trials are done.
+    parallel: bool,
+}
+
+impl Pacer {
+    /// Steps a round.
+    pub(crate) const ROUND: u64 = 1024;
+    /// Steps of a trial, each way.
+    pub(crate) const TRIAL: u64 = 16;
+    /// A trial's first steps, not timed.
+    const WARM: u64 = 4;
+
+    /// Whether the next step of `n` environments goes across the workers.
+    pub(crate) fn parallel(&self, n: usize) -> bool {
+        match self.stepping {
+            Stepping::Serial => false,
+            Stepping::Parallel => true,
+            Stepping::Adaptive if n < 2 || rayon::current_num_threads() < 2 => false,
+            Stepping::Adaptive => match self.steps % Self::ROUND {
+                k if k < Self::TRIAL => false,
+                k if k < 2 * Self::TRIAL => true,
+                _ => self.parallel,
+            },
+        }
+    }
+
+    /// A step taken the `parallel` way took `took`.
+    pub(crate) fn record(&mut self, parallel: bool, took: Duration) {
+        let k = self.steps % Self::ROUND;
+        if k < 2 * Self::TRIAL && k % Self::TRIAL >= Self::WARM {
+            self.trial[usize::from(parallel)] += took;
+        }
+        if k == 2 * Self::TRIAL - 1 {
+            self.parallel = self.trial[1] < self.trial[0];
+            self.trial = [Duration::ZERO; 2];
+        }
+        self.steps += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_adaptive_pacer_takes_the_faster_way_and_tries_both_each_round() {
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for parallel_faster in [false, true] {
+            let ways = two.install(|| rounds(parallel_faster));
+            let (t, r) = (Pacer::TRIAL as usize, Pacer::ROUND as usize);
+            for (k, &way) in ways.iter().enumerate() {
+                let want = match k % r {
+                    i if i < t => false,
+                    i if i < 2 * t => true,
+                    _ => parallel_faster,
+                };
+                assert_eq!(way, want, "step {k}");
+            }
+        }
+        // One environment, one thread, or a fixed way: nothing to choose.
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        assert!(!one.install(|| Pacer::default().parallel(64)));
+        assert!(!two.install(|| Pacer::default().parallel(1)));
+        let fixed = Pacer {
+            stepping: Stepping::Parallel,
+            ..Pacer::default()
+        };
+        assert!(fixed.parallel(1));
+    }
+
+    /// The ways of two rounds and a half, when the faster way takes 100 µs a step and the
+    /// slower 400 µs, but the first step of a switch to the faster way 20 ms (it must not
+    /// count).
+    fn rounds(parallel_faster: bool) -> Vec<bool> {
+        let mut p = Pacer::default();
+        let mut ways: Vec<bool> = Vec::new();
+        for _ in 0..5 * Pacer::ROUND / 2 {
+            let par = p.parallel(64);
+            let took = if par == parallel_faster {
+                if ways.last() == Some(&par) {
+                    100
+                } else {
+                    20_000
+                }
+            } else {
+                400
+            };
+            ways.push(par);
+            p.record(par, Duration::from_micros(took));
+        }
+        ways
+    }
+}
