@@ -222,6 +222,21 @@ fn rollouts_are_the_same_whatever_the_thread_count() {
     }
 }
 
+/// `n` environments of density simple from master seed `seed`, the paper's observation,
+/// default rewards, no expert.
+fn simple_batch(cfg: &StudyConfig, seed: u64, n: usize) -> NavBatch {
+    NavBatch::new(
+        cfg,
+        Density::Simple,
+        seed,
+        n,
+        ObservationKind::Paper,
+        RewardWeights::default(),
+        None,
+    )
+    .unwrap()
+}
+
 #[test]
 fn episodes_that_end_together_restart_alike_whatever_the_thread_count() {
     // A 5 s time limit (100 steps) and every vehicle flying straight at its least speed:
@@ -236,16 +251,7 @@ fn episodes_that_end_together_restart_alike_whatever_the_thread_count() {
             .unwrap();
         pool.install(|| {
             let n = 16;
-            let mut b = NavBatch::new(
-                &cfg,
-                Density::Simple,
-                3,
-                n,
-                ObservationKind::Paper,
-                RewardWeights::default(),
-                None,
-            )
-            .unwrap();
+            let mut b = simple_batch(&cfg, 3, n);
             let mut r = buffers(n);
             for a in r.act.chunks_mut(2) {
                 a.copy_from_slice(&[0.0, -1.0]);
@@ -275,16 +281,7 @@ fn episodes_that_end_together_restart_alike_whatever_the_thread_count() {
 #[test]
 fn bad_actions_and_settings_are_named() {
     let cfg = StudyConfig::default();
-    let mut b = NavBatch::new(
-        &cfg,
-        Density::Simple,
-        1,
-        2,
-        ObservationKind::Paper,
-        RewardWeights::default(),
-        None,
-    )
-    .unwrap();
+    let mut b = simple_batch(&cfg, 1, 2);
     let mut r = buffers(2);
     r.act[3] = f64::NAN;
     let e = b
