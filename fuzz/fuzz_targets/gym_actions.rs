@@ -1,10 +1,11 @@
 #![no_main]
 // Batches of actions into the learning environments' batch: the bytes are little-endian f64
 // actions (NaN, infinities, huge values and wrong lengths included) for two environments,
-// stepped in turn. Never a panic: a non-finite action or a wrong shape is an error naming it,
-// and the batch steps on after an error; finite actions give observations within bounds.
+// stepped in turn, serially, in parallel or adaptively (chosen by the first value's top bits).
+// Never a panic: a non-finite action or a wrong shape is an error naming it, and the batch
+// steps on after an error; finite actions give observations within bounds.
 use fuzzypilot::StudyConfig;
-use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd, Stepping};
 use fuzzypilot_sim::Density;
 
 /// A fresh batch per input, so that every finding replays (two environments generated).
@@ -19,6 +20,8 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
         .collect();
     let mut b = batch();
+    let ways = [Stepping::Adaptive, Stepping::Serial, Stepping::Parallel];
+    b.set_stepping(ways[(vals.first().map_or(0, |v| v.to_bits() >> 62) % 3) as usize]);
     let bounds = b.obs_bounds();
     let (mut obs, mut fin, mut rew) = (vec![0.0; 12], vec![0.0; 12], vec![0.0; 2]);
     let mut ends = vec![StepEnd::default(); 2];

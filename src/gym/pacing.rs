@@ -10,7 +10,8 @@ use std::time::Duration;
 /// How a batch steps its environments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Stepping {
-    /// Whichever way took less time lately (the default): see [`Pacer`].
+    /// Whichever way took less time lately (the default): every 1,024 steps the batch times
+    /// 16 steps each way, and takes the faster for the rest of the round.
     #[default]
     Adaptive,
     /// Always on the calling thread.
