@@ -628,7 +628,8 @@ impl NavBatch {
             )));
         }
         let (w, p) = (self.reward, self.uav);
-        // The slots step apart from the batch, so that the pass can read the batch's settings.
+        // The slots step apart from the batch, so that the restarts below can read the batch
+        // (its pool and planners) while they replace slots, and the pacer can be updated.
         let mut slots = std::mem::take(&mut self.slots);
         type Stepped = (f64, StepEnd, Option<Vec<f64>>);
         let work = |(j, slot): (usize, &mut Slot)| -> Stepped {
