@@ -161,35 +161,22 @@ fn a_pool_generates_each_environment_once_under_parallel_starts() {
     assert_eq!(b.generated(), 8);
 }
 
-fn rollout(
-    threads: usize,
-    stepping: Stepping,
-    n: usize,
-    worlds: Option<usize>,
-    steps: usize,
-) -> (Vec<f64>, Vec<f64>) {
+/// 300 steps of 64 environments on `threads` threads, stepped the `stepping` way: every
+/// observation and reward.
+fn rollout(threads: usize, stepping: Stepping) -> (Vec<f64>, Vec<f64>) {
+    let n = 64;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     pool.install(|| {
-        let mut b = NavBatch::pooled(
-            &StudyConfig::default(),
-            Density::Simple,
-            7,
-            n,
-            ObservationKind::Paper,
-            RewardWeights::default(),
-            None,
-            worlds,
-        )
-        .unwrap();
+        let mut b = simple_batch(&StudyConfig::default(), 7, n);
         b.set_stepping(stepping);
         let mut r = buffers(n);
         let mut obs = Vec::new();
         let mut rew = Vec::new();
         b.reset(None, &mut r.obs).unwrap();
-        for k in 0..steps {
+        for k in 0..300 {
             for (j, a) in r.act.chunks_mut(2).enumerate() {
                 // A fixed, varied pattern of actions.
                 a[0] = ((k * 7 + j * 3) % 11) as f64 / 5.0 - 1.0;
@@ -208,17 +195,14 @@ fn rollout(
 fn rollouts_are_the_same_whatever_the_thread_count() {
     // Serial, parallel or adaptive steps, on one thread or two, restarts generated one by one
     // or in parallel as they come: the same rollouts.
-    let want = rollout(1, Stepping::Serial, 64, None, 300);
+    let want = rollout(1, Stepping::Serial);
     for (threads, stepping) in [
         (2, Stepping::Serial),
         (2, Stepping::Parallel),
         (2, Stepping::Adaptive),
         (1, Stepping::Parallel),
     ] {
-        assert!(
-            rollout(threads, stepping, 64, None, 300) == want,
-            "{threads} {stepping:?}"
-        );
+        assert!(rollout(threads, stepping) == want, "{threads} {stepping:?}");
     }
 }
 
