@@ -25,7 +25,9 @@ use crate::planners::{PlannerKind, Planners, optimality};
 use crate::rows::{EnvKey, Flown, Row, RunRow};
 use crate::study::StudyConfig;
 
+mod lanes;
 mod pacing;
+use lanes::Lanes;
 use pacing::Pacer;
 pub use pacing::Stepping;
 
@@ -157,7 +159,9 @@ pub struct NavBatch {
     reward: RewardWeights,
     expert: Option<PlannerKind>,
     observation: ObservationKind,
-    slots: Vec<Slot>,
+    /// Boxed, so that a step hands them to its lanes and back by pointer (a slot is 1.7 kB).
+    #[allow(clippy::vec_box)]
+    slots: Vec<Box<Slot>>,
     flight: FlightConfig,
     uav: UavParams,
     /// Keep each ended episode's row (`fuzzypilot.gym.evaluate`).
@@ -170,6 +174,55 @@ pub struct NavBatch {
     generated: AtomicU64,
     /// Serial or parallel steps (`pacing`).
     pacer: Pacer,
+    /// The helper threads of parallel steps (`lanes`).
+    lanes: Lanes<StepCtx, Item, Stepped>,
+}
+
+/// What every environment's step reads: the reward's weights and the vehicle.
+type StepCtx = (RewardWeights, UavParams);
+/// An environment and its action, as a step's lanes take it.
+type Item = (Box<Slot>, [f64; 2]);
+/// One environment's step: its reward, its end, and its final observation when it ended.
+type Stepped = (f64, StepEnd, Option<Vec<f64>>);
+
+/// Steps one environment with its action (the same whichever lane runs it).
+fn step_slot(&(w, p): &StepCtx, (slot, action): &mut Item) -> Stepped {
+    let st = *slot.flight.state();
+    let before = (slot.reader.target - st.pos).norm();
+    slot.flight.act(action_to_command(*action, st.heading, &p));
+    let now = *slot.flight.state();
+    let mut r = w.progress * (before - (slot.reader.target - now.pos).norm())
+        - w.effort * now.turn_rate * now.turn_rate * p.dt;
+    let mut end = StepEnd {
+        env_index: slot.env_index,
+        ..StepEnd::default()
+    };
+    if let Some(o) = slot.flight.observe() {
+        slot.reader.read(&o);
+        return (r, end, None);
+    }
+    let outcome = slot
+        .flight
+        .outcome()
+        .expect("an ended flight has its outcome");
+    r += match outcome {
+        Outcome::Reached => w.reached,
+        Outcome::Collision => w.collision,
+        _ => 0.0,
+    };
+    // The final observation: the last sensed one, with the vehicle's own state and the
+    // target's distance and bearing brought up to date.
+    let f = &mut slot.reader.features;
+    let v = slot.reader.target - now.pos;
+    let l = f.len();
+    f[l - 4] = v.norm();
+    f[l - 3] = wrap_angle(v.y.atan2(v.x) - now.heading).to_degrees();
+    f[l - 2] = now.speed;
+    f[l - 1] = wrap_angle(now.heading).to_degrees();
+    end.terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
+    end.truncated = !end.terminated;
+    end.outcome = Some(outcome);
+    (r, end, Some(f.clone()))
 }
 
 fn action_to_command(a: [f64; 2], heading: f64, p: &UavParams) -> Command {
@@ -339,6 +392,7 @@ impl NavBatch {
             pool: (0..pool.unwrap_or(0)).map(|_| OnceLock::new()).collect(),
             generated: AtomicU64::new(0),
             pacer: Pacer::default(),
+            lanes: Lanes::new(step_slot),
         };
         b.slots = b.first_episodes()?;
         Ok(b)
@@ -346,10 +400,11 @@ impl NavBatch {
 
     /// Every environment's first episode, generated in parallel (each is a function of its
     /// index alone, so the order of the work does not matter).
-    fn first_episodes(&self) -> Result<Vec<Slot>, StudyError> {
+    #[allow(clippy::vec_box)]
+    fn first_episodes(&self) -> Result<Vec<Box<Slot>>, StudyError> {
         (0..self.n as u64)
             .into_par_iter()
-            .map(|j| self.episode(j))
+            .map(|j| self.episode(j).map(Box::new))
             .collect()
     }
 
@@ -627,60 +682,24 @@ impl NavBatch {
                 actions[k]
             )));
         }
-        let (w, p) = (self.reward, self.uav);
         // The slots step apart from the batch, so that the restarts below can read the batch
         // (its pool and planners) while they replace slots, and the pacer can be updated.
-        let mut slots = std::mem::take(&mut self.slots);
-        type Stepped = (f64, StepEnd, Option<Vec<f64>>);
-        let work = |(j, slot): (usize, &mut Slot)| -> Stepped {
-            let st = *slot.flight.state();
-            let before = (slot.reader.target - st.pos).norm();
-            slot.flight.act(action_to_command(
-                [actions[2 * j], actions[2 * j + 1]],
-                st.heading,
-                &p,
-            ));
-            let now = *slot.flight.state();
-            let mut r = w.progress * (before - (slot.reader.target - now.pos).norm())
-                - w.effort * now.turn_rate * now.turn_rate * p.dt;
-            let mut end = StepEnd {
-                env_index: slot.env_index,
-                ..StepEnd::default()
-            };
-            if let Some(o) = slot.flight.observe() {
-                slot.reader.read(&o);
-                return (r, end, None);
-            }
-            let outcome = slot
-                .flight
-                .outcome()
-                .expect("an ended flight has its outcome");
-            r += match outcome {
-                Outcome::Reached => w.reached,
-                Outcome::Collision => w.collision,
-                _ => 0.0,
-            };
-            // The final observation: the last sensed one, with the vehicle's own state and
-            // the target's distance and bearing brought up to date.
-            let f = &mut slot.reader.features;
-            let v = slot.reader.target - now.pos;
-            let l = f.len();
-            f[l - 4] = v.norm();
-            f[l - 3] = wrap_angle(v.y.atan2(v.x) - now.heading).to_degrees();
-            f[l - 2] = now.speed;
-            f[l - 1] = wrap_angle(now.heading).to_degrees();
-            end.terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
-            end.truncated = !end.terminated;
-            end.outcome = Some(outcome);
-            (r, end, Some(f.clone()))
-        };
+        let items: Vec<Item> = std::mem::take(&mut self.slots)
+            .into_iter()
+            .zip(actions.chunks_exact(2))
+            .map(|(s, a)| (s, [a[0], a[1]]))
+            .collect();
         let parallel = self.pacer.parallel(self.n);
+        let ctx = (self.reward, self.uav);
         let t0 = Instant::now();
-        let results: Vec<Stepped> = if parallel {
-            slots.par_iter_mut().enumerate().map(work).collect()
+        let (items, results) = if parallel {
+            self.lanes.step(ctx, items, rayon::current_num_threads())
         } else {
-            slots.iter_mut().enumerate().map(work).collect()
+            let mut items = items;
+            let r = items.iter_mut().map(|t| step_slot(&ctx, t)).collect();
+            (items, r)
         };
+        let mut slots: Vec<Box<Slot>> = items.into_iter().map(|(s, _)| s).collect();
         self.pacer.record(parallel, t0.elapsed());
         let mut ended = Vec::new();
         for (j, (r, e, last)) in results.into_iter().enumerate() {
@@ -701,7 +720,7 @@ impl NavBatch {
     /// Starts the next episode of each slot in `ended` (in order), keeping the ended
     /// episodes' rows when scoring. Generating a world costs milliseconds, far more than
     /// handing work to another thread, so two or more restarts that generate go in parallel.
-    fn restart(&mut self, slots: &mut [Slot], ended: &[usize]) -> Result<(), StudyError> {
+    fn restart(&mut self, slots: &mut [Box<Slot>], ended: &[usize]) -> Result<(), StudyError> {
         let n = self.n as u64;
         let generating = ended
             .iter()
@@ -719,8 +738,8 @@ impl NavBatch {
                 .collect()
         };
         for (&j, s) in ended.iter().zip(next) {
-            let old = std::mem::replace(&mut slots[j], s?);
-            let row = self.row(old);
+            let old = std::mem::replace(&mut slots[j], Box::new(s?));
+            let row = self.row(*old);
             self.rows.extend(row);
         }
         Ok(())

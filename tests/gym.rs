@@ -193,12 +193,14 @@ fn rollout(threads: usize, stepping: Stepping) -> (Vec<f64>, Vec<f64>) {
 
 #[test]
 fn rollouts_are_the_same_whatever_the_thread_count() {
-    // Serial, parallel or adaptive steps, on one thread or two, restarts generated one by one
-    // or in parallel as they come: the same rollouts.
+    // Serial, parallel or adaptive steps, on one thread, two or three (the batch's lanes take
+    // every second or third environment), restarts generated one by one or in parallel as
+    // they come: the same rollouts.
     let want = rollout(1, Stepping::Serial);
     for (threads, stepping) in [
         (2, Stepping::Serial),
         (2, Stepping::Parallel),
+        (3, Stepping::Parallel),
         (2, Stepping::Adaptive),
         (1, Stepping::Parallel),
     ] {

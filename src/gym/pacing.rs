@@ -1,9 +1,10 @@
-//! How a learning batch steps its environments: on the calling thread or across rayon's
-//! workers. The results are the same either way (each environment is stepped alone), so the
-//! choice is one of speed, and the faster way depends on the machine: a parallel step hands
-//! the batch to the workers and waits for them, two thread wake-ups a step, which cost about
-//! 300 µs on the 2-core development VM (2026-12-20) and a few µs on most machines
-//! (docs/performance.md, fifth round of issue 27).
+//! How a learning batch steps its environments: on the calling thread, or across its lanes
+//! (the calling thread and helper threads, as many in all as rayon's threads: `lanes`). The
+//! results are the same either way (each environment is stepped alone), so the choice is one
+//! of speed, and the faster way depends on the machine and on the caller: a parallel step
+//! pays for handing work over, which is cheap while the lanes spin between quick steps and
+//! costs a thread wake-up each when the caller takes long between them (tens to hundreds of
+//! µs on the 2-core development VM; docs/performance.md, fifth and sixth rounds of issue 27).
 
 use std::time::Duration;
 
@@ -16,7 +17,7 @@ pub enum Stepping {
     Adaptive,
     /// Always on the calling thread.
     Serial,
-    /// Always across rayon's workers.
+    /// Always across the batch's lanes (one thread: on the calling thread).
     Parallel,
 }
 

@@ -6,7 +6,8 @@ it. Environment ``j`` of a ``NavVectorEnv`` of ``num_envs`` flies the study's en
 ``config`` TOML (moving obstacles, noise, vehicle...) and judged by the study's rules:
 ``terminated`` on reaching the target or a collision, ``truncated`` on the time limit or the
 stuck rule. A step of all environments is one call into Rust, without the GIL, on the
-calling thread or across rayon's threads, whichever the batch has timed faster lately.
+calling thread or across the batch's own helper threads (as many in all as rayon's threads,
+spinning 200 µs between steps before they sleep), whichever the batch has timed faster lately.
 
 Observation ``"paper"``: the FLC's four inputs (nearest remembered obstacle in view:
 distance m and bearing deg; target distance m and bearing deg), the speed (m/s) and the
