@@ -1,19 +1,20 @@
-//! Lanes: a batch's own helper threads, which step their share of the environments while the
-//! calling thread steps the rest, and wait for the next step by spinning a little before they
-//! sleep.
+//! Lanes: a batch's own helper threads, which step environments beside the calling thread,
+//! and wait for the next step by spinning a little before they sleep.
 //!
 //! Why not rayon's workers: a rayon worker that finds no work soon sleeps, and the next step
-//! wakes it. On the 2-core development VM a wake-up cost tens to hundreds of µs, more than a
-//! step of 64 environments (about 50 µs), so a parallel step through rayon was slower than a
-//! serial one there (docs/performance.md, sixth round of issue 27). A lane spins for
-//! [`SPIN`] after each step, so that the next step, when the caller is quick, finds it
-//! awake; a caller that takes longer between steps finds it asleep and pays the wake-up, and
-//! the pacer then steps serially.
+//! wakes it. On the 2-core development VM a wake-up cost tens to hundreds of µs at times,
+//! more than a step of 64 environments (about 50 µs), so a parallel step through rayon was
+//! often slower than a serial one there (docs/performance.md, sixth round of issue 27). A lane
+//! spins for [`SPIN`] after each step, so that the next step, when the caller is quick, finds
+//! it awake. A step's work is shared out in chunks that any lane may take (see [`Round`]),
+//! so a lane that is slow to wake, or slow, leaves its share to the others instead of making
+//! them wait.
 //!
 //! Each item is stepped alone by the same function whichever lane takes it, so the results
 //! do not depend on the lanes: the lanes choose only where the work runs.
 
-use std::sync::atomic::{AtomicBool, AtomicU8, Ordering::SeqCst};
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::SeqCst};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -21,24 +22,63 @@ use std::time::{Duration, Instant};
 /// How long a lane spins for the next step before it sleeps.
 pub(crate) const SPIN: Duration = Duration::from_micros(200);
 
-const IDLE: u8 = 0;
-const GO: u8 = 1;
-const DONE: u8 = 2;
-const STOP: u8 = 3;
+/// Chunks of a step per lane: the grain of the sharing out.
+const CHUNKS_PER_LANE: usize = 8;
 
 /// The work of one step: `work(ctx, item)` for each item.
 type Work<C, T, R> = fn(&C, &mut T) -> R;
 
-/// What a lane is handed and hands back.
-struct Job<C, T, R> {
-    ctx: Option<C>,
+/// Some consecutive items of a step, and their results once done.
+struct Chunk<T, R> {
     items: Vec<T>,
     results: Vec<R>,
 }
 
+/// One step's work, shared by the lanes. Each lane starts on its own region of chunks, front
+/// to back, and then takes chunks from the back of the others' regions, so that no lane
+/// waits while work is left, and an environment stays with one thread (and its caches)
+/// from step to step unless the lanes' speeds differ.
+struct Round<C, T, R> {
+    ctx: C,
+    work: Work<C, T, R>,
+    chunks: Vec<Mutex<Chunk<T, R>>>,
+    /// Per lane, the chunks of its region not yet taken.
+    regions: Vec<Mutex<Range<usize>>>,
+    done: AtomicUsize,
+}
+
+impl<C, T, R> Round<C, T, R> {
+    fn claim(&self, lane: usize) -> Option<usize> {
+        if let Some(k) = lock(&self.regions[lane]).next() {
+            return Some(k);
+        }
+        let l = self.regions.len();
+        (1..l).find_map(|d| lock(&self.regions[(lane + d) % l]).next_back())
+    }
+
+    fn run(&self, lane: usize) {
+        while let Some(k) = self.claim(lane) {
+            let mut c = lock(&self.chunks[k]);
+            let mut items = std::mem::take(&mut c.items);
+            c.results = items
+                .iter_mut()
+                .map(|t| (self.work)(&self.ctx, t))
+                .collect();
+            c.items = items;
+            drop(c);
+            self.done.fetch_add(1, SeqCst);
+        }
+    }
+}
+
+/// What the calling thread and a lane share.
 struct Shared<C, T, R> {
-    state: AtomicU8,
-    job: Mutex<Job<C, T, R>>,
+    /// Bumped by each step handed out.
+    round_id: AtomicU64,
+    /// The last round the lane took up (for tests and diagnostics).
+    served: AtomicU64,
+    round: Mutex<Option<Arc<Round<C, T, R>>>>,
+    stop: AtomicBool,
     /// The lane is asleep (or about to be) on `bell`.
     asleep: AtomicBool,
     bell: Mutex<()>,
@@ -57,14 +97,14 @@ pub(crate) struct Lanes<C, T, R> {
 }
 
 fn lock<X>(m: &Mutex<X>) -> MutexGuard<'_, X> {
-    // A lane that panicked leaves its job unfinished, which `step` reports; the data behind
+    // A lane that panicked leaves its chunk unfinished, which `step` reports; the data behind
     // a poisoned lock is still whole.
     m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 impl<C, T, R> Lanes<C, T, R>
 where
-    C: Copy + Send + 'static,
+    C: Copy + Send + Sync + 'static,
     T: Send + 'static,
     R: Send + 'static,
 {
@@ -76,40 +116,60 @@ where
         }
     }
 
-    /// `work(ctx, item)` for every item, on `lanes` threads (this one and `lanes - 1`
-    /// helpers); item `j` goes to lane `j mod lanes`, so that neighbouring items, which are
-    /// often alike in cost, are spread. Returns the items and their results in order.
+    /// `work(ctx, item)` for every item, on up to `lanes` threads (this one and `lanes - 1`
+    /// helpers), shared out in chunks (see [`Round`]): a helper that is slow to wake leaves
+    /// its share to the others. Returns the items and their results in order.
     pub(crate) fn step(&mut self, ctx: C, items: Vec<T>, lanes: usize) -> (Vec<T>, Vec<R>) {
-        let lanes = lanes.clamp(1, items.len().max(1));
         let n = items.len();
-        let mut parts: Vec<Vec<T>> = (0..lanes)
-            .map(|_| Vec::with_capacity(n / lanes + 1))
-            .collect();
-        for (j, t) in items.into_iter().enumerate() {
-            parts[j % lanes].push(t);
+        let lanes = lanes.clamp(1, n.max(1));
+        let size = n.div_ceil(lanes * CHUNKS_PER_LANE).max(1);
+        let mut chunks = Vec::with_capacity(n.div_ceil(size));
+        let mut items = items.into_iter();
+        loop {
+            let part: Vec<T> = items.by_ref().take(size).collect();
+            if part.is_empty() {
+                break;
+            }
+            chunks.push(Mutex::new(Chunk {
+                items: part,
+                results: Vec::new(),
+            }));
         }
+        let m = chunks.len();
+        let regions = (0..lanes)
+            .map(|l| Mutex::new(l * m / lanes..(l + 1) * m / lanes))
+            .collect();
+        let round = Arc::new(Round {
+            ctx,
+            work: self.work,
+            chunks,
+            regions,
+            done: AtomicUsize::new(0),
+        });
         while self.helpers.len() < lanes - 1 {
-            self.helpers.push(Helper::start(self.work));
+            self.helpers.push(Helper::start(self.helpers.len() + 1));
         }
-        let mut own = parts.remove(0);
-        for (h, part) in self.helpers.iter().zip(parts) {
-            h.hand(ctx, part);
+        for h in &self.helpers[..lanes - 1] {
+            h.hand(&round);
         }
-        let own_results: Vec<R> = own.iter_mut().map(|t| (self.work)(&ctx, t)).collect();
-        let mut lanes_out = vec![(own, own_results)];
-        lanes_out.extend(self.helpers[..lanes - 1].iter().map(Helper::collect));
-        // Back in order: item j is the (j / lanes)-th of lane j % lanes.
-        let mut iters: Vec<_> = lanes_out
-            .into_iter()
-            .map(|(t, r)| t.into_iter().zip(r))
-            .collect();
+        round.run(0);
+        let mut k = 0u32;
+        while round.done.load(SeqCst) < m {
+            std::hint::spin_loop();
+            k = k.wrapping_add(1);
+            if k.is_multiple_of(1 << 16)
+                && self.helpers[..lanes - 1]
+                    .iter()
+                    .any(|h| h.thread.as_ref().is_none_or(|t| t.is_finished()))
+            {
+                panic!("a learning batch's lane stopped in the middle of a step (it panicked)");
+            }
+        }
         let (mut items, mut results) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for j in 0..n {
-            let (t, r) = iters[j % lanes]
-                .next()
-                .expect("every lane hands back what it was given");
-            items.push(t);
-            results.push(r);
+        for c in &round.chunks {
+            let mut c = lock(c);
+            items.append(&mut c.items);
+            results.append(&mut c.results);
         }
         (items, results)
     }
@@ -117,18 +177,17 @@ where
 
 impl<C, T, R> Helper<C, T, R>
 where
-    C: Copy + Send + 'static,
+    C: Copy + Send + Sync + 'static,
     T: Send + 'static,
     R: Send + 'static,
 {
-    fn start(work: Work<C, T, R>) -> Self {
+    /// The helper of lane `lane`.
+    fn start(lane: usize) -> Self {
         let shared = Arc::new(Shared {
-            state: AtomicU8::new(IDLE),
-            job: Mutex::new(Job {
-                ctx: None,
-                items: Vec::new(),
-                results: Vec::new(),
-            }),
+            round_id: AtomicU64::new(0),
+            served: AtomicU64::new(0),
+            round: Mutex::new(None),
+            stop: AtomicBool::new(false),
             asleep: AtomicBool::new(false),
             bell: Mutex::new(()),
             ring: Condvar::new(),
@@ -136,7 +195,7 @@ where
         let s = shared.clone();
         let thread = std::thread::Builder::new()
             .name("fuzzypilot-lane".into())
-            .spawn(move || serve(&s, work))
+            .spawn(move || serve(&s, lane))
             .expect("a lane's thread starts");
         Helper {
             shared,
@@ -144,95 +203,62 @@ where
         }
     }
 
-    fn hand(&self, ctx: C, items: Vec<T>) {
-        {
-            let mut job = lock(&self.shared.job);
-            job.ctx = Some(ctx);
-            job.items = items;
-        }
-        self.signal(GO);
+    fn hand(&self, round: &Arc<Round<C, T, R>>) {
+        *lock(&self.shared.round) = Some(round.clone());
+        self.shared.round_id.fetch_add(1, SeqCst);
+        self.ring();
     }
 
-    fn signal(&self, state: u8) {
-        self.shared.state.store(state, SeqCst);
-        // Sequentially consistent with the lane's own `asleep` then `state`: either this sees
-        // it asleep and rings, or the lane sees the new state before it sleeps.
+    fn ring(&self) {
+        // Sequentially consistent with the lane's own `asleep` then `round_id`: either this
+        // sees it asleep and rings, or the lane sees the new round before it sleeps.
         if self.shared.asleep.load(SeqCst) {
             let _g = lock(&self.shared.bell);
             self.shared.ring.notify_one();
         }
     }
-
-    /// Waits for the lane's results (it is working: a spin, not a sleep).
-    fn collect(&self) -> (Vec<T>, Vec<R>) {
-        let mut k = 0u32;
-        while self.shared.state.load(SeqCst) != DONE {
-            std::hint::spin_loop();
-            k = k.wrapping_add(1);
-            if k.is_multiple_of(1 << 16) && self.thread.as_ref().is_none_or(|t| t.is_finished()) {
-                panic!("a learning batch's lane stopped in the middle of a step (it panicked)");
-            }
-        }
-        let mut job = lock(&self.shared.job);
-        self.shared.state.store(IDLE, SeqCst);
-        (
-            std::mem::take(&mut job.items),
-            std::mem::take(&mut job.results),
-        )
-    }
 }
 
-/// A lane's loop: wait for a job, do it, hand it back; until told to stop.
-fn serve<C: Copy, T, R>(s: &Shared<C, T, R>, work: Work<C, T, R>) {
-    loop {
-        match wait(s) {
-            STOP => return,
-            _ => {
-                let mut job = lock(&s.job);
-                let ctx = job.ctx.expect("a job has its context");
-                let mut items = std::mem::take(&mut job.items);
-                job.results = items.iter_mut().map(|t| work(&ctx, t)).collect();
-                job.items = items;
-                drop(job);
-                // Not over a STOP that came meanwhile (a batch dropped while its own share of
-                // a step panicked): the lane must still see it.
-                let _ = s.state.compare_exchange(GO, DONE, SeqCst, SeqCst);
-            }
+/// A lane's loop: wait for a round, take its share; until told to stop.
+fn serve<C, T, R>(s: &Shared<C, T, R>, lane: usize) {
+    let mut served = 0;
+    while wait(s, served) {
+        let round = {
+            let g = lock(&s.round);
+            served = s.round_id.load(SeqCst);
+            s.served.store(served, SeqCst);
+            g.clone()
+        };
+        if let Some(r) = round {
+            r.run(lane);
         }
     }
 }
 
-/// Waits for `GO` or `STOP`: spinning for [`SPIN`], then asleep on the bell.
-fn wait<C, T, R>(s: &Shared<C, T, R>) -> u8 {
+/// Waits for a round after `served`, spinning for [`SPIN`], then asleep on the bell; false
+/// when told to stop.
+fn wait<C, T, R>(s: &Shared<C, T, R>, served: u64) -> bool {
+    let ready = || s.stop.load(SeqCst) || s.round_id.load(SeqCst) != served;
     let t0 = Instant::now();
     let mut k = 0u32;
-    loop {
-        let st = s.state.load(SeqCst);
-        if st == GO || st == STOP {
-            return st;
-        }
+    while !ready() {
         std::hint::spin_loop();
         k = k.wrapping_add(1);
         if k.is_multiple_of(64) && t0.elapsed() > SPIN {
-            break;
+            let mut g = lock(&s.bell);
+            s.asleep.store(true, SeqCst);
+            while !ready() {
+                g = s.ring.wait(g).unwrap_or_else(|e| e.into_inner());
+            }
+            s.asleep.store(false, SeqCst);
         }
     }
-    let mut g = lock(&s.bell);
-    s.asleep.store(true, SeqCst);
-    let st = loop {
-        let st = s.state.load(SeqCst);
-        if st == GO || st == STOP {
-            break st;
-        }
-        g = s.ring.wait(g).unwrap_or_else(|e| e.into_inner());
-    };
-    s.asleep.store(false, SeqCst);
-    st
+    !s.stop.load(SeqCst)
 }
 
 impl<C, T, R> Drop for Helper<C, T, R> {
     fn drop(&mut self) {
-        self.shared.state.store(STOP, SeqCst);
+        self.shared.stop.store(true, SeqCst);
         {
             let _g = lock(&self.shared.bell);
             self.shared.ring.notify_one();
@@ -285,5 +311,14 @@ mod tests {
         }
         let (_, r) = lanes.step(1, vec![3, 4], 2);
         assert_eq!(r, vec![17, 26]);
+        // The step rang it awake: it took up the second round (whether or not the caller had
+        // done its chunks already).
+        while lanes.helpers[0].shared.served.load(SeqCst) != 2 {
+            assert!(
+                t0.elapsed() < Duration::from_secs(60),
+                "the lane slept through the step"
+            );
+            std::thread::sleep(SPIN);
+        }
     }
 }
