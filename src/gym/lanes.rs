@@ -59,12 +59,9 @@ impl<C, T, R> Round<C, T, R> {
     fn run(&self, lane: usize) {
         while let Some(k) = self.claim(lane) {
             let mut c = lock(&self.chunks[k]);
-            let mut items = std::mem::take(&mut c.items);
-            c.results = items
-                .iter_mut()
-                .map(|t| (self.work)(&self.ctx, t))
-                .collect();
-            c.items = items;
+            // The results go where the caller made room (allocated and freed on one thread).
+            let Chunk { items, results } = &mut *c;
+            results.extend(items.iter_mut().map(|t| (self.work)(&self.ctx, t)));
             drop(c);
             self.done.fetch_add(1, SeqCst);
         }
@@ -131,8 +128,8 @@ where
                 break;
             }
             chunks.push(Mutex::new(Chunk {
+                results: Vec::with_capacity(part.len()),
                 items: part,
-                results: Vec::new(),
             }));
         }
         let m = chunks.len();
