@@ -131,6 +131,9 @@ pub struct PoseTail {
     buf: Vec<(f64, f64, f64)>,
     cap: usize,
     n: usize,
+    /// Where the next pose goes once the buffer is full (`n % cap`, kept without a division
+    /// per step).
+    next: usize,
 }
 
 impl PoseTail {
@@ -141,6 +144,7 @@ impl PoseTail {
             buf: Vec::new(),
             cap,
             n: 0,
+            next: 0,
         }
     }
 
@@ -155,9 +159,13 @@ impl PoseTail {
         if self.buf.len() < self.cap {
             self.buf.push((x, y, heading_deg));
         } else {
-            self.buf[self.n % self.cap] = (x, y, heading_deg);
+            self.buf[self.next] = (x, y, heading_deg);
         }
         self.n += 1;
+        self.next += 1;
+        if self.next == self.cap {
+            self.next = 0;
+        }
     }
 }
 

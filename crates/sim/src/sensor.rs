@@ -67,6 +67,9 @@ pub struct MemoryMap {
     belief: Option<Box<Belief>>,
     /// Which memory cells a newly sensed one is joined to.
     redefinition: Redefinition,
+    /// Scratch of `learn`: the cells a newly sensed one is joined to (kept, so that learning
+    /// a cell allocates nothing).
+    partners: Vec<(u32, Point)>,
 }
 
 /// What the memory holds of one block.
@@ -143,6 +146,7 @@ impl MemoryMap {
             added: Vec::new(),
             belief: None,
             redefinition: Redefinition::Paper,
+            partners: Vec::new(),
         }
     }
 
@@ -174,6 +178,7 @@ impl MemoryMap {
             added: Vec::new(),
             belief: None,
             redefinition: Redefinition::Paper,
+            partners: Vec::new(),
         }
     }
 
@@ -236,7 +241,8 @@ impl MemoryMap {
         let p = world.center(c);
         let (bi0, bi1, bj0, bj1) = world.blocks_around(p, r_f);
         let cell = world.spec.cell_m;
-        let mut partners: Vec<(u32, Point)> = Vec::new();
+        let mut partners = std::mem::take(&mut self.partners);
+        partners.clear();
         let redefine = self.redefinition;
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
@@ -265,7 +271,7 @@ impl MemoryMap {
         if let Some(bel) = self.belief.as_mut() {
             bel.hold(c);
         }
-        for (q, qp) in partners {
+        for &(q, qp) in &partners {
             let mid = Point::from((p.coords + qp.coords) * 0.5);
             let (mi, mj) = world.cell_of(mid);
             if self.is_obstacle(mi, mj) {
@@ -290,6 +296,7 @@ impl MemoryMap {
                 bel.add_segment(c, q, cells);
             }
         }
+        self.partners = partners;
     }
 
     /// One sensor update's reports (points in the believed frame, seen from `vehicle` with
