@@ -12,12 +12,10 @@ use fuzzypilot_sim::Density;
 
 fn main() {
     let words: Vec<String> = std::env::args().skip(1).collect();
-    let stepping = match words.get(3).map(String::as_str) {
-        None | Some("adaptive") => Stepping::Adaptive,
-        Some("serial") => Stepping::Serial,
-        Some("parallel") => Stepping::Parallel,
-        Some(w) => panic!("unknown stepping `{w}` (serial, parallel, adaptive)"),
-    };
+    let stepping = words
+        .get(3)
+        .map_or(Ok(Stepping::Adaptive), |w| Stepping::parse(w))
+        .unwrap();
     let args: Vec<usize> = words.iter().take(3).map(|a| a.parse().unwrap()).collect();
     let (n, steps) = (
         args.first().copied().unwrap_or(1024),

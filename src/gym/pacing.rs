@@ -21,6 +21,20 @@ pub enum Stepping {
     Parallel,
 }
 
+impl Stepping {
+    /// The way named `s`: `adaptive`, `serial` or `parallel`.
+    pub fn parse(s: &str) -> Result<Stepping, crate::error::StudyError> {
+        match s {
+            "adaptive" => Ok(Stepping::Adaptive),
+            "serial" => Ok(Stepping::Serial),
+            "parallel" => Ok(Stepping::Parallel),
+            _ => Err(crate::error::StudyError::Options(format!(
+                "unknown stepping `{s}` (adaptive, serial or parallel)"
+            ))),
+        }
+    }
+}
+
 /// The adaptive choice, in rounds of [`Pacer::ROUND`] steps: [`Pacer::TRIAL`] steps on the
 /// calling thread, as many across the workers, then the rest of the round the way whose trial
 /// took less time. Only a trial's last steps are timed: the first ones of a way pay for

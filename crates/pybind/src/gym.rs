@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use fuzzypilot::PlannerKind;
-use fuzzypilot::gym::{NavBatch as Batch, ObservationKind, RewardWeights, StepEnd};
+use fuzzypilot::gym::{NavBatch as Batch, ObservationKind, RewardWeights, StepEnd, Stepping};
 use fuzzypilot_sim::{Density, Outcome};
 use numpy::{
     IntoPyArray, PyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
@@ -101,6 +101,15 @@ impl NavBatch {
                 ends: vec![StepEnd::default(); num_envs],
                 inner,
             })
+        })
+    }
+
+    /// Fixes how the batch steps: `adaptive` (the default), `serial` or `parallel`.
+    fn set_stepping(&mut self, stepping: &str) -> PyResult<()> {
+        guard(|| {
+            let s = Stepping::parse(stepping).map_err(study_err)?;
+            self.inner.set_stepping(s);
+            Ok(())
         })
     }
 

@@ -69,8 +69,8 @@ def test_a_pool_cycles_through_its_environments_generated_once():
         NavVectorEnv(2, pool=0)
 
 
-def rollout(n, seed, steps=400):
-    v = NavVectorEnv(n, seed=seed, density="moderate")
+def rollout(n, seed, steps=400, stepping="adaptive"):
+    v = NavVectorEnv(n, seed=seed, density="moderate", stepping=stepping)
     v.reset(seed=seed)
     out = []
     for k in range(steps):
@@ -85,6 +85,15 @@ def test_the_same_seed_gives_the_same_rollouts():
         np.testing.assert_array_equal(o1, o2)
         np.testing.assert_array_equal(r1, r2)
     assert not np.array_equal(rollout(2, 6, 50)[-1][0], rollout(2, 5, 50)[-1][0])
+
+
+def test_every_stepping_gives_the_same_rollouts():
+    # On the calling thread, across the lanes, or whichever the batch times faster.
+    want = rollout(64, 5, 150, "serial")
+    for way in ("parallel", "adaptive"):
+        for (o1, r1), (o2, r2) in zip(want, rollout(64, 5, 150, way)):
+            np.testing.assert_array_equal(o1, o2)
+            np.testing.assert_array_equal(r1, r2)
 
 
 def test_following_the_flc_expert_replays_the_studys_flc_flight():
@@ -124,6 +133,8 @@ def test_bad_input_is_named():
         NavVectorEnv(2, expert="optimal")
     with pytest.raises(fp.ParameterError, match="unknown planner `rrt`"):
         NavVectorEnv(2, expert="rrt")
+    with pytest.raises(fp.ParameterError, match=r"unknown stepping `threads` \(adaptive, serial or parallel\)"):
+        NavVectorEnv(2, stepping="threads")
 
 
 def test_fuzzypilot_does_not_import_gymnasium():

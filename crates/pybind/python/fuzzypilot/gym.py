@@ -53,6 +53,9 @@ class NavVectorEnv(gym.vector.VectorEnv):
     ``expert`` (a planner name such as ``"flc"``, ``"apf"`` or ``"vfh"``) puts that planner's
     action for each environment's current observation in ``info["expert"]``. ``pool=M``
     cycles the episodes through the study's first ``M`` environments, generated once.
+    ``stepping`` is ``"adaptive"`` (timed, the faster way), ``"serial"`` (the calling thread
+    only: no helper threads, say when several processes share the cores) or ``"parallel"``;
+    the rollouts are the same every way.
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
@@ -60,10 +63,11 @@ class NavVectorEnv(gym.vector.VectorEnv):
     def __init__(self, num_envs: int, seed: int = 0, density: str = "moderate",
                  observation: str = "paper", config: Optional[PathLike] = None,
                  reward: Optional[Dict[str, float]] = None, expert: Optional[str] = None,
-                 pool: Optional[int] = None):
+                 pool: Optional[int] = None, stepping: str = "adaptive"):
         self._b = _core.NavBatch(int(num_envs), int(seed), density, observation,
                                  None if config is None else str(config), reward, expert,
                                  None if pool is None else int(pool))
+        self._b.set_stepping(stepping)
         self.num_envs = int(num_envs)
         self.pool = self._b.pool
         self._expert = expert

@@ -57,7 +57,7 @@ class Steps:
 
 def vec_env(num_envs: int, seed: int = 0, density: str = "moderate", observation: str = "paper",
             config=None, reward: Optional[Dict[str, float]] = None, expert: Optional[str] = None,
-            pool: Optional[int] = None):
+            pool: Optional[int] = None, stepping: str = "adaptive"):
     """A stable-baselines3 ``VecEnv`` of ``num_envs`` environments (arguments as for
     ``NavVectorEnv``)."""
     try:
@@ -68,7 +68,7 @@ def vec_env(num_envs: int, seed: int = 0, density: str = "moderate", observation
     class NavSB3VecEnv(VecEnv):
         def __init__(self):
             self.steps = Steps(NavVectorEnv(num_envs, seed, density, observation, config,
-                                            reward, expert, pool))
+                                            reward, expert, pool, stepping))
             env = self.steps.env
             super().__init__(num_envs, env.single_observation_space, env.single_action_space)
             self._actions = None
