@@ -692,13 +692,12 @@ impl NavBatch {
         let parallel = self.pacer.parallel(self.n);
         let ctx = (self.reward, self.uav);
         let t0 = Instant::now();
-        let (items, results) = if parallel {
-            self.lanes.step(ctx, items, rayon::current_num_threads())
+        let lanes = if parallel {
+            rayon::current_num_threads()
         } else {
-            let mut items = items;
-            let r = items.iter_mut().map(|t| step_slot(&ctx, t)).collect();
-            (items, r)
+            1
         };
+        let (items, results) = self.lanes.step(ctx, items, lanes);
         let mut slots: Vec<Box<Slot>> = items.into_iter().map(|(s, _)| s).collect();
         self.pacer.record(parallel, t0.elapsed());
         let mut ended = Vec::new();

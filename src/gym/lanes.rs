@@ -115,10 +115,16 @@ where
 
     /// `work(ctx, item)` for every item, on up to `lanes` threads (this one and `lanes - 1`
     /// helpers), shared out in chunks (see [`Round`]): a helper that is slow to wake leaves
-    /// its share to the others. Returns the items and their results in order.
-    pub(crate) fn step(&mut self, ctx: C, items: Vec<T>, lanes: usize) -> (Vec<T>, Vec<R>) {
+    /// its share to the others. One lane steps them here, starting no thread. Returns the
+    /// items and their results in order.
+    pub(crate) fn step(&mut self, ctx: C, mut items: Vec<T>, lanes: usize) -> (Vec<T>, Vec<R>) {
         let n = items.len();
         let lanes = lanes.clamp(1, n.max(1));
+        if lanes == 1 {
+            // One lane: no chunks and no hand-over, the items stepped here in order.
+            let results = items.iter_mut().map(|t| (self.work)(&ctx, t)).collect();
+            return (items, results);
+        }
         let size = n.div_ceil(lanes * CHUNKS_PER_LANE).max(1);
         let mut chunks = Vec::with_capacity(n.div_ceil(size));
         let mut items = items.into_iter();

@@ -36,7 +36,7 @@ impl Stepping {
 }
 
 /// The adaptive choice, in rounds of [`Pacer::ROUND`] steps: [`Pacer::TRIAL`] steps on the
-/// calling thread, as many across the workers, then the rest of the round the way whose trial
+/// calling thread, as many across the lanes, then the rest of the round the way whose trial
 /// took less time. Only a trial's last steps are timed: the first ones of a way pay for
 /// waking it (threads asleep, cold caches) and would make a switch look dearer than it is.
 #[derive(Debug, Clone, Default)]
@@ -58,7 +58,7 @@ impl Pacer {
     /// A trial's first steps, not timed.
     const WARM: u64 = 4;
 
-    /// Whether the next step of `n` environments goes across the workers.
+    /// Whether the next step of `n` environments goes across the lanes.
     pub(crate) fn parallel(&self, n: usize) -> bool {
         match self.stepping {
             Stepping::Serial => false,
