@@ -6,6 +6,8 @@ use crate::scenario::{Scenario, WorldSpec};
 
 /// Side of a coarse block, in cells.
 pub const BLOCK: usize = 16;
+// A cell's bit within its block fits a byte (`World::block_boundary_bits`).
+const _: () = assert!(BLOCK * BLOCK <= 256);
 
 /// A fixed-size bit set over the cells of a grid.
 #[derive(Debug, Clone)]
@@ -48,6 +50,32 @@ impl BitGrid {
         let was = *w & m != 0;
         *w |= m;
         !was
+    }
+
+    /// Calls `f(i, j)` for every set cell with `i0 <= i <= i1` and `j0 <= j <= j1`, row by
+    /// row, a word at a time (empty words cost one test).
+    pub fn for_each_set(
+        &self,
+        (i0, i1, j0, j1): (usize, usize, usize, usize),
+        mut f: impl FnMut(usize, usize),
+    ) {
+        let (k0, k1) = (i0 / 64, i1 / 64);
+        for j in j0..=j1 {
+            let row = self.row(j);
+            for (k, &word) in row.iter().enumerate().take(k1 + 1).skip(k0) {
+                let mut m = word;
+                if k == k0 {
+                    m &= u64::MAX << (i0 % 64);
+                }
+                if k == k1 {
+                    m &= u64::MAX >> (63 - i1 % 64);
+                }
+                while m != 0 {
+                    f(k * 64 + m.trailing_zeros() as usize, j);
+                    m &= m - 1;
+                }
+            }
+        }
     }
 
     /// Clears a cell.
@@ -255,6 +283,9 @@ pub struct World {
     /// The centre of every cell of `block_cells` (the sensor reads them every step; computing
     /// them from the index costs an integer division each).
     block_centers: Vec<Point>,
+    /// Each cell of `block_cells` as its bit within its block (row-major, `BLOCK` a row): the
+    /// sensor tests the memory's bits of a cell with it, without dividing its index.
+    block_local: Vec<u8>,
     /// One bit per block that holds boundary cells: most blocks of a map hold none, and the
     /// sensor visits only those that do.
     boundary_blocks: BitGrid,
@@ -334,10 +365,12 @@ impl World {
         let mut fill = counts.clone();
         let mut block_cells = vec![0u32; boundary.len()];
         let mut block_centers = vec![Point::origin(); boundary.len()];
+        let mut block_local = vec![0u8; boundary.len()];
         for &(b, i, j) in &boundary {
             let k = fill[b as usize] as usize;
             block_cells[k] = j * w as u32 + i;
             block_centers[k] = cell_center(i as usize, j as usize, spec.cell_m);
+            block_local[k] = ((j as usize % BLOCK) * BLOCK + i as usize % BLOCK) as u8;
             fill[b as usize] += 1;
         }
         World {
@@ -348,6 +381,7 @@ impl World {
             block_start: counts,
             block_cells,
             block_centers,
+            block_local,
             boundary_blocks,
             obstacle_area_frac,
         }
@@ -397,26 +431,16 @@ impl World {
     #[inline]
     pub fn for_each_boundary_block(
         &self,
-        (bi0, bi1, bj0, bj1): (usize, usize, usize, usize),
-        mut f: impl FnMut(usize, usize),
+        rect: (usize, usize, usize, usize),
+        f: impl FnMut(usize, usize),
     ) {
-        let (k0, k1) = (bi0 / 64, bi1 / 64);
-        for bj in bj0..=bj1 {
-            let row = self.boundary_blocks.row(bj);
-            for (k, &word) in row.iter().enumerate().take(k1 + 1).skip(k0) {
-                let mut m = word;
-                if k == k0 {
-                    m &= u64::MAX << (bi0 % 64);
-                }
-                if k == k1 {
-                    m &= u64::MAX >> (63 - bi1 % 64);
-                }
-                while m != 0 {
-                    f(k * 64 + m.trailing_zeros() as usize, bj);
-                    m &= m - 1;
-                }
-            }
-        }
+        self.boundary_blocks.for_each_set(rect, f);
+    }
+
+    /// The bits within their block of [`World::block_boundary`]`(b)`, in the same order.
+    #[inline]
+    pub fn block_boundary_bits(&self, b: usize) -> &[u8] {
+        &self.block_local[self.block_start[b] as usize..self.block_start[b + 1] as usize]
     }
 
     /// The centres of [`World::block_boundary`]`(b)`, in the same order.

@@ -73,7 +73,9 @@ pub use scenario::{
     validate_polygon,
 };
 pub use scenes::c_pocket;
-pub use sensor::{MemoryMap, Nearest, SensePass, SenseSummary, nearest_of, sense};
+pub use sensor::{
+    MemoryMap, Nearest, Quiet, QuietBounds, SensePass, SenseSummary, nearest_of, sense,
+};
 pub use stepper::Flight;
 pub use threat_draw::{MotionMix, MovingConfig, PerDensity, Placement};
 pub use uncertainty::{PositionNoise, SensorNoise, Uncertainty, Wind};

@@ -9,7 +9,7 @@
 //! already an obstacle in memory is skipped: its segment runs along a known wall or through a
 //! filled region and would add nothing that changes what the planner reads (the nearest cell).
 
-use crate::grid::{BLOCK, World, cell_center, for_each_cell_on_segment};
+use crate::grid::{BLOCK, BitGrid, World, cell_center, for_each_cell_on_segment};
 use crate::logodds::{Belief, MemoryConfig, MemoryModel, Redefinition};
 use crate::math::{Point, Vec2, floor, sqrt_gt, sqrt_lt};
 
@@ -60,6 +60,9 @@ pub struct MemoryMap {
     /// flight).
     slot: Vec<u32>,
     blocks: Vec<BlockMemory>,
+    /// One bit per block the vehicle has learnt something in (a `slot` that is not 0): the
+    /// nearest-cell query visits only those (most blocks around the vehicle hold nothing).
+    mem_blocks: BitGrid,
     redefined: Vec<u32>,
     /// Every memory obstacle cell, in the order it was added (sensed or redefined).
     added: Vec<u32>,
@@ -96,13 +99,14 @@ impl MemoryMap {
         if self.slot[b] == 0 {
             self.blocks.push(BlockMemory::default());
             self.slot[b] = self.blocks.len() as u32;
+            self.mem_blocks.set(b % self.bw, b / self.bw);
         }
         &mut self.blocks[self.slot[b] as usize - 1]
     }
 
-    /// Sensed cells of block `b`.
-    fn known_in_block(&self, b: usize) -> usize {
-        self.block(b).map_or(0, |m| m.known.len())
+    /// Block `b`'s count of sensed cells and their bits (None: nothing sensed there).
+    fn known_bits(&self, b: usize) -> Option<(usize, &[u64; BLOCK * BLOCK / 64])> {
+        self.block(b).map(|m| (m.known.len(), &m.known_bits))
     }
 
     /// Cell `(i, j)`'s block, and its word and bit in the block's bit sets.
@@ -142,6 +146,7 @@ impl MemoryMap {
             cell_m: world.spec.cell_m,
             slot: vec![0; n],
             blocks: Vec::new(),
+            mem_blocks: BitGrid::new(world.bw, world.bh),
             redefined: Vec::new(),
             added: Vec::new(),
             belief: None,
@@ -174,6 +179,7 @@ impl MemoryMap {
             cell_m: 1.0,
             slot: Vec::new(),
             blocks: Vec::new(),
+            mem_blocks: BitGrid::new(0, 0),
             redefined: Vec::new(),
             added: Vec::new(),
             belief: None,
@@ -452,16 +458,16 @@ impl MemoryMap {
         let mut overflow = false;
         let (hx, hy) = (heading.cos(), heading.sin());
         let bs = BLOCK as f64 * world.spec.cell_m;
-        for bj in bj0..=bj1 {
-            for bi in bi0..=bi1 {
+        self.mem_blocks
+            .for_each_set((bi0, bi1, bj0, bj1), |bi, bj| {
                 let b = bj * self.bw + bi;
-                if self.block(b).is_none_or(|m| m.mem.is_empty()) {
-                    continue;
+                if overflow || self.block(b).is_none_or(|m| m.mem.is_empty()) {
+                    return;
                 }
                 // Squared: the blocks are ordered and cut off by it without a root each.
                 let d2 = world.block_distance2(pos, bi, bj);
                 if sqrt_gt(d2, r_s) {
-                    continue;
+                    return;
                 }
                 // A block wholly behind the vehicle is outside any field of view up to ±90°.
                 if fov_half <= std::f64::consts::FRAC_PI_2 {
@@ -470,17 +476,16 @@ impl MemoryMap {
                         .iter()
                         .any(|&(x, y)| x * hx + y * hy >= 0.0);
                     if !ahead {
-                        continue;
+                        return;
                     }
                 }
                 if nb == blocks.len() {
                     overflow = true;
-                    break;
+                    return;
                 }
                 blocks[nb] = (d2, b);
                 nb += 1;
-            }
-        }
+            });
         let list = &mut blocks[..nb];
         list.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let dir = Vec2::new(heading.cos(), heading.sin());
@@ -601,11 +606,103 @@ pub struct SenseSummary {
     pub clearance: Option<f64>,
     /// Lower bound on the distance to any true obstacle (for skipping passes).
     pub lower_bound: f64,
+    /// What the pass foresees of the passes after it (see [`Quiet`]); all zero, which
+    /// foresees nothing, for a pass that collected the visible cells.
+    pub bounds: QuietBounds,
+}
+
+/// Bounds one pass finds for the passes after it: a later pass can teach the memory only a
+/// cell that was unknown at this pass, and can lower the clearance only with a cell nearer
+/// than it.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct QuietBounds {
+    /// The least distance from the pass's position to a boundary cell's centre, or a lower
+    /// bound on it (a block's distance, for blocks not scanned) (m).
+    pub near: f64,
+    /// The least distance of a cell unknown to the memory and beyond `r_s` (or a bound) (m).
+    pub far_unknown: f64,
+    /// Of the unknown cells in range and outside the field of view: the least angle by
+    /// which one lies outside it (a lower bound, radians), and the least distance (m);
+    /// infinite when there are none.
+    pub behind_margin: f64,
+    /// See `behind_margin`.
+    pub behind_near: f64,
+}
+
+/// The poses from which a sensor pass would find what a pass from `(pos, heading)` found:
+/// nothing new to learn and no cell nearer than the flight's least clearance. Such a pass is
+/// skipped, with the same results. Moving `s` shifts a cell's bearing by at most
+/// `asin(s / d)` and its distance by at most `s`, so an unknown cell beyond the range stays
+/// beyond it while `s < d - r_s`, one outside the view stays outside while its margin
+/// exceeds `asin(s / d)` plus the turn, and a cell at `d` lowers a clearance `c` only once
+/// `s > d - c`. The box (a distance, a turn) holds every one of those.
+#[derive(Debug, Clone, Copy)]
+pub struct Quiet {
+    pos: Point,
+    heading: f64,
+    /// Move less than this from `pos`...
+    shift: f64,
+    /// ...and turn less than this from `heading` (radians).
+    turn: f64,
+}
+
+impl Quiet {
+    /// Rounding room: the box is shrunk by this much (m and radians) so that a pass it skips
+    /// could not have found a cell within rounding of its edges.
+    const ROOM: f64 = 1e-6;
+
+    /// The box of a pass from `(pos, heading)` with bounds `b`, range `r_s` and the flight's
+    /// least clearance after it `clear`; None when it is empty.
+    pub fn new(pos: Point, heading: f64, b: &QuietBounds, r_s: f64, clear: f64) -> Option<Quiet> {
+        let mut shift = (b.near - clear).min(b.far_unknown - r_s);
+        let mut turn = f64::INFINITY;
+        if b.behind_near.is_finite() {
+            // Half the margin for the move, the rest for the turn.
+            shift = shift.min(b.behind_near * (0.5 * b.behind_margin).sin());
+            turn = b.behind_margin - (shift.max(0.0) / b.behind_near).asin();
+        }
+        let (shift, turn) = (shift - Quiet::ROOM, turn - Quiet::ROOM);
+        (shift > 0.0 && turn > 0.0).then_some(Quiet {
+            pos,
+            heading,
+            shift,
+            turn,
+        })
+    }
+
+    /// How far `pos` lies from the pass's position when a pass from `(pos, heading)` would
+    /// find nothing that this one did not; None when it might.
+    #[inline]
+    pub fn shift_to(&self, pos: Point, heading: f64) -> Option<f64> {
+        let s2 = (pos - self.pos).norm_squared();
+        (s2 < self.shift * self.shift
+            && crate::math::wrap_angle(heading - self.heading).abs() < self.turn)
+            .then(|| s2.sqrt())
+    }
 }
 
 /// One pass: finds the clearance, collects the visible boundary cells into `visible` (when
-/// given), and teaches the memory map what is new.
+/// given), and teaches the memory map what is new. Without `visible`, it also gathers the
+/// bounds that let later passes be skipped ([`SenseSummary::bounds`]); a planner that reads
+/// what is in view is sensed every step and gets empty bounds.
 pub fn sense(
+    world: &World,
+    memory: Option<&mut MemoryMap>,
+    pos: Point,
+    heading: f64,
+    opts: SensePass,
+    visible: Option<&mut Vec<Point>>,
+    scratch: &mut Vec<u32>,
+) -> SenseSummary {
+    // Two instances, so that the visible list's scan carries none of the bounds' work.
+    match visible {
+        Some(v) => scan::<false>(world, memory, pos, heading, opts, Some(v), scratch),
+        None => scan::<true>(world, memory, pos, heading, opts, None, scratch),
+    }
+}
+
+/// [`sense`], gathering the bounds for later passes when `FORESEE`.
+fn scan<const FORESEE: bool>(
     world: &World,
     memory: Option<&mut MemoryMap>,
     pos: Point,
@@ -629,6 +726,9 @@ pub fn sense(
     }
     let want_visible = visible.is_some();
     let cone = ViewCone::new(heading, opts.fov_half, r2);
+    // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
+    let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
+    let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
     world.for_each_boundary_block((bi0, bi1, bj0, bj1), |bi, bj| {
         let b = bj * world.bw + bi;
         let cells = world.block_boundary(b);
@@ -636,22 +736,39 @@ pub fn sense(
         // the least of the roots), and the tests against r_s and the clearance need none.
         let bd2 = world.block_distance2(pos, bi, bj);
         lower2 = lower2.min(bd2);
-        if sqrt_gt(bd2, opts.r_s) {
-            return;
-        }
         // A block whose cells are all known has nothing to teach; scan it only when it
         // could hold a nearer cell or the planner wants what is in view.
-        let learn = opts.learn
-            && memory
-                .as_deref()
-                .is_none_or(|m| m.known_in_block(b) < cells.len());
-        if !(learn || want_visible || sqrt_lt(bd2, clearance.min(below))) {
+        let known = memory.as_deref().and_then(|m| m.known_bits(b));
+        let learn = opts.learn && known.is_none_or(|k| k.0 < cells.len());
+        if sqrt_gt(bd2, opts.r_s) {
+            if FORESEE {
+                near2 = near2.min(bd2);
+                if learn {
+                    far2 = far2.min(bd2);
+                }
+            }
             return;
         }
-        for (&c, &p) in cells.iter().zip(world.block_boundary_centers(b)) {
-            let v = p - pos;
+        if !(learn || want_visible || sqrt_lt(bd2, clearance.min(below))) {
+            if FORESEE {
+                near2 = near2.min(bd2);
+            }
+            return;
+        }
+        let unknown =
+            |k: u8| known.is_none_or(|(_, bits)| bits[k as usize / 64] >> (k % 64) & 1 == 0);
+        let centers = &world.block_boundary_centers(b)[..cells.len()];
+        let local = &world.block_boundary_bits(b)[..cells.len()];
+        for (n, &c) in cells.iter().enumerate() {
+            let v = centers[n] - pos;
             let d2 = v.norm_squared();
+            if FORESEE {
+                near2 = near2.min(d2);
+            }
             if d2 > r2 {
+                if FORESEE && learn && d2 < far2 && unknown(local[n]) {
+                    far2 = d2;
+                }
                 continue;
             }
             if d2 < clear2 {
@@ -662,10 +779,15 @@ pub fn sense(
                 continue;
             }
             if !cone.sees(v, d2) {
+                if FORESEE && learn && unknown(local[n]) {
+                    let d = d2.sqrt();
+                    behind_margin = behind_margin.min(cone.cos_fov - v.dot(&cone.dir) / d);
+                    behind2 = behind2.min(d2);
+                }
                 continue;
             }
             if let Some(vis) = visible.as_deref_mut() {
-                vis.push(p);
+                vis.push(centers[n]);
             }
             if learn {
                 scratch.push(c);
@@ -679,9 +801,20 @@ pub fn sense(
             m.learn(world, c, pos, opts.r_s, opts.r_f);
         }
     }
+    // Cells outside the blocks scanned lie beyond `reach`.
+    let bounds = match FORESEE {
+        true => QuietBounds {
+            near: reach.min(near2.sqrt()),
+            far_unknown: reach.min(far2.sqrt()),
+            behind_margin,
+            behind_near: behind2.sqrt(),
+        },
+        false => QuietBounds::default(),
+    };
     SenseSummary {
         clearance: clearance.is_finite().then_some(clearance),
         lower_bound: reach.min(lower2.sqrt()),
+        bounds,
     }
 }
 

@@ -11,7 +11,7 @@ use crate::math::Point;
 use crate::moving::Threats;
 use crate::planner::SensorNeeds;
 use crate::scenario::{Retask, Scenario, Target};
-use crate::sensor::{MemoryMap, Nearest, SensePass, sense};
+use crate::sensor::{MemoryMap, Nearest, Quiet, SensePass, sense};
 use crate::uncertainty::NoiseState;
 
 /// The mission: the active target list, retasking, and the progress and time rules. It owns
@@ -115,8 +115,15 @@ pub(crate) struct Sensing {
     pub min_clear: f64,
     /// The control step (s), for the memory's clock.
     dt: f64,
-    /// Did this step's `sense` update the sensor (a pass made, a report received)?
+    /// Did this step's `sense` update the sensor (a pass made, a report received, or a pass
+    /// skipped that would have found nothing new)?
     pub updated: bool,
+    /// The poses from which the last pass's findings stand (exact path, planners that read
+    /// no visible list): a pass from one of them is skipped.
+    quiet: Option<Quiet>,
+    /// The exact path's skip budget at the last pass, unclamped (m): what the bound on the
+    /// nearest obstacle leaves beyond `r_s` and the margin.
+    quiet_far: f64,
 }
 
 impl Sensing {
@@ -171,6 +178,8 @@ impl Sensing {
             min_clear: p.r_s,
             dt: p.dt,
             updated: false,
+            quiet: None,
+            quiet_far: 0.0,
         }
     }
 
@@ -193,6 +202,16 @@ impl Sensing {
                 self.visible.clear();
                 return None;
             }
+            // A pass is skipped only where it could not have started the skip above either
+            // (its bound on the nearest obstacle grows at most by the move): a vehicle
+            // leaving the obstacles behind passes again, and skips on that pass's budget.
+            if self
+                .quiet
+                .and_then(|q| q.shift_to(state.pos, state.heading))
+                .is_some_and(|moved| moved <= -self.quiet_far)
+            {
+                return self.nearest(world, state.pos, state.heading);
+            }
             let vis = self.needs.visible.then_some(&mut self.visible);
             let mem = self.needs.memory.then_some(&mut self.memory);
             let s = sense(
@@ -207,8 +226,19 @@ impl Sensing {
             if let Some(c) = s.clearance {
                 self.min_clear = self.min_clear.min(c);
             }
-            *budget = (s.lower_bound - pass.r_s - self.margin).max(0.0);
+            self.quiet_far = s.lower_bound - pass.r_s - self.margin;
+            *budget = self.quiet_far.max(0.0);
             *travelled = 0.0;
+            self.quiet = match self.needs.visible {
+                false => Quiet::new(
+                    state.pos,
+                    state.heading,
+                    &s.bounds,
+                    pass.r_s,
+                    self.min_clear,
+                ),
+                true => None,
+            };
             return self.nearest(world, state.pos, state.heading);
         }
         self.updated = noise

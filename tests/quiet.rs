@@ -1,0 +1,133 @@
+//! Skipping quiet sensor passes (`Quiet` in crates/sim/src/sensor.rs): from every pose inside
+//! the box a pass foresaw, a real pass teaches the memory nothing and finds no cell nearer
+//! than the least clearance, so the skip changes no flight (the study's rows are pinned by
+//! tests/pinned.rs as well).
+
+use fuzzypilot_sim::math::Point;
+use fuzzypilot_sim::{MemoryMap, Quiet, Scenario, SensePass, World, sense};
+use proptest::prelude::*;
+
+const R_S: f64 = 50.0;
+
+fn world(squares: &[(f64, f64, f64)]) -> World {
+    let obstacles: Vec<String> = squares
+        .iter()
+        .map(|&(x, y, h)| {
+            format!(
+                r#"{{"vertices": [[{},{}],[{},{}],[{},{}],[{},{}]]}}"#,
+                x - h,
+                y - h,
+                x + h,
+                y - h,
+                x + h,
+                y + h,
+                x - h,
+                y + h
+            )
+        })
+        .collect();
+    let json = format!(
+        r#"{{"world": {{"width_m": 300, "height_m": 300}}, "obstacles": [{}],
+            "start": {{"x": 2.5, "y": 2.5}}, "targets": [{{"x": 297.5, "y": 297.5}}]}}"#,
+        obstacles.join(",")
+    );
+    World::build(&Scenario::from_json(&json).unwrap())
+}
+
+fn pass(clear: f64) -> SensePass {
+    SensePass {
+        r_s: R_S,
+        r_f: 25.0,
+        fov_half: std::f64::consts::FRAC_PI_2,
+        learn: true,
+        clearance_below: clear,
+    }
+}
+
+/// Walks `moves` (a step length and a turn each) from the map's centre as a flight senses:
+/// a pass where the last box does not hold, and where it holds a check that a real pass
+/// (on a copy of the memory) would have found nothing. Returns the steps skipped.
+fn walk(w: &World, heading0: f64, moves: &[(f64, f64)]) -> Result<usize, String> {
+    let mut memory = MemoryMap::new(w);
+    let mut scratch = Vec::new();
+    let (mut pos, mut heading) = (Point::new(150.0, 150.0), heading0);
+    let mut clear = R_S;
+    let mut quiet: Option<Quiet> = None;
+    let mut skipped = 0;
+    for (k, &(ds, turn)) in moves.iter().enumerate() {
+        if quiet.is_some_and(|q| q.shift_to(pos, heading).is_some()) {
+            let mut copy = memory.clone();
+            let before = copy.n_known();
+            let s = sense(
+                w,
+                Some(&mut copy),
+                pos,
+                heading,
+                pass(clear),
+                None,
+                &mut scratch,
+            );
+            if copy.n_known() != before {
+                return Err(format!("step {k}: a skipped pass would have learnt cells"));
+            }
+            if let Some(c) = s.clearance.filter(|&c| c < clear) {
+                return Err(format!(
+                    "step {k}: a skipped pass would have lowered {clear} to {c}"
+                ));
+            }
+            skipped += 1;
+        } else {
+            let s = sense(
+                w,
+                Some(&mut memory),
+                pos,
+                heading,
+                pass(clear),
+                None,
+                &mut scratch,
+            );
+            if let Some(c) = s.clearance {
+                clear = clear.min(c);
+            }
+            quiet = Quiet::new(pos, heading, &s.bounds, R_S, clear);
+        }
+        heading += turn;
+        pos += ds * fuzzypilot_sim::math::Vec2::new(heading.cos(), heading.sin());
+    }
+    Ok(skipped)
+}
+
+fn squares() -> impl Strategy<Value = Vec<(f64, f64, f64)>> {
+    proptest::collection::vec((30.0f64..270.0, 30.0f64..270.0, 2.0f64..25.0), 1..10)
+}
+
+proptest! {
+    // A fixed seed: the same cases on every run.
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(23),
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn a_skipped_pass_would_have_found_nothing(
+        obstacles in squares(),
+        heading in -3.2f64..3.2,
+        // Up to the vehicle's limits a step (0.5 m, 0.13 rad at dt 0.05) and beyond them.
+        moves in proptest::collection::vec((0.0f64..1.5, -0.4f64..0.4), 1..150),
+    ) {
+        let w = world(&obstacles);
+        prop_assert_eq!(walk(&w, heading, &moves).map(|_| ()), Ok(()));
+    }
+}
+
+/// The skip is taken on an ordinary approach (the property above is not vacuous): a vehicle
+/// flying straight past two obstacles at its top speed skips a quarter of its passes (while
+/// it closes in, each pass lowers the least clearance and none is skipped).
+#[test]
+fn a_straight_flight_past_obstacles_skips_passes() {
+    let w = world(&[(200.0, 175.0, 10.0), (120.0, 110.0, 6.0)]);
+    let moves = vec![(0.5, 0.0); 240];
+    let skipped = walk(&w, 0.0, &moves).unwrap();
+    assert!(skipped >= 60, "{skipped} of 240 passes skipped");
+}
