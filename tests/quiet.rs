@@ -1,7 +1,8 @@
 //! Skipping quiet sensor passes (`Quiet` in crates/sim/src/sensor.rs): from every pose inside
 //! the box a pass foresaw, a real pass teaches the memory nothing and finds no cell nearer
 //! than the least clearance, so the skip changes no flight (the study's rows are pinned by
-//! tests/pinned.rs as well).
+//! tests/pinned.rs as well). And the memory's nearest-cell query started from a hint gives
+//! the answer of the query without one.
 
 use fuzzypilot_sim::math::Point;
 use fuzzypilot_sim::{MemoryMap, Quiet, Scenario, SensePass, World, sense};
@@ -118,6 +119,48 @@ proptest! {
     ) {
         let w = world(&obstacles);
         prop_assert_eq!(walk(&w, heading, &moves).map(|_| ()), Ok(()));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 32,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(27),
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn a_hinted_nearest_query_answers_as_the_plain_one(
+        obstacles in squares(),
+        heading0 in -3.2f64..3.2,
+        moves in proptest::collection::vec((0.0f64..1.5, -0.4f64..0.4, any::<u32>()), 1..120),
+    ) {
+        let w = world(&obstacles);
+        let mut memory = MemoryMap::new(&w);
+        let mut scratch = Vec::new();
+        let (mut pos, mut heading) = (Point::new(150.0, 150.0), heading0);
+        let mut last = None;
+        for &(ds, turn, pick) in &moves {
+            sense(&w, Some(&mut memory), pos, heading, pass(R_S), None, &mut scratch);
+            let plain = memory.nearest_in_view(&w, pos, heading, R_S, std::f64::consts::FRAC_PI_2);
+            // The last answer (as a flight hints), and any memory cell or none.
+            let cells = memory.obstacle_cells();
+            let any = (!cells.is_empty()).then(|| cells[pick as usize % cells.len()]);
+            for hint in [last, any, None] {
+                let mut h = hint;
+                let hinted = memory.nearest_in_view_hinted(
+                    &w, pos, heading, R_S, std::f64::consts::FRAC_PI_2, &mut h,
+                );
+                prop_assert_eq!(hinted, plain);
+                prop_assert_eq!(h.is_some(), plain.is_some());
+            }
+            last = plain.map(|n| {
+                let (i, j) = w.cell_of(n.point);
+                (j as usize * w.w() + i as usize) as u32
+            });
+            heading += turn;
+            pos += ds * fuzzypilot_sim::math::Vec2::new(heading.cos(), heading.sin());
+        }
     }
 }
 

@@ -448,15 +448,54 @@ impl MemoryMap {
         r_s: f64,
         fov_half: f64,
     ) -> Option<Nearest> {
+        self.nearest_in_view_hinted(world, pos, heading, r_s, fov_half, &mut None)
+    }
+
+    /// [`MemoryMap::nearest_in_view`], starting from `hint` (a memory cell, such as the last
+    /// step's answer), which it then holds the answer's cell. When the hint is still in
+    /// memory and in view, it is the best so far and the query visits only the blocks
+    /// within its distance: a nearer cell, or one as near with a lower index, lies there.
+    /// The answer is the same as without the hint.
+    pub fn nearest_in_view_hinted(
+        &self,
+        world: &World,
+        pos: Point,
+        heading: f64,
+        r_s: f64,
+        fov_half: f64,
+        hint: &mut Option<u32>,
+    ) -> Option<Nearest> {
         if self.slot.len() != world.bw * world.bh {
             // Not this world's memory (an empty one): nothing remembered.
+            *hint = None;
             return None;
         }
-        let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, r_s);
+        let dir = Vec2::new(heading.cos(), heading.sin());
+        let cos_fov = fov_half.cos();
+        let r2 = r_s * r_s;
+        // The best so far as (squared distance, cell, distance): the square root is taken
+        // only for a cell that could beat it (it was the scan's critical path).
+        let mut best: Option<(f64, u32, f64)> = None;
+        let mut reach = r_s;
+        if let Some(c) = hint.take() {
+            let w = world.w();
+            let p = world.center(c);
+            let v = p - pos;
+            let d2 = v.norm_squared();
+            // The same tests as the scan's below.
+            if self.is_obstacle((c as usize % w) as i64, (c as usize / w) as i64) && d2 <= r2 {
+                let d = d2.sqrt();
+                if !(d > 0.0 && v.dot(&dir) < cos_fov * d) {
+                    best = Some((d2, c, d));
+                    reach = d;
+                }
+            }
+        }
+        let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
         let mut blocks: [(f64, usize); 64] = [(0.0, 0); 64];
         let mut nb = 0;
         let mut overflow = false;
-        let (hx, hy) = (heading.cos(), heading.sin());
+        let (hx, hy) = (dir.x, dir.y);
         let bs = BLOCK as f64 * world.spec.cell_m;
         self.mem_blocks
             .for_each_set((bi0, bi1, bj0, bj1), |bi, bj| {
@@ -466,7 +505,7 @@ impl MemoryMap {
                 }
                 // Squared: the blocks are ordered and cut off by it without a root each.
                 let d2 = world.block_distance2(pos, bi, bj);
-                if sqrt_gt(d2, r_s) {
+                if sqrt_gt(d2, reach) {
                     return;
                 }
                 // A block wholly behind the vehicle is outside any field of view up to ±90°.
@@ -488,12 +527,6 @@ impl MemoryMap {
             });
         let list = &mut blocks[..nb];
         list.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let dir = Vec2::new(heading.cos(), heading.sin());
-        let cos_fov = fov_half.cos();
-        // The best so far as (squared distance, cell, distance): the square root is taken
-        // only for a cell that could beat it (it was the scan's critical path).
-        let mut best: Option<(f64, u32, f64)> = None;
-        let r2 = r_s * r_s;
         let scan = |b: usize, best: &mut Option<(f64, u32, f64)>| {
             let Some(block) = self.block(b) else {
                 return;
@@ -529,6 +562,7 @@ impl MemoryMap {
                 scan(b, &mut best);
             }
         }
+        *hint = best.map(|(_, c, _)| c);
         best.map(|(_, c, d)| {
             let p = world.center(c);
             let v = p - pos;

@@ -124,6 +124,8 @@ pub(crate) struct Sensing {
     /// The exact path's skip budget at the last pass, unclamped (m): what the bound on the
     /// nearest obstacle leaves beyond `r_s` and the margin.
     quiet_far: f64,
+    /// The memory cell of the last nearest answer, which starts the next query.
+    hint: Option<u32>,
 }
 
 impl Sensing {
@@ -180,6 +182,7 @@ impl Sensing {
             updated: false,
             quiet: None,
             quiet_far: 0.0,
+            hint: None,
         }
     }
 
@@ -329,13 +332,14 @@ impl Sensing {
         }
     }
 
-    fn nearest(&self, world: &World, pos: Point, heading: f64) -> Option<Nearest> {
+    fn nearest(&mut self, world: &World, pos: Point, heading: f64) -> Option<Nearest> {
         let p = self.pass;
         if !self.needs.memory {
             return None;
         }
+        // The last step's answer bounds this one's search (the same answer, fewer blocks).
         self.memory
-            .nearest_in_view(world, pos, heading, p.r_s, p.fov_half)
+            .nearest_in_view_hinted(world, pos, heading, p.r_s, p.fov_half, &mut self.hint)
     }
 
     /// The vehicle moved `ds` metres (spends the exact sensor's skip budget).
