@@ -823,7 +823,8 @@ fn scan<const FORESEE: bool>(
             if let Some(vis) = visible.as_deref_mut() {
                 vis.push(centers[n]);
             }
-            if learn {
+            // Only what is new: learning a known cell does nothing.
+            if learn && unknown(local[n]) {
                 scratch.push(c);
             }
         }
