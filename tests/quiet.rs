@@ -56,7 +56,7 @@ fn walk(w: &World, heading0: f64, moves: &[(f64, f64)]) -> Result<usize, String>
     let mut quiet: Option<Quiet> = None;
     let mut skipped = 0;
     for (k, &(ds, turn)) in moves.iter().enumerate() {
-        if quiet.is_some_and(|q| q.shift_to(pos, heading).is_some()) {
+        if quiet.is_some_and(|q| q.holds(pos, heading)) {
             let mut copy = memory.clone();
             let before = copy.n_known();
             let s = sense(
@@ -90,7 +90,7 @@ fn walk(w: &World, heading0: f64, moves: &[(f64, f64)]) -> Result<usize, String>
             if let Some(c) = s.clearance {
                 clear = clear.min(c);
             }
-            quiet = Quiet::new(pos, heading, &s.bounds, R_S, clear);
+            quiet = Quiet::new(pos, heading, &s.bounds, R_S, clear, f64::INFINITY);
         }
         heading += turn;
         pos += ds * fuzzypilot_sim::math::Vec2::new(heading.cos(), heading.sin());

@@ -686,9 +686,16 @@ impl Quiet {
     const ROOM: f64 = 1e-6;
 
     /// The box of a pass from `(pos, heading)` with bounds `b`, range `r_s` and the flight's
-    /// least clearance after it `clear`; None when it is empty.
-    pub fn new(pos: Point, heading: f64, b: &QuietBounds, r_s: f64, clear: f64) -> Option<Quiet> {
-        let mut shift = (b.near - clear).min(b.far_unknown - r_s);
+    /// least clearance after it `clear`, moving at most `most` (m); None when it is empty.
+    pub fn new(
+        pos: Point,
+        heading: f64,
+        b: &QuietBounds,
+        r_s: f64,
+        clear: f64,
+        most: f64,
+    ) -> Option<Quiet> {
+        let mut shift = (b.near - clear).min(b.far_unknown - r_s).min(most);
         let mut turn = f64::INFINITY;
         if b.behind_near.is_finite() {
             // Half the margin for the move, the rest for the turn.
@@ -704,14 +711,11 @@ impl Quiet {
         })
     }
 
-    /// How far `pos` lies from the pass's position when a pass from `(pos, heading)` would
-    /// find nothing that this one did not; None when it might.
+    /// Would a pass from `(pos, heading)` find nothing that this one did not?
     #[inline]
-    pub fn shift_to(&self, pos: Point, heading: f64) -> Option<f64> {
-        let s2 = (pos - self.pos).norm_squared();
-        (s2 < self.shift * self.shift
-            && crate::math::wrap_angle(heading - self.heading).abs() < self.turn)
-            .then(|| s2.sqrt())
+    pub fn holds(&self, pos: Point, heading: f64) -> bool {
+        (pos - self.pos).norm_squared() < self.shift * self.shift
+            && crate::math::wrap_angle(heading - self.heading).abs() < self.turn
     }
 }
 

@@ -121,9 +121,6 @@ pub(crate) struct Sensing {
     /// The poses from which the last pass's findings stand (exact path, planners that read
     /// no visible list): a pass from one of them is skipped.
     quiet: Option<Quiet>,
-    /// The exact path's skip budget at the last pass, unclamped (m): what the bound on the
-    /// nearest obstacle leaves beyond `r_s` and the margin.
-    quiet_far: f64,
     /// The memory cell of the last nearest answer, which starts the next query.
     hint: Option<u32>,
 }
@@ -181,7 +178,6 @@ impl Sensing {
             dt: p.dt,
             updated: false,
             quiet: None,
-            quiet_far: 0.0,
             hint: None,
         }
     }
@@ -205,13 +201,9 @@ impl Sensing {
                 self.visible.clear();
                 return None;
             }
-            // A pass is skipped only where it could not have started the skip above either
-            // (its bound on the nearest obstacle grows at most by the move): a vehicle
-            // leaving the obstacles behind passes again, and skips on that pass's budget.
             if self
                 .quiet
-                .and_then(|q| q.shift_to(state.pos, state.heading))
-                .is_some_and(|moved| moved <= -self.quiet_far)
+                .is_some_and(|q| q.holds(state.pos, state.heading))
             {
                 return self.nearest(world, state.pos, state.heading);
             }
@@ -229,9 +221,13 @@ impl Sensing {
             if let Some(c) = s.clearance {
                 self.min_clear = self.min_clear.min(c);
             }
-            self.quiet_far = s.lower_bound - pass.r_s - self.margin;
-            *budget = self.quiet_far.max(0.0);
+            let far = s.lower_bound - pass.r_s - self.margin;
+            *budget = far.max(0.0);
             *travelled = 0.0;
+            // A pass is skipped only where it could not have started the skip above either
+            // (the bound on the nearest obstacle grows at most by the move, so the box ends
+            // at `-far`): a vehicle leaving the obstacles behind passes again, and skips on
+            // that pass's budget.
             self.quiet = match self.needs.visible {
                 false => Quiet::new(
                     state.pos,
@@ -239,6 +235,7 @@ impl Sensing {
                     &s.bounds,
                     pass.r_s,
                     self.min_clear,
+                    -far,
                 ),
                 true => None,
             };
