@@ -174,3 +174,55 @@ fn a_straight_flight_past_obstacles_skips_passes() {
     let skipped = walk(&w, 0.0, &moves).unwrap();
     assert!(skipped >= 60, "{skipped} of 240 passes skipped");
 }
+
+/// The least distance from `p` to an occupied cell's square of `w` (the map's outside
+/// included: its border ring is occupied), by brute force over every cell.
+fn distance_to_occupied(w: &World, p: Point) -> f64 {
+    let c = w.spec.cell_m;
+    let mut best = f64::INFINITY;
+    for j in 0..w.h() {
+        for i in 0..w.w() {
+            if w.occ.get(i as i64, j as i64) {
+                let dx = (i as f64 * c - p.x).max(p.x - (i + 1) as f64 * c).max(0.0);
+                let dy = (j as f64 * c - p.y).max(p.y - (j + 1) as f64 * c).max(0.0);
+                best = best.min((dx * dx + dy * dy).sqrt());
+            }
+        }
+    }
+    best
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(31),
+        ..ProptestConfig::default()
+    })]
+
+    /// A pass's lower bound is one: no occupied cell lies nearer, so a flight that has moved
+    /// less since its last pass needs no collision check against the grid (the stepper's
+    /// `Sensing::surely_free`).
+    #[test]
+    fn no_occupied_cell_lies_within_a_passes_lower_bound(
+        obstacles in squares(),
+        x in 2.0f64..298.0,
+        y in 2.0f64..298.0,
+        heading in -3.2f64..3.2,
+        clear in 1.0f64..60.0,
+    ) {
+        let w = world(&obstacles);
+        let p = Point::new(x, y);
+        prop_assume!(!w.blocked(p));
+        let mut memory = MemoryMap::new(&w);
+        let s = sense(&w, Some(&mut memory), p, heading, pass(clear), None, &mut Vec::new());
+        let d = distance_to_occupied(&w, p);
+        prop_assert!(s.lower_bound <= d, "bound {} above the distance {}", s.lower_bound, d);
+        // Not vacuous: the bound is short of the distance by at most a block's diagonal (it
+        // is a distance to a block of 16 cells holding an occupied one), or is the range.
+        let diag = 16.0 * std::f64::consts::SQRT_2;
+        prop_assert!(
+            s.lower_bound >= (d - diag).min(R_S) - 1e-9,
+            "bound {} for distance {}", s.lower_bound, d
+        );
+    }
+}

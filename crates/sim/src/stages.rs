@@ -123,6 +123,10 @@ pub(crate) struct Sensing {
     quiet: Option<Quiet>,
     /// The memory cell of the last nearest answer, which starts the next query.
     hint: Option<u32>,
+    /// No static obstacle, nor the outside of the map, lies within this distance of the last
+    /// pass's position (its lower bound, less rounding room): while the path flown since is
+    /// shorter, the vehicle cannot be in one, and the step's collision check reads no grid.
+    free_radius: f64,
 }
 
 impl Sensing {
@@ -179,6 +183,19 @@ impl Sensing {
             updated: false,
             quiet: None,
             hint: None,
+            free_radius: 0.0,
+        }
+    }
+
+    /// Room below a pass's lower bound (m): rounding in the bound and in the path's sum.
+    const FREE_ROOM: f64 = 1e-6;
+
+    /// Is the vehicle surely clear of every static obstacle now (see `free_radius`)?
+    pub fn surely_free(&self) -> bool {
+        match &self.path {
+            SensorPath::Exact { travelled, .. } | SensorPath::Reports { travelled, .. } => {
+                *travelled < self.free_radius
+            }
         }
     }
 
@@ -221,6 +238,7 @@ impl Sensing {
             if let Some(c) = s.clearance {
                 self.min_clear = self.min_clear.min(c);
             }
+            self.free_radius = s.lower_bound - Sensing::FREE_ROOM;
             let far = s.lower_bound - pass.r_s - self.margin;
             *budget = far.max(0.0);
             *travelled = 0.0;
@@ -288,6 +306,7 @@ impl Sensing {
             }
             *budget = (s.lower_bound - pass.r_s).max(0.0);
             *travelled = 0.0;
+            self.free_radius = s.lower_bound - Sensing::FREE_ROOM;
         } else {
             // Nothing static is within range until the budget is spent.
             seen.clear();

@@ -228,7 +228,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
         self.state = next;
         if self.hit_moving {
             self.outcome = Some(Outcome::Collision);
-        } else if self.judged && world.blocked(next.pos) {
+        } else if self.judged && !self.sensing.surely_free() && world.blocked(next.pos) {
             self.sensing.min_clear = 0.0;
             self.outcome = Some(Outcome::Collision);
         }
