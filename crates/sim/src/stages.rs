@@ -23,6 +23,9 @@ pub(crate) struct Mission {
     next: usize,
     /// Index of the current target.
     pub idx: usize,
+    /// The current target, `targets[idx]`, kept beside the list: reading the list on the heap
+    /// was a cache miss per step in a learning batch of many flights.
+    current: Target,
     best: f64,
     last_progress: f64,
     limit: f64,
@@ -36,6 +39,12 @@ impl Mission {
             retask: s.retask.clone(),
             next: 0,
             idx: 0,
+            // A scenario has a target (`Scenario::validate`); NaN would steer nowhere.
+            current: s
+                .targets
+                .first()
+                .copied()
+                .unwrap_or(Target::at(f64::NAN, f64::NAN)),
             best: f64::INFINITY,
             last_progress: 0.0,
             limit: cfg.time_limit(s),
@@ -56,9 +65,10 @@ impl Mission {
                 self.targets = self.retask[self.next].targets.clone();
                 self.next += 1;
                 self.idx = 0;
+                self.current = self.targets[0];
                 self.restart_progress(t);
             }
-            let target = self.targets[self.idx].position(t);
+            let target = self.current.position(t);
             let d = (target - pos).norm();
             if d <= self.cfg.target_radius_m {
                 self.idx += 1;
@@ -66,6 +76,7 @@ impl Mission {
                 if self.idx == self.targets.len() {
                     return Err(Outcome::Reached);
                 }
+                self.current = self.targets[self.idx];
                 continue;
             }
             if d < self.best - self.cfg.progress_m || self.best.is_infinite() {
