@@ -476,6 +476,8 @@ impl MemoryMap {
         let dir = Vec2::new(heading.cos(), heading.sin());
         let cos_fov = fov_half.cos();
         let r2 = r_s * r_s;
+        // Outside the field of view: the one test of the hint and of the scan below.
+        let outside = |v: Vec2, d: f64| d > 0.0 && v.dot(&dir) < cos_fov * d;
         // The best so far as (squared distance, cell, distance): the square root is taken
         // only for a cell that could beat it (it was the scan's critical path).
         let mut best: Option<(f64, u32, f64)> = None;
@@ -488,7 +490,7 @@ impl MemoryMap {
             // The same tests as the scan's below.
             if self.is_obstacle((c as usize % w) as i64, (c as usize / w) as i64) && d2 <= r2 {
                 let d = d2.sqrt();
-                if !(d > 0.0 && v.dot(&dir) < cos_fov * d) {
+                if !outside(v, d) {
                     best = Some((d2, c, d));
                     reach = d;
                 }
@@ -541,7 +543,7 @@ impl MemoryMap {
                     continue;
                 }
                 let d = d2.sqrt();
-                if d > 0.0 && v.dot(&dir) < cos_fov * d {
+                if outside(v, d) {
                     continue;
                 }
                 *best = Some((d2, c, d));
