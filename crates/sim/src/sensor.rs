@@ -473,11 +473,9 @@ impl MemoryMap {
             *hint = None;
             return None;
         }
-        let dir = Vec2::new(heading.cos(), heading.sin());
-        let cos_fov = fov_half.cos();
         let r2 = r_s * r_s;
-        // Outside the field of view: the one test of the hint and of the scan below.
-        let outside = |v: Vec2, d: f64| d > 0.0 && v.dot(&dir) < cos_fov * d;
+        // The sensor's own field-of-view test, for the hint and the scan below.
+        let cone = ViewCone::new(heading, fov_half, r2);
         // The best so far as (squared distance, cell, distance): the square root is taken
         // only for a cell that could beat it (it was the scan's critical path).
         let mut best: Option<(f64, u32, f64)> = None;
@@ -488,19 +486,20 @@ impl MemoryMap {
             let v = p - pos;
             let d2 = v.norm_squared();
             // The same tests as the scan's below.
-            if self.is_obstacle((c as usize % w) as i64, (c as usize / w) as i64) && d2 <= r2 {
+            if self.is_obstacle((c as usize % w) as i64, (c as usize / w) as i64)
+                && d2 <= r2
+                && cone.sees(v, d2)
+            {
                 let d = d2.sqrt();
-                if !outside(v, d) {
-                    best = Some((d2, c, d));
-                    reach = d;
-                }
+                best = Some((d2, c, d));
+                reach = d;
             }
         }
         let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
         let mut blocks: [(f64, usize); 64] = [(0.0, 0); 64];
         let mut nb = 0;
         let mut overflow = false;
-        let (hx, hy) = (dir.x, dir.y);
+        let (hx, hy) = (cone.dir.x, cone.dir.y);
         let bs = BLOCK as f64 * world.spec.cell_m;
         self.mem_blocks
             .for_each_set((bi0, bi1, bj0, bj1), |bi, bj| {
@@ -542,11 +541,10 @@ impl MemoryMap {
                 if d2 > r2 || best.is_some_and(|(b2, bc, _)| d2 > b2 || (d2 == b2 && c > bc)) {
                     continue;
                 }
-                let d = d2.sqrt();
-                if outside(v, d) {
+                if !cone.sees(v, d2) {
                     continue;
                 }
-                *best = Some((d2, c, d));
+                *best = Some((d2, c, d2.sqrt()));
             }
         };
         if overflow {
