@@ -1,10 +1,14 @@
-//! Profiling helper: evaluates the paper's controller many times.
+//! Profiling helper: evaluates the paper's controller many times (2 M, or the first argument).
 fn main() {
     let e = fuzzypilot_sim::paper_engine();
     let mut ws = e.workspace();
     let mut out = [0.0; 2];
     let mut acc = 0.0;
-    for i in 0..2_000_000u64 {
+    for i in 0..std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(2_000_000u64)
+    {
         let f = i as f64;
         e.process(
             &[

@@ -27,6 +27,8 @@ struct FastRule {
     /// The level-table slots it feeds (see `FastRules::slots`).
     slots: [u32; 4],
     n_slots: u8,
+    /// A bit per membership it reads (see `FastRules::masks`).
+    mask: u64,
 }
 
 /// The compact form of a rule base (see the module docs).
@@ -39,6 +41,11 @@ pub(crate) struct FastRules {
     /// Every rule's conjunction is the minimum (or it has one proposition) and no membership
     /// is negative: a group with a zero first membership has degree zero throughout.
     skip_zero: bool,
+    /// With `skip_zero`, every membership index is below 64: a rule is visited only when
+    /// all its memberships are nonzero (its `mask` within the nonzero ones), since one zero
+    /// makes its degree zero. With an obstacle in view, 2 of the 12 rules of the paper's
+    /// nonzero groups fire; the others cost a mask test instead of their minimum.
+    masks: bool,
     /// Per fed slot of the flattened level table (2 x term slot + product implication?):
     /// the slot and the range of `sources` holding its rules.
     slots: Vec<(u32, u32, u32)>,
@@ -74,9 +81,11 @@ impl FastRules {
                 index: r as u32,
                 slots: [0; 4],
                 n_slots: rule.consequents.len() as u8,
+                mask: 0,
             };
             for (k, &t) in props.iter().enumerate() {
                 fr.props[k] = t as u32;
+                fr.mask |= 1u64.checked_shl(t as u32).unwrap_or(0);
             }
             for (k, c) in rule.consequents.iter().enumerate() {
                 let slot = 2 * slot_of(c.output, c.term)? + usize::from(product(r));
@@ -112,6 +121,7 @@ impl FastRules {
             rules: compact,
             groups,
             skip_zero: minimum && nonnegative,
+            masks: pad < 64,
             slots,
             sources,
         })
@@ -127,11 +137,25 @@ impl FastRules {
         if self.skip_zero {
             // Few rules fire: scatter their degrees into the levels.
             activations.fill(0.0);
+            // The nonzero memberships (the pad, +inf, among them); without masks no rule is
+            // passed over.
+            let nonzero = if self.masks {
+                memb.iter()
+                    .enumerate()
+                    .take(64)
+                    .fold(0u64, |z, (k, &m)| z | u64::from(m != 0.0) << k)
+            } else {
+                u64::MAX
+            };
             for &(first, start, end) in &self.groups {
                 if memb[first as usize] == 0.0 {
                     continue;
                 }
                 for fr in &self.rules[start as usize..end as usize] {
+                    if fr.mask & !nonzero != 0 {
+                        // A zero membership: degree zero, which changes no level.
+                        continue;
+                    }
                     let [a, b, c, d] = fr.props.map(|t| memb[t as usize]);
                     let min = |x: f64, y: f64| if x < y { x } else { y };
                     let degree = fr.weight * min(min(a, b), min(c, d));
