@@ -448,6 +448,13 @@ impl Engine {
             fis,
             input_offsets,
             n_input_terms: n,
+            input_traps: input_terms
+                .iter()
+                .map(|t| match *t {
+                    InputTerm::Trapezoid { a, b, c, d, height } => Some([a, b, c, d, height]),
+                    InputTerm::Other(_) => None,
+                })
+                .collect(),
             input_terms,
             rules,
             rule_block,

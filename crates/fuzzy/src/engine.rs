@@ -20,6 +20,9 @@ pub struct Engine {
     pub(crate) n_input_terms: usize,
     /// Every input term in the compact form of the hot path, flat (see `input_offsets`).
     pub(crate) input_terms: Vec<InputTerm>,
+    /// Every input term as `[a, b, c, d, height]` when all are trapezoids (or triangles):
+    /// then the membership loop needs no match per term.
+    pub(crate) input_traps: Option<Vec<[f64; 5]>>,
     pub(crate) rules: Vec<CompiledRule>,
     pub(crate) rule_block: Vec<usize>,
     pub(crate) blocks: Vec<BlockOps>,
@@ -282,6 +285,12 @@ impl Engine {
             if x.is_nan() {
                 any_nan = true;
                 memb.fill(f64::NAN);
+                continue;
+            }
+            if let Some(traps) = &self.input_traps {
+                for (m, &[a, b, c, d, height]) in memb.iter_mut().zip(&traps[off..]) {
+                    *m = height * term::trapezoid(x, a, b, c, d);
+                }
                 continue;
             }
             for (m, t) in memb.iter_mut().zip(&self.input_terms[off..]) {
