@@ -1,9 +1,10 @@
 //! Env-steps per second of the learning environments' batch in Rust alone (no Python), with
 //! a fixed pattern of actions on density simple, resets included, and the share of resets:
-//! `cargo run --release --example gym_steps -- [N] [STEPS] [POOL] [serial|parallel|adaptive]`
-//! (docs/learning.md). With `POOL` (0: none), the episodes cycle through the study's first
-//! `POOL` environments, each generated once; the last word fixes how the batch steps
-//! (adaptive by default).
+//! `cargo run --release --example gym_steps -- [N] [STEPS] [POOL] [serial|parallel|adaptive]
+//! [random]` (docs/learning.md). With `POOL` (0: none), the episodes cycle through the
+//! study's first `POOL` environments, each generated once; the fourth word fixes how the batch
+//! steps (adaptive by default); `random` draws the actions uniformly from [-1, 1] instead
+//! (as `examples/gym_bench.py` does), which turns the vehicle more and senses more often.
 use std::time::Instant;
 
 use fuzzypilot::StudyConfig;
@@ -40,13 +41,28 @@ fn main() {
     let (mut obs, mut fin, mut rew) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![0.0; n]);
     let mut ends = vec![StepEnd::default(); n];
     let mut act = vec![0.0; 2 * n];
+    let random = words.get(4).is_some_and(|w| w == "random");
+    // SplitMix64: uniform in [-1, 1), no dependency for an example.
+    let mut state = 0u64;
+    let mut uniform = move || {
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    };
     let t0 = Instant::now();
     let mut ended = 0;
     let before = b.generated();
     for k in 0..steps {
         for (j, a) in act.chunks_mut(2).enumerate() {
-            a[0] = (((k * 7 + j * 13) % 17) as f64 / 8.0 - 1.0) * 0.5;
-            a[1] = ((k + j) % 3) as f64 - 1.0;
+            if random {
+                a[0] = uniform();
+                a[1] = uniform();
+            } else {
+                a[0] = (((k * 7 + j * 13) % 17) as f64 / 8.0 - 1.0) * 0.5;
+                a[1] = ((k + j) % 3) as f64 - 1.0;
+            }
         }
         b.step(&act, &mut obs, &mut fin, &mut rew, &mut ends)
             .unwrap();
