@@ -302,9 +302,9 @@ pub(crate) fn fold_pieces<A>(
         }
         // The envelope is straight between consecutive candidates: every place where a line
         // meets its cap, and every crossing of one activated term's line or cap with another's.
-        // Up to 4 lines (at most 24 candidates) they live on the stack.
-        let mut buf = [0.0f64; 24];
-        let cand: &mut [f64] = if lines.len() <= 4 {
+        // Up to 4 lines (at most 22 inside the interval) they live on the stack.
+        let mut buf = [0.0f64; 22];
+        let inside: &mut [f64] = if lines.len() <= 4 {
             let mut n = 0;
             candidates(a, b, lines, |x| {
                 buf[n] = x;
@@ -317,16 +317,16 @@ pub(crate) fn fold_pieces<A>(
             &mut s.fine
         };
         // Insertion sort, inline: a few candidates, and a call here would spill the fold's
-        // accumulator around it.
-        for i in 1..cand.len() {
+        // accumulator around it. Only those inside (a, b): `a` comes first and `b` last.
+        for i in 1..inside.len() {
             let mut j = i;
-            while j > 0 && cand[j - 1] > cand[j] {
-                cand.swap(j - 1, j);
+            while j > 0 && inside[j - 1] > inside[j] {
+                inside.swap(j - 1, j);
                 j -= 1;
             }
         }
         let (mut x0, mut y0) = (a, env(a));
-        for &x1 in &cand[1..] {
+        for &x1 in inside.iter().chain([&b]) {
             if x1 > x0 {
                 let y1 = env(x1);
                 acc = f(acc, [x0, y0, x1, y1]);
@@ -362,12 +362,10 @@ fn one_line<A>(
     }
 }
 
-/// Pushes `a`, `b` and every point of `(a, b)` where the envelope of the capped `lines` may
-/// bend (see [`fold_pieces`]).
+/// Pushes every point of `(a, b)` where the envelope of the capped `lines` may bend (see
+/// [`fold_pieces`]).
 #[inline(always)]
 fn candidates(a: f64, b: f64, lines: &[(f64, f64, f64)], mut push: impl FnMut(f64)) {
-    push(a);
-    push(b);
     let mut add = |x: f64| {
         if x > a && x < b {
             push(x);
