@@ -444,7 +444,18 @@ impl Engine {
                 .iter()
                 .all(|v| v.terms.iter().all(Term::is_nonnegative)),
         );
+        // The outputs `Engine::defuzzify` computes from a table (not weighted).
+        let memo = fis
+            .outputs
+            .iter()
+            .zip(&exact)
+            .zip(&tables)
+            .map(|((v, &e), t): ((_, _), &Option<_>)| {
+                e && t.is_some() && !v.defuzzifier.is_weighted()
+            })
+            .collect();
         Ok(Engine {
+            memo,
             fis,
             input_offsets,
             n_input_terms: n,

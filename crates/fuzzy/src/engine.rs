@@ -23,6 +23,9 @@ pub struct Engine {
     /// Every input term as `[a, b, c, d, height]` when all are trapezoids (or triangles):
     /// then the membership loop needs no match per term.
     pub(crate) input_traps: Option<Vec<[f64; 5]>>,
+    /// Per output: defuzzified exactly from a table, so its last value is remembered with
+    /// its levels (`Engine::remembered`).
+    pub(crate) memo: Vec<bool>,
     pub(crate) rules: Vec<CompiledRule>,
     pub(crate) rule_block: Vec<usize>,
     pub(crate) blocks: Vec<BlockOps>,
@@ -321,7 +324,10 @@ impl Engine {
         }
         for (o, v) in self.fis.outputs.iter().enumerate() {
             let mut y = match mode {
-                Mode::Exact => self.defuzzify(o, ws),
+                Mode::Exact => match self.remembered(o, ws) {
+                    Some(y) => y,
+                    None => self.defuzzify(o, ws),
+                },
                 Mode::Fuzzylite => self.defuzzify_sampled(o, ws),
             };
             if y.is_nan() {
@@ -487,6 +493,26 @@ impl Engine {
         y
     }
 
+    /// An exact output's last value, when its levels are bit for bit the last ones: a value
+    /// is a function of the levels alone. Checked before the call that defuzzifies, which
+    /// costs more to enter than the comparison.
+    #[inline]
+    fn remembered(&self, o: usize, ws: &Workspace) -> Option<f64> {
+        if !self.memo[o] {
+            return None;
+        }
+        let span = self.level_off[o]..self.level_off[o + 1];
+        let same = |a: &[f64; 2], b: &[f64; 2]| {
+            a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits()
+        };
+        let levels = &ws.levels[span.clone()];
+        ws.memo_levels[span]
+            .iter()
+            .zip(levels)
+            .all(|(a, b)| same(a, b))
+            .then(|| ws.memo_out[o])
+    }
+
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
         let v = &self.fis.outputs[o];
         // An exact output with no activated term has no pieces, hence no area: NaN below.
@@ -537,21 +563,10 @@ impl Engine {
             }
             d if self.exact[o] => {
                 let span = self.level_off[o]..self.level_off[o + 1];
-                let levels = &ws.levels[span.clone()];
                 let Some(table) = &self.tables[o] else {
                     return f64::NAN;
                 };
-                // Bit for bit: a value is a function of the levels alone.
-                let same = |a: &[f64; 2], b: &[f64; 2]| {
-                    a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits()
-                };
-                if ws.memo_levels[span.clone()]
-                    .iter()
-                    .zip(levels)
-                    .all(|(a, b)| same(a, b))
-                {
-                    return ws.memo_out[o];
-                }
+                // (`Engine::remembered` found these levels new.)
                 let y = self.defuzzify_exact(&d, table, span.clone(), ws);
                 ws.memo_levels[span.clone()].copy_from_slice(&ws.levels[span]);
                 ws.memo_out[o] = y;
@@ -664,6 +679,31 @@ mod tests {
                 .collect();
         }
         rows
+    }
+
+    #[test]
+    fn a_remembered_output_equals_one_computed_afresh() {
+        // One workspace carries its last levels from row to row (repeats, returns, and rows
+        // that change one input a little); each output must equal an engine's that
+        // remembers nothing.
+        let text = std::fs::read_to_string("../sim/data/paper_flc.fll").unwrap();
+        let e = Engine::new(fll::parse_str(&text, "<test>").unwrap()).unwrap();
+        assert!(e.memo.iter().all(|&m| m), "both outputs are remembered");
+        let mut plain = e.clone();
+        plain.memo.iter_mut().for_each(|m| *m = false);
+        let mut rows = grid(
+            &[(0.0, 110.0), (-95.0, 95.0), (0.0, 60.0), (-180.0, 180.0)],
+            5,
+        );
+        let again: Vec<Vec<f64>> = rows.iter().step_by(7).cloned().collect();
+        rows.extend(again.iter().flat_map(|r| [r.clone(), r.clone()]));
+        let mut ws = e.workspace();
+        let (mut carried, mut fresh) = ([0.0; 2], [0.0; 2]);
+        for x in &rows {
+            e.process(x, &mut ws, &mut carried);
+            plain.process(x, &mut plain.workspace(), &mut fresh);
+            assert_eq!(carried.map(f64::to_bits), fresh.map(f64::to_bits), "{x:?}");
+        }
     }
 
     #[test]
