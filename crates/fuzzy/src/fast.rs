@@ -5,6 +5,8 @@
 //! first proposition is zero has degree zero. Rules are therefore grouped by their first
 //! proposition and a group whose membership is zero is skipped: in a partition of an input
 //! most terms are zero, so most rules are (28 of the paper's 40 with an obstacle in view).
+//! Within a group that is not skipped, a rule whose other propositions include a zero is
+//! passed over by a bit mask test against the nonzero memberships (10 of the remaining 12).
 //! The few that fire scatter their degrees into the term levels.
 //!
 //! Otherwise every degree is computed first, then each term's level is the maximum over the
