@@ -7,6 +7,9 @@
 //! (as `examples/gym_bench.py` does), which turns the vehicle more and senses more often.
 use std::time::Instant;
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
 use fuzzypilot::StudyConfig;
 use fuzzypilot::gym::{NavBatch, ObservationKind, RewardWeights, StepEnd, Stepping};
 use fuzzypilot_sim::Density;
@@ -42,23 +45,15 @@ fn main() {
     let mut ends = vec![StepEnd::default(); n];
     let mut act = vec![0.0; 2 * n];
     let random = words.get(4).is_some_and(|w| w == "random");
-    // SplitMix64: uniform in [-1, 1), no dependency for an example.
-    let mut state = 0u64;
-    let mut uniform = move || {
-        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    };
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
     let t0 = Instant::now();
     let mut ended = 0;
     let before = b.generated();
     for k in 0..steps {
         for (j, a) in act.chunks_mut(2).enumerate() {
             if random {
-                a[0] = uniform();
-                a[1] = uniform();
+                a[0] = rng.random_range(-1.0..=1.0);
+                a[1] = rng.random_range(-1.0..=1.0);
             } else {
                 a[0] = (((k * 7 + j * 13) % 17) as f64 / 8.0 - 1.0) * 0.5;
                 a[1] = ((k + j) % 3) as f64 - 1.0;
