@@ -2,6 +2,7 @@
 included (docs/learning.md, docs/performance.md).
 
     python examples/gym_bench.py [--seconds S] [--pool M] [--no-async] [--rounds R]
+                                 [--pairs K --slice T]
 
 With ``--pool M`` every environment (the vector's and each ``NavEnv``) cycles through the
 study's first ``M`` environments, each generated once, so that resets cost no generation.
@@ -9,6 +10,11 @@ With ``--rounds R`` the vector's three sizes and ``SyncVectorEnv`` are measured 
 times over the same environments, and each round's ratio at N = 64 is printed, then the
 medians and ranges: on a machine whose speed drifts, only rates measured side by side
 compare.
+With ``--pairs K`` the vector at N = 64 and ``SyncVectorEnv`` over 64 ``NavEnv`` take turns
+in slices of ``--slice T`` seconds (0.25 by default), K slices each; the environments go on
+from slice to slice (one reset each, at the start). Each pair's ratio is printed, then the medians: on this VM, whose speed changes
+within seconds, rounds of several seconds each way put different machine speeds into one
+ratio, and slices a quarter of a second long mostly do not.
 """
 
 import argparse
@@ -21,8 +27,9 @@ import gymnasium as gym
 from fuzzypilot.gym import NavEnv, NavVectorEnv
 
 
-def rate(env, n, seconds, rng):
-    env.reset(seed=0)
+def rate(env, n, seconds, rng, reset=True):
+    if reset:
+        env.reset(seed=0)
     steps, t0 = 0, time.perf_counter()
     ends = 0
     while time.perf_counter() - t0 < seconds:
@@ -39,8 +46,13 @@ def main():
     ap.add_argument("--pool", type=int, default=None)
     ap.add_argument("--no-async", action="store_true", help="skip AsyncVectorEnv (its 64 processes are slow to start)")
     ap.add_argument("--rounds", type=int, default=1, help="measure the vector and SyncVectorEnv side by side this many times")
+    ap.add_argument("--pairs", type=int, default=0, help="alternate the vector and SyncVectorEnv in this many short slices each")
+    ap.add_argument("--slice", type=float, default=0.25, help="seconds of a slice of --pairs")
     a = ap.parse_args()
     rng = np.random.default_rng(0)
+    if a.pairs > 0:
+        pairs(a, rng)
+        return
     if a.rounds > 1:
         rounds(a, rng)
         return
@@ -81,6 +93,29 @@ def rounds(a, rng):
           + f" | {np.median(cols[4]):.1f} |")
     print("| range | " + " | ".join(f"{c.min():,.0f}-{c.max():,.0f}" for c in cols[:4])
           + f" | {cols[4].min():.1f}-{cols[4].max():.1f} |")
+
+
+def pairs(a, rng):
+    """N = 64 against SyncVectorEnv over 64 NavEnv, in alternating slices."""
+    vec = NavVectorEnv(64, density="simple", pool=a.pool)
+    sync = gym.vector.SyncVectorEnv([functools.partial(_make_env, a.pool) for _ in range(64)])
+    for e in (vec, sync):
+        e.reset(seed=0)
+        rate(e, 64, 1.0, rng, reset=False)  # warm: the pools, the caches
+    rows = []
+    print("| pair | N = 64 | SyncVectorEnv, 64 | N = 64 / Sync |")
+    print("|---|---|---|---|")
+    for k in range(a.pairs):
+        r64 = rate(vec, 64, a.slice, rng, reset=False)[0]
+        rs = rate(sync, 64, a.slice, rng, reset=False)[0]
+        rows.append((r64, rs, r64 / rs))
+        print(f"| {k + 1} | {r64:,.0f} | {rs:,.0f} | {r64 / rs:.1f} |")
+    cols = np.array(rows).T
+    q = [np.percentile(c, [25, 50, 75]) for c in cols]
+    print(f"| median | {q[0][1]:,.0f} | {q[1][1]:,.0f} | {q[2][1]:.1f} |")
+    print(f"| quartiles | {q[0][0]:,.0f}-{q[0][2]:,.0f} | {q[1][0]:,.0f}-{q[1][2]:,.0f} | "
+          f"{q[2][0]:.1f}-{q[2][2]:.1f} |")
+    print(f"pairs at 20x or more: {int(np.sum(cols[2] >= 20))} of {a.pairs}")
 
 
 def _make_env(pool):
