@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::{Point, wrap_angle};
+use crate::math::{Point, Vec2, wrap_angle};
 use crate::params::UavParams;
 
 /// The vehicle state.
@@ -62,10 +62,17 @@ pub fn limit_command(p: &UavParams, s: &State, c: Command) -> Command {
 /// assert!((n.pos.x - 0.5).abs() < 1e-12);
 /// ```
 pub fn step(p: &UavParams, s: &State, c: Command) -> State {
+    let (sin, cos) = s.heading.sin_cos();
+    step_along(p, s, c, Vec2::new(cos, sin))
+}
+
+/// [`step`], given `dir = (cos θ, sin θ)` of the state's heading (a flight has it from the
+/// step's sensing).
+pub(crate) fn step_along(p: &UavParams, s: &State, c: Command, dir: Vec2) -> State {
     let c = limit_command(p, s, c);
     let omega = (wrap_angle(c.heading - s.heading) / p.tau_theta).clamp(-p.omega_max, p.omega_max);
     let accel = ((c.speed - s.speed) / p.tau_v).clamp(-p.a_max, p.a_max);
-    let (sin, cos) = s.heading.sin_cos();
+    let (sin, cos) = (dir.y, dir.x);
     State {
         pos: Point::new(
             s.pos.x + p.dt * s.speed * cos,

@@ -14,6 +14,7 @@ use crate::logodds::{Belief, MemoryConfig, MemoryModel, Redefinition};
 use crate::math::{Point, Vec2, floor, sqrt_gt};
 
 mod pass;
+pub(crate) use pass::sense_aimed;
 pub use pass::{Quiet, QuietBounds, SensePass, SenseSummary, sense};
 
 /// What the sensor returns for the planner: the nearest obstacle in the field of view.
@@ -468,6 +469,18 @@ impl MemoryMap {
         fov_half: f64,
         hint: &mut Option<u32>,
     ) -> Option<Nearest> {
+        self.nearest_aimed(world, pos, &Aim::new(heading, fov_half.cos()), r_s, hint)
+    }
+
+    /// [`MemoryMap::nearest_in_view_hinted`] along `aim`.
+    pub(crate) fn nearest_aimed(
+        &self,
+        world: &World,
+        pos: Point,
+        aim: &Aim,
+        r_s: f64,
+        hint: &mut Option<u32>,
+    ) -> Option<Nearest> {
         if self.slot.len() != world.bw * world.bh {
             // Not this world's memory (an empty one): nothing remembered.
             *hint = None;
@@ -475,7 +488,8 @@ impl MemoryMap {
         }
         let r2 = r_s * r_s;
         // The sensor's own field-of-view test, for the hint and the scan below.
-        let cone = ViewCone::new(heading, fov_half, r2);
+        let cone = ViewCone::of(aim, r2);
+        let heading = aim.heading;
         // The best so far as (squared distance, cell, distance): the square root is taken
         // only for a cell that could beat it (it was the scan's critical path).
         let mut best: Option<(f64, u32, f64)> = None;
@@ -512,8 +526,9 @@ impl MemoryMap {
                 if sqrt_gt(d2, reach) {
                     return;
                 }
-                // A block wholly behind the vehicle is outside any field of view up to ±90°.
-                if fov_half <= std::f64::consts::FRAC_PI_2 {
+                // A block wholly behind the vehicle is outside any field of view up to ±90°
+                // (a cell in view has `v·dir >= cos_fov * d >= 0`).
+                if cone.cos_fov >= 0.0 {
                     let (x0, y0) = (bi as f64 * bs - pos.x, bj as f64 * bs - pos.y);
                     let ahead = [(x0, y0), (x0 + bs, y0), (x0, y0 + bs), (x0 + bs, y0 + bs)]
                         .iter()
@@ -579,6 +594,30 @@ impl MemoryMap {
     }
 }
 
+/// Where the sensor looks: a heading with its unit vector, and the cosine of the half field
+/// of view. A flight computes it once a step and hands it to the pass, the nearest-cell
+/// query and the vehicle's motion, which all need the heading's cosine and sine (a libm
+/// call of about 120 instructions each time).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Aim {
+    pub(crate) heading: f64,
+    /// `(cos heading, sin heading)`.
+    pub(crate) dir: Vec2,
+    pub(crate) cos_fov: f64,
+}
+
+impl Aim {
+    /// The aim along `heading` with a field of view whose half angle has cosine `cos_fov`.
+    pub(crate) fn new(heading: f64, cos_fov: f64) -> Aim {
+        let (sin, cos) = heading.sin_cos();
+        Aim {
+            heading,
+            dir: Vec2::new(cos, sin),
+            cos_fov,
+        }
+    }
+}
+
 /// The field of view from a pose, for cells within range.
 #[derive(Debug, Clone, Copy)]
 struct ViewCone {
@@ -591,11 +630,15 @@ struct ViewCone {
 impl ViewCone {
     /// The cone of half angle `fov_half` around `heading`, for cells within `sqrt(r2)`.
     fn new(heading: f64, fov_half: f64, r2: f64) -> ViewCone {
-        let cos_fov = fov_half.cos();
+        ViewCone::of(&Aim::new(heading, fov_half.cos()), r2)
+    }
+
+    /// The cone of `aim`, for cells within `sqrt(r2)`.
+    fn of(aim: &Aim, r2: f64) -> ViewCone {
         ViewCone {
-            dir: Vec2::new(heading.cos(), heading.sin()),
-            cos_fov,
-            cos_r: cos_fov * r2.sqrt(),
+            dir: aim.dir,
+            cos_fov: aim.cos_fov,
+            cos_r: aim.cos_fov * r2.sqrt(),
         }
     }
 

@@ -11,7 +11,7 @@ use crate::math::Point;
 use crate::moving::Threats;
 use crate::planner::SensorNeeds;
 use crate::scenario::{Retask, Scenario, Target};
-use crate::sensor::{MemoryMap, Nearest, Quiet, SensePass, sense};
+use crate::sensor::{Aim, MemoryMap, Nearest, Quiet, SensePass, sense, sense_aimed};
 use crate::uncertainty::NoiseState;
 
 /// The mission: the active target list, retasking, and the progress and time rules. It owns
@@ -138,6 +138,8 @@ pub(crate) struct Sensing {
     /// pass's position (its lower bound, less rounding room): while the path flown since is
     /// shorter, the vehicle cannot be in one, and the step's collision check reads no grid.
     free_radius: f64,
+    /// The last heading's aim (see [`Sensing::aim`]).
+    aim: Aim,
 }
 
 impl Sensing {
@@ -195,7 +197,17 @@ impl Sensing {
             quiet: None,
             hint: None,
             free_radius: 0.0,
+            aim: Aim::new(f64::NAN, p.fov_half_deg.to_radians().cos()),
         }
+    }
+
+    /// Where the sensor looks along `heading`, with the heading's cosine and sine (computed
+    /// once for the step's pass, nearest-cell query and motion).
+    pub(crate) fn aim(&mut self, heading: f64) -> Aim {
+        if self.aim.heading.to_bits() != heading.to_bits() {
+            self.aim = Aim::new(heading, self.aim.cos_fov);
+        }
+        self.aim
     }
 
     /// Room below a pass's lower bound (m): rounding in the bound and in the path's sum.
@@ -223,6 +235,8 @@ impl Sensing {
         threats: &Threats,
     ) -> Option<Nearest> {
         let pass = self.pass_now();
+        // The motion of this step needs it too (`Flight::act`).
+        let aim = self.aim(state.heading);
         if let SensorPath::Exact { budget, travelled } = &mut self.path {
             self.updated = *travelled >= *budget;
             if !self.updated {
@@ -237,15 +251,7 @@ impl Sensing {
             }
             let vis = self.needs.visible.then_some(&mut self.visible);
             let mem = self.needs.memory.then_some(&mut self.memory);
-            let s = sense(
-                world,
-                mem,
-                state.pos,
-                state.heading,
-                pass,
-                vis,
-                &mut self.scratch,
-            );
+            let s = sense_aimed(world, mem, state.pos, &aim, pass, vis, &mut self.scratch);
             if let Some(c) = s.clearance {
                 self.min_clear = self.min_clear.min(c);
             }
@@ -360,13 +366,13 @@ impl Sensing {
     }
 
     fn nearest(&mut self, world: &World, pos: Point, heading: f64) -> Option<Nearest> {
-        let p = self.pass;
         if !self.needs.memory {
             return None;
         }
+        let aim = self.aim(heading);
         // The last step's answer bounds this one's search (the same answer, fewer blocks).
         self.memory
-            .nearest_in_view_hinted(world, pos, heading, p.r_s, p.fov_half, &mut self.hint)
+            .nearest_aimed(world, pos, &aim, self.pass.r_s, &mut self.hint)
     }
 
     /// The vehicle moved `ds` metres (spends the exact sensor's skip budget).

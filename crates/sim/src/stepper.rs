@@ -6,7 +6,7 @@
 
 use std::borrow::Borrow;
 
-use crate::dynamics::{Command, State, limit_command, step};
+use crate::dynamics::{Command, State, limit_command, step_along};
 use crate::error::SimError;
 use crate::failure::{FailureMode, PoseTail, classify_poses};
 use crate::flight::{FlightConfig, FlightResult, Outcome, Trajectory};
@@ -210,7 +210,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
         let state = self.state;
         let cmd = limit_command(&p, &state, cmd);
         // Wind drifts the ground track; the limits held for the motion through the air.
-        let mut next = step(&p, &state, cmd);
+        let mut next = step_along(&p, &state, cmd, self.sensing.aim(state.heading).dir);
         if let Some(n) = self.noise.as_mut() {
             next.pos += n.wind(p.dt) * p.dt;
         }

@@ -1,7 +1,7 @@
 //! One sensor pass over the true world (the clearance, the cells in view, what the memory
 //! learns), and the bounds that let the passes after it be skipped ([`Quiet`]).
 
-use super::{MemoryMap, ViewCone};
+use super::{Aim, MemoryMap, ViewCone};
 use crate::grid::{BLOCK, World};
 use crate::math::{Point, sqrt_gt, sqrt_lt};
 
@@ -122,10 +122,24 @@ pub fn sense(
     visible: Option<&mut Vec<Point>>,
     scratch: &mut Vec<u32>,
 ) -> SenseSummary {
+    let aim = Aim::new(heading, opts.fov_half.cos());
+    sense_aimed(world, memory, pos, &aim, opts, visible, scratch)
+}
+
+/// [`sense`] along `aim` (its `cos_fov` that of `opts.fov_half`).
+pub(crate) fn sense_aimed(
+    world: &World,
+    memory: Option<&mut MemoryMap>,
+    pos: Point,
+    aim: &Aim,
+    opts: SensePass,
+    visible: Option<&mut Vec<Point>>,
+    scratch: &mut Vec<u32>,
+) -> SenseSummary {
     // Two instances, so that the visible list's scan carries none of the bounds' work.
     match visible {
-        Some(v) => scan::<false>(world, memory, pos, heading, opts, Some(v), scratch),
-        None => scan::<true>(world, memory, pos, heading, opts, None, scratch),
+        Some(v) => scan::<false>(world, memory, pos, aim, opts, Some(v), scratch),
+        None => scan::<true>(world, memory, pos, aim, opts, None, scratch),
     }
 }
 
@@ -134,7 +148,7 @@ fn scan<const FORESEE: bool>(
     world: &World,
     memory: Option<&mut MemoryMap>,
     pos: Point,
-    heading: f64,
+    aim: &Aim,
     opts: SensePass,
     mut visible: Option<&mut Vec<Point>>,
     scratch: &mut Vec<u32>,
@@ -153,7 +167,7 @@ fn scan<const FORESEE: bool>(
         v.clear();
     }
     let want_visible = visible.is_some();
-    let cone = ViewCone::new(heading, opts.fov_half, r2);
+    let cone = ViewCone::of(aim, r2);
     // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
     let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
     let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
