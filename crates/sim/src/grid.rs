@@ -164,17 +164,32 @@ pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) -
     };
     let mut added = 0;
     let mut xs: Vec<f64> = Vec::with_capacity(8);
+    // Each edge from the vertex before, as (lower y, upper y, from, to), by lower y: a row
+    // at `y` crosses the edge when `lower <= y < upper` (exactly one end above it), so the
+    // rows visit only the edges they cross (a row of a tall polygon crosses two of its
+    // ten or so). The crossings are sorted, so the order of the edges does not matter.
+    let mut edges: Vec<(f64, f64, [f64; 2], [f64; 2])> = Vec::with_capacity(vertices.len());
+    let mut a = last;
+    for &b in vertices {
+        if a[1] != b[1] {
+            edges.push((a[1].min(b[1]), a[1].max(b[1]), a, b));
+        }
+        a = b;
+    }
+    edges.sort_unstable_by(|e, f| e.0.total_cmp(&f.0));
+    let mut active: Vec<(f64, [f64; 2], [f64; 2])> = Vec::with_capacity(edges.len());
+    let mut next = 0;
     for j in j0..=(j1 as usize) {
         let y = (j as f64 + 0.5) * cell;
+        while next < edges.len() && edges[next].0 <= y {
+            let (_, upper, a, b) = edges[next];
+            active.push((upper, a, b));
+            next += 1;
+        }
+        active.retain(|e| e.0 > y);
         xs.clear();
-        // Each edge from the vertex before (the crossings are sorted, so the order of the
-        // edges does not matter; a modulo per edge and row did).
-        let mut a = last;
-        for &b in vertices {
-            if (a[1] > y) != (b[1] > y) {
-                xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
-            }
-            a = b;
+        for &(_, a, b) in &active {
+            xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
         }
         if xs.len() == 2 {
             // The common case, ordered without a call into the sort.
