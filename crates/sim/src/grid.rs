@@ -637,6 +637,48 @@ mod tests {
             proptest::prop_assert_eq!(got, want);
         }
 
+        /// The active-edge rasterizer sets the cells of the loop over every edge per row
+        /// that it replaced, for polygons of any shape (self-crossing ones too), with
+        /// vertices on the rows' centre lines and horizontal edges among them.
+        #[test]
+        fn rasterizing_by_active_edges_equals_every_edge_per_row(
+            verts in proptest::collection::vec((0u32..80, 0u32..80, proptest::bool::ANY), 3..14),
+        ) {
+            // Half of the coordinates on the half-cell lattice: exact ties with row centres.
+            let poly: Vec<[f64; 2]> = verts
+                .iter()
+                .map(|&(x, y, snap)| match snap {
+                    true => [x as f64 * 0.5, y as f64 * 0.5],
+                    false => [x as f64 * 0.37 + 0.011, y as f64 * 0.41 + 0.007],
+                })
+                .collect();
+            let (w, h) = (45, 40);
+            let mut got = BitGrid::new(w, h);
+            let added = rasterize_polygon(&mut got, &poly, 1.0);
+            let mut want = BitGrid::new(w, h);
+            for j in 0..h {
+                let y = j as f64 + 0.5;
+                let mut xs = vec![];
+                let mut a = *poly.last().unwrap();
+                for &b in &poly {
+                    if (a[1] > y) != (b[1] > y) {
+                        xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+                    }
+                    a = b;
+                }
+                xs.sort_unstable_by(f64::total_cmp);
+                for p in xs.chunks_exact(2) {
+                    let i0 = ceil(p[0] - 0.5).max(0.0);
+                    let i1 = floor(p[1] - 0.5).min(w as f64 - 1.0);
+                    if i1 >= i0 {
+                        want.set_span(j, i0 as usize, i1 as usize);
+                    }
+                }
+            }
+            proptest::prop_assert_eq!(&got.bits, &want.bits);
+            proptest::prop_assert_eq!(added, want.count());
+        }
+
         /// The cells newly set by overlapping spans and polygons, summed, are the grid's
         /// count: the obstacle area a draw is judged by.
         #[test]
