@@ -107,6 +107,7 @@ fn bench(c: &mut Criterion) {
         fov_half: std::f64::consts::FRAC_PI_2,
         learn: false,
         clearance_below: f64::INFINITY,
+        visible_below: f64::INFINITY,
     };
     let mut scratch = Vec::new();
     let mut vis = Vec::new();

@@ -2,8 +2,8 @@
 
 use fuzzypilot_baselines::{ApfConfig, ApfPlanner};
 use fuzzypilot_sim::{
-    FlcPlanner, FlightConfig, Outcome, Planner, RouteConfig, Scenario, Target, World, c_pocket,
-    fly, fly_with_memory,
+    Density, FlcPlanner, FlightConfig, GeneratorConfig, Outcome, Planner, RouteConfig, Scenario,
+    Target, World, c_pocket, fly, fly_with_memory, generate,
 };
 
 mod common;
@@ -336,4 +336,107 @@ fn the_tie_break_rules_turn_away_from_a_wall_square_ahead() {
     )
     .unwrap();
     assert_eq!(tie.outcome, Outcome::Reached);
+}
+
+/// The APF with every cell in view listed: its own radius left at the default.
+struct EveryCell(ApfPlanner);
+
+impl Planner for EveryCell {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn needs(&self) -> fuzzypilot_sim::SensorNeeds {
+        self.0.needs()
+    }
+    fn command(&mut self, obs: &fuzzypilot_sim::Observation<'_>) -> fuzzypilot_sim::Command {
+        self.0.command(obs)
+    }
+}
+
+#[test]
+fn apf_flies_the_same_with_the_visible_list_cut_at_rho0_as_with_every_cell_in_view() {
+    let cfg = FlightConfig {
+        record: true,
+        ..FlightConfig::default()
+    };
+    let uav = fuzzypilot_sim::UavParams::default();
+    let mut scenes = vec![large_c_pocket()];
+    for (d, seed) in [(Density::Moderate, 3), (Density::Complex, 4)] {
+        scenes.push(
+            generate(d, seed, &GeneratorConfig::default(), &uav)
+                .unwrap()
+                .scenario,
+        );
+    }
+    for s in &scenes {
+        let w = World::build(s);
+        let mut apf = ApfPlanner::new(ApfConfig::default()).unwrap();
+        assert_eq!(apf.visible_within(), ApfConfig::default().rho0_m);
+        let cut = fly(s, &w, &mut apf, &cfg).unwrap();
+        let mut every = EveryCell(ApfPlanner::new(ApfConfig::default()).unwrap());
+        assert!(every.visible_within().is_infinite());
+        let all = fly(s, &w, &mut every, &cfg).unwrap();
+        assert_eq!(cut, all);
+        assert!(cut.steps > 100, "a real flight: {} steps", cut.steps);
+    }
+}
+
+/// Records the farthest visible cell any observation listed.
+struct Farthest {
+    within: f64,
+    farthest: f64,
+    listed: usize,
+}
+
+impl Planner for Farthest {
+    fn name(&self) -> &str {
+        "farthest"
+    }
+    fn needs(&self) -> fuzzypilot_sim::SensorNeeds {
+        fuzzypilot_sim::SensorNeeds {
+            memory: false,
+            visible: true,
+        }
+    }
+    fn visible_within(&self) -> f64 {
+        self.within
+    }
+    fn command(&mut self, obs: &fuzzypilot_sim::Observation<'_>) -> fuzzypilot_sim::Command {
+        for q in obs.visible {
+            self.farthest = self.farthest.max((*q - obs.state.pos).norm());
+        }
+        self.listed += obs.visible.len();
+        fuzzypilot_sim::Command {
+            speed: obs.params.v_max,
+            heading: obs.state.heading,
+        }
+    }
+}
+
+#[test]
+fn a_planner_s_visible_radius_keeps_farther_cells_out_of_its_list() {
+    // Straight at a wall: the cells come into view at 50 m and are passed until impact.
+    let s = scenario(
+        &rect(600.0, 100.0, 700.0, 1400.0),
+        r#"{"x": 100, "y": 750, "heading_deg": 0}"#,
+        r#"{"x": 1300, "y": 750}"#,
+    );
+    let w = World::build(&s);
+    let far = |within| {
+        let mut p = Farthest {
+            within,
+            farthest: 0.0,
+            listed: 0,
+        };
+        fly(&s, &w, &mut p, &FlightConfig::default()).unwrap();
+        (p.farthest, p.listed)
+    };
+    let (all, n_all) = far(f64::INFINITY);
+    let (cut, n_cut) = far(20.0);
+    assert!(all > 45.0 && all <= 50.0, "every cell in range: {all}");
+    assert!(
+        cut < 20.0 && cut > 15.0,
+        "only those nearer than 20 m: {cut}"
+    );
+    assert!(n_cut > 0 && n_cut < n_all, "{n_cut} of {n_all}");
 }

@@ -21,6 +21,7 @@ const PASS: SensePass = SensePass {
     fov_half: std::f64::consts::FRAC_PI_2,
     learn: true,
     clearance_below: f64::INFINITY,
+    visible_below: f64::INFINITY,
 };
 
 fn logodds() -> MemoryConfig {

@@ -42,6 +42,7 @@ fn pass(clear: f64) -> SensePass {
         fov_half: std::f64::consts::FRAC_PI_2,
         learn: true,
         clearance_below: clear,
+        visible_below: f64::INFINITY,
     }
 }
 

@@ -78,6 +78,7 @@ impl Probe {
             fov_half: p.fov_half_deg.to_radians(),
             learn: true,
             clearance_below: f64::INFINITY,
+            visible_below: f64::INFINITY,
         };
         let mut scratch = Vec::new();
         sense(

@@ -214,6 +214,11 @@ impl Planner for ApfPlanner {
         }
     }
 
+    /// Only cells nearer than `rho0` push (`force`); with the memory it reads no visible list.
+    fn visible_within(&self) -> f64 {
+        self.cfg.rho0_m
+    }
+
     fn command(&mut self, obs: &Observation<'_>) -> Command {
         let (f, nearest) = self.force(obs);
         let p = obs.params;

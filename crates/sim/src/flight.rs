@@ -245,6 +245,7 @@ pub fn fly_uncertain(
     let needs = planner.needs();
     let judged = planner.judged_for_collisions();
     let mut f = Flight::start(scenario, world, needs, judged, cfg, u, seed)?;
+    f.visible_within(planner.visible_within());
     while let Some(obs) = f.observe() {
         let cmd = planner.command(&obs);
         f.act(cmd);

@@ -60,4 +60,11 @@ pub trait Planner {
     fn judged_for_collisions(&self) -> bool {
         true
     }
+
+    /// The planner reads `Observation::visible` only for cells nearer than this (m), so the
+    /// sensor may leave farther ones out of it (on the exact path: without sensor noise,
+    /// position noise or moving obstacles). The default, infinite, lists every cell in view.
+    fn visible_within(&self) -> f64 {
+        f64::INFINITY
+    }
 }

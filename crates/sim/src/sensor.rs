@@ -724,7 +724,7 @@ mod tests {
             let world = World::build(&s);
             let cfg = MemoryConfig { model: MemoryModel::LogOdds, decay_s: decay, ..MemoryConfig::default() };
             let mut m = MemoryMap::with_model(&world, &cfg);
-            let pass = SensePass { r_s: 50.0, r_f: 25.0, fov_half: 1.5, learn: true, clearance_below: f64::INFINITY };
+            let pass = SensePass { r_s: 50.0, r_f: 25.0, fov_half: 1.5, learn: true, clearance_below: f64::INFINITY, visible_below: f64::INFINITY };
             for (k, (pts, heading)) in updates.iter().enumerate() {
                 let reports: Vec<Point> = pts.iter().map(|&(x, y)| Point::new(x, y)).collect();
                 m.update(&world, k as f64 * 0.1, &reports, Point::new(100.0, 100.0), *heading, pass);

@@ -9,6 +9,8 @@ use crate::grid::World;
 use crate::logodds::MemoryConfig;
 use crate::math::Point;
 use crate::moving::Threats;
+#[cfg(doc)]
+use crate::planner::Planner;
 use crate::planner::SensorNeeds;
 use crate::scenario::{Retask, Scenario, Target};
 use crate::sensor::{Aim, MemoryMap, Nearest, Quiet, SensePass, sense, sense_aimed};
@@ -162,6 +164,7 @@ impl Sensing {
                 fov_half: p.fov_half_deg.to_radians(),
                 learn: needs.memory,
                 clearance_below: f64::INFINITY,
+                visible_below: f64::INFINITY,
             },
             needs,
             margin: if needs.memory {
@@ -212,6 +215,12 @@ impl Sensing {
 
     /// Room below a pass's lower bound (m): rounding in the bound and in the path's sum.
     const FREE_ROOM: f64 = 1e-6;
+
+    /// Lists in `visible` only the cells nearer than `r` (m) on the exact path (see
+    /// [`SensePass::visible_below`], [`Planner::visible_within`]).
+    pub fn visible_within(&mut self, r: f64) {
+        self.pass.visible_below = r;
+    }
 
     /// Is the vehicle surely clear of every static obstacle now (see `free_radius`)?
     pub fn surely_free(&self) -> bool {
@@ -305,8 +314,11 @@ impl Sensing {
             unreachable!("report runs on the reports path")
         };
         if noise.is_some() || *travelled >= *budget {
+            // Every cell in view: noise may move a reported cell nearer than the planner's
+            // radius (`visible_below` applies to true distances, on the exact path only).
             let quiet = SensePass {
                 learn: false,
+                visible_below: f64::INFINITY,
                 ..pass
             };
             let s = sense(

@@ -202,6 +202,12 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
         })
     }
 
+    /// Lists in the observations' visible cells only those nearer than `r` (m; see
+    /// [`Planner::visible_within`](crate::Planner::visible_within)).
+    pub fn visible_within(&mut self, r: f64) {
+        self.sensing.visible_within(r);
+    }
+
     /// One step with `cmd` (bounded by the vehicle's limits): the vehicle and the moving
     /// obstacles move, the step is recorded, and the new pose is judged for a collision.
     pub fn act(&mut self, cmd: Command) {

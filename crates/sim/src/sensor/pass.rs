@@ -20,6 +20,10 @@ pub struct SensePass {
     /// of a flight passes what it has, so that blocks the vehicle already knows are not
     /// scanned for a clearance that could not lower it. `f64::INFINITY` wants it always.
     pub clearance_below: f64,
+    /// The visible list holds only the cells in view nearer than this (m): a planner that
+    /// reads none beyond a radius (the APF's `rho0`) spares the pass the blocks past it.
+    /// `f64::INFINITY` lists every cell in view.
+    pub visible_below: f64,
 }
 
 /// Result of one sensor pass over the true world.
@@ -182,6 +186,8 @@ fn scan<const FORESEE: bool>(
         // could hold a nearer cell or the planner wants what is in view.
         let known = memory.as_deref().and_then(|m| m.known_bits(b));
         let learn = opts.learn && known.is_none_or(|k| k.0 < cells.len());
+        // A block's distance bounds its cells': one past `visible_below` lists none.
+        let see = want_visible && sqrt_lt(bd2, opts.visible_below);
         if sqrt_gt(bd2, opts.r_s) {
             if FORESEE {
                 near2 = near2.min(bd2);
@@ -191,7 +197,7 @@ fn scan<const FORESEE: bool>(
             }
             return;
         }
-        if !(learn || want_visible || sqrt_lt(bd2, clearance.min(below))) {
+        if !(learn || see || sqrt_lt(bd2, clearance.min(below))) {
             if FORESEE {
                 near2 = near2.min(bd2);
             }
@@ -217,7 +223,7 @@ fn scan<const FORESEE: bool>(
                 clear2 = d2;
                 clearance = d2.sqrt();
             }
-            if !(learn || want_visible) {
+            if !(learn || see) {
                 continue;
             }
             if !cone.sees(v, d2) {
@@ -228,7 +234,9 @@ fn scan<const FORESEE: bool>(
                 }
                 continue;
             }
-            if let Some(vis) = visible.as_deref_mut() {
+            if let Some(vis) = visible.as_deref_mut()
+                && sqrt_lt(d2, opts.visible_below)
+            {
                 vis.push(centers[n]);
             }
             // Only what is new: learning a known cell does nothing.
