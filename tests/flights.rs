@@ -439,4 +439,7 @@ fn a_planner_s_visible_radius_keeps_farther_cells_out_of_its_list() {
         "only those nearer than 20 m: {cut}"
     );
     assert!(n_cut > 0 && n_cut < n_all, "{n_cut} of {n_all}");
+    // A radius that is NaN or negative lists nothing (not the cells within |r|).
+    assert_eq!(far(-20.0).1, 0);
+    assert_eq!(far(f64::NAN).1, 0);
 }

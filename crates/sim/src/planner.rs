@@ -63,7 +63,8 @@ pub trait Planner {
 
     /// The planner reads `Observation::visible` only for cells nearer than this (m), so the
     /// sensor may leave farther ones out of it (on the exact path: without sensor noise,
-    /// position noise or moving obstacles). The default, infinite, lists every cell in view.
+    /// position noise or moving obstacles). The default, infinite, lists every cell in view;
+    /// NaN or a negative radius lists none.
     fn visible_within(&self) -> f64 {
         f64::INFINITY
     }

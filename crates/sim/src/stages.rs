@@ -217,9 +217,11 @@ impl Sensing {
     const FREE_ROOM: f64 = 1e-6;
 
     /// Lists in `visible` only the cells nearer than `r` (m) on the exact path (see
-    /// [`SensePass::visible_below`], [`Planner::visible_within`]).
+    /// [`SensePass::visible_below`], [`Planner::visible_within`]); an `r` that is NaN or
+    /// negative lists none.
     pub fn visible_within(&mut self, r: f64) {
-        self.pass.visible_below = r;
+        // `sqrt_lt(d2, r)` squares `r`: a negative radius would list the cells within |r|.
+        self.pass.visible_below = if r >= 0.0 { r } else { 0.0 };
     }
 
     /// Is the vehicle surely clear of every static obstacle now (see `free_radius`)?
