@@ -169,14 +169,22 @@ impl DwaPlanner {
                 lo + (hi - lo) * k as f64 / (n - 1) as f64
             }
         };
+        // The heading's cosine and sine, and each turn rate's rotation per point, are the
+        // same for every arc that uses them: computed once a decision, not once an arc.
+        let dir0 = (s.heading.cos(), s.heading.sin());
+        let turns: Vec<(f64, f64, f64)> = (0..c.turn_samples)
+            .map(|iw| {
+                let w = lerp(-w_lim, w_lim, iw, c.turn_samples);
+                let (sd, cd) = (w * dt_pt).sin_cos();
+                (w, sd, cd)
+            })
+            .collect();
         for iv in 0..c.speed_samples {
             let v = lerp(v_lo, v_hi, iv, c.speed_samples);
-            for iw in 0..c.turn_samples {
-                let w = lerp(-w_lim, w_lim, iw, c.turn_samples);
+            for &(w, sd, cd) in &turns {
                 let mut min2 = f64::INFINITY;
-                // The arc's points by rotation (one sin_cos per arc, not per point).
-                let (sd, cd) = (w * dt_pt).sin_cos();
-                let (mut cs, mut sn) = (s.heading.cos(), s.heading.sin());
+                // The arc's points by rotation (one sin_cos per turn rate, not per point).
+                let (mut cs, mut sn) = dir0;
                 let mut pos = s.pos;
                 for _ in 0..n_pts {
                     if w.abs() < 1e-9 {
@@ -213,7 +221,7 @@ impl DwaPlanner {
                 // (or at the horizon): a full-horizon arc past a near target would make
                 // every arc but a circle around it look wrong.
                 let t_h = c.horizon_s.min(d_target / v);
-                let (pos_h, th_h) = arc(s.pos, s.heading, v, w, t_h);
+                let (pos_h, th_h) = arc_from(s.pos, s.heading, dir0, v, w, t_h);
                 let to_target = obs.target - pos_h;
                 let bearing = if to_target.norm() < 1e-6 {
                     0.0
@@ -241,20 +249,20 @@ impl DwaPlanner {
 }
 
 /// The pose after `t` seconds on the arc of speed `v` and turn rate `w` (exact integration).
+#[cfg(test)]
 fn arc(p0: Point, th0: f64, v: f64, w: f64, t: f64) -> (Point, f64) {
+    arc_from(p0, th0, (th0.cos(), th0.sin()), v, w, t)
+}
+
+/// [`arc`], given `(cos th0, sin th0)`.
+fn arc_from(p0: Point, th0: f64, (cos0, sin0): (f64, f64), v: f64, w: f64, t: f64) -> (Point, f64) {
     let th = th0 + w * t;
     if w.abs() < 1e-9 {
-        (
-            Point::new(p0.x + v * t * th0.cos(), p0.y + v * t * th0.sin()),
-            th,
-        )
+        (Point::new(p0.x + v * t * cos0, p0.y + v * t * sin0), th)
     } else {
         let r = v / w;
         (
-            Point::new(
-                p0.x + r * (th.sin() - th0.sin()),
-                p0.y - r * (th.cos() - th0.cos()),
-            ),
+            Point::new(p0.x + r * (th.sin() - sin0), p0.y - r * (th.cos() - cos0)),
             th,
         )
     }
