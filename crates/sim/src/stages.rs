@@ -13,7 +13,7 @@ use crate::moving::Threats;
 use crate::planner::Planner;
 use crate::planner::SensorNeeds;
 use crate::scenario::{Retask, Scenario, Target};
-use crate::sensor::{Aim, MemoryMap, Nearest, Quiet, SensePass, sense, sense_aimed};
+use crate::sensor::{Aim, MemoryMap, Nearest, Quiet, SensePass, sense_aimed};
 use crate::uncertainty::NoiseState;
 
 /// The mission: the active target list, retasking, and the progress and time rules. It owns
@@ -307,6 +307,7 @@ impl Sensing {
         threats: &Threats,
     ) {
         let pass = self.pass_now();
+        let aim = self.aim(state.heading);
         let SensorPath::Reports {
             seen,
             budget,
@@ -323,11 +324,11 @@ impl Sensing {
                 visible_below: f64::INFINITY,
                 ..pass
             };
-            let s = sense(
+            let s = sense_aimed(
                 world,
                 None,
                 state.pos,
-                state.heading,
+                &aim,
                 quiet,
                 Some(seen),
                 &mut self.scratch,
