@@ -459,7 +459,7 @@ impl NavBatch {
             memory: true,
             visible: expert.as_ref().is_some_and(|e| e.needs().visible),
         };
-        let flight = Flight::start(
+        let mut flight = Flight::start(
             scenario,
             world,
             needs,
@@ -468,6 +468,10 @@ impl NavBatch {
             &cfg.uncertainty(),
             seed,
         )?;
+        // Only the expert reads the visible list: as far as it reads it (as `fly_uncertain`).
+        if let Some(e) = &expert {
+            flight.visible_within(e.visible_within());
+        }
         let mut slot = Slot {
             flight,
             episode: k,

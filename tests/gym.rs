@@ -25,6 +25,13 @@ fn buffers(n: usize) -> Run {
 
 #[test]
 fn following_the_experts_actions_replays_the_planners_flight() {
+    // The APF reads its visible list only within rho0, in the batch as in the study.
+    for kind in [PlannerKind::Flc, PlannerKind::Apf] {
+        replays(kind);
+    }
+}
+
+fn replays(kind: PlannerKind) {
     let cfg = StudyConfig::default();
     let (seed, d) = (4, Density::Moderate);
     let mut b = NavBatch::new(
@@ -34,7 +41,7 @@ fn following_the_experts_actions_replays_the_planners_flight() {
         1,
         ObservationKind::Paper,
         RewardWeights::default(),
-        Some(PlannerKind::Flc),
+        Some(kind),
     )
     .unwrap();
     let mut r = buffers(1);
@@ -50,15 +57,15 @@ fn following_the_experts_actions_replays_the_planners_flight() {
             break r.ends[0];
         }
     };
-    // The same environment flown by the FLC in the study.
+    // The same environment flown by the planner in the study.
     let g = cfg.generate(d, env_seed(seed, d, 0)).unwrap();
     let flc = Planners::new(&cfg)
         .unwrap()
-        .fly(PlannerKind::Flc, &g.scenario, &g.world, None)
+        .fly(kind, &g.scenario, &g.world, None)
         .unwrap();
-    assert_eq!(end.outcome, Some(flc.outcome));
+    assert_eq!(end.outcome, Some(flc.outcome), "{kind:?}");
     assert_eq!(end.env_index, 0);
-    assert_eq!(steps, flc.steps);
+    assert_eq!(steps, flc.steps, "{kind:?}");
     // The return: progress to the target (the straight distance, 1 point per 100 m) and the
     // end's bonus, less the turning.
     if flc.outcome == Outcome::Reached {
