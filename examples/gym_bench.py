@@ -12,9 +12,10 @@ medians and ranges: on a machine whose speed drifts, only rates measured side by
 compare.
 With ``--pairs K`` the vector at N = 64 and ``SyncVectorEnv`` over 64 ``NavEnv`` take turns
 in slices of ``--slice T`` seconds (0.25 by default), K slices each; the environments go on
-from slice to slice (one reset each, at the start). Each pair's ratio is printed, then the medians: on this VM, whose speed changes
-within seconds, rounds of several seconds each way put different machine speeds into one
-ratio, and slices a quarter of a second long mostly do not.
+from slice to slice (one reset each, at the start). Each pair's ratio is printed, then the
+medians and quartiles: on this VM, whose speed changes within seconds, rounds of several
+seconds each way put different machine speeds into one ratio, and slices a quarter of a
+second long mostly do not.
 """
 
 import argparse
