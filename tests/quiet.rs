@@ -227,3 +227,76 @@ proptest! {
         );
     }
 }
+
+/// What a pass that neither learns nor foresees must give, by brute force over every block
+/// of the world: the cells in view nearer than `vis` in block order (rows of blocks, then each
+/// block's list), the clearance below `clear`, and the lower bound from every boundary block.
+fn reference_view(
+    w: &World,
+    p: Point,
+    heading: f64,
+    vis: f64,
+    clear: f64,
+) -> (Vec<Point>, Option<f64>, f64) {
+    let (dir, cos_fov) = (
+        fuzzypilot_sim::math::Vec2::new(heading.cos(), heading.sin()),
+        std::f64::consts::FRAC_PI_2.cos(),
+    );
+    let reach = R_S + fuzzypilot_sim::BLOCK as f64 * w.spec.cell_m;
+    let (mut visible, mut least2, mut lower2) = (Vec::new(), f64::INFINITY, f64::INFINITY);
+    for bj in 0..w.bh {
+        for bi in 0..w.bw {
+            let centers = w.block_boundary_centers(bj * w.bw + bi);
+            if centers.is_empty() {
+                continue;
+            }
+            lower2 = lower2.min(w.block_distance2(p, bi, bj));
+            for &c in centers {
+                let v = c - p;
+                let d2 = v.norm_squared();
+                if d2 > R_S * R_S {
+                    continue;
+                }
+                least2 = least2.min(d2);
+                let d = d2.sqrt();
+                if (d2 == 0.0 || v.dot(&dir) >= cos_fov * d) && d < vis {
+                    visible.push(c);
+                }
+            }
+        }
+    }
+    let below = clear * (1.0 + 1e-12);
+    let clearance = (least2 < below * below).then(|| least2.sqrt());
+    (visible, clearance, reach.min(lower2.sqrt()))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(37),
+        ..ProptestConfig::default()
+    })]
+
+    /// A pass that lists what is in view and learns nothing (the APF's, DWA's) scans only the
+    /// blocks nearer than its visible radius or the clearance wanted, and the farther ones
+    /// only for their distance: it gives what every block gives, bit for bit.
+    #[test]
+    fn a_pass_that_lists_the_view_gives_what_every_block_gives(
+        obstacles in squares(),
+        x in 2.0f64..298.0,
+        y in 2.0f64..298.0,
+        heading in -3.2f64..3.2,
+        clear in 1.0f64..70.0,
+        vis in prop_oneof![0.0f64..70.0, Just(f64::INFINITY)],
+    ) {
+        let w = world(&obstacles);
+        let p = Point::new(x, y);
+        let opts = SensePass { learn: false, visible_below: vis, ..pass(clear) };
+        let mut visible = Vec::new();
+        let s = sense(&w, None, p, heading, opts, Some(&mut visible), &mut Vec::new());
+        let (want, clearance, lower) = reference_view(&w, p, heading, vis, clear);
+        prop_assert_eq!(visible, want);
+        prop_assert_eq!(s.clearance.map(f64::to_bits), clearance.map(f64::to_bits));
+        prop_assert_eq!(s.lower_bound.to_bits(), lower.to_bits());
+    }
+}

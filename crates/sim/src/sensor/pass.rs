@@ -158,7 +158,7 @@ fn scan<const FORESEE: bool>(
     scratch: &mut Vec<u32>,
 ) -> SenseSummary {
     let reach = opts.r_s + BLOCK as f64 * world.spec.cell_m;
-    let (bi0, bi1, bj0, bj1) = world.blocks_around(pos, reach);
+    let full = world.blocks_around(pos, reach);
     // The clearance and its square: a cell lowers it only when its squared distance does
     // (no NaN-aware `min` chained through every cell). Both start a little above the bound
     // the caller wants it below, so that rounding never drops a cell nearer than the bound.
@@ -175,7 +175,18 @@ fn scan<const FORESEE: bool>(
     // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
     let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
     let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
-    world.for_each_boundary_block((bi0, bi1, bj0, bj1), |bi, bj| {
+    // A pass that neither learns nor foresees reads the cells of a block only when the block
+    // is nearer than the visible radius or the clearance wanted (and within range). Its scan
+    // covers the blocks that can be; those beyond only lower the least block distance, and
+    // only when the nearer ones leave it above `inner` (see below).
+    let inner = (!FORESEE && !opts.learn).then(|| opts.visible_below.max(below).min(opts.r_s));
+    let rect = match inner {
+        // Padded against the rounding of the blocks' bounds: an extra block does the work it
+        // did before.
+        Some(r) => world.blocks_around(pos, r + 1e-6 * (1.0 + r)),
+        None => full,
+    };
+    world.for_each_boundary_block(rect, |bi, bj| {
         let b = bj * world.bw + bi;
         let cells = world.block_boundary(b);
         // Squared block distances: the root is taken once, of the least (the same bits as
@@ -245,6 +256,18 @@ fn scan<const FORESEE: bool>(
             }
         }
     });
+    // Blocks outside `rect` lie farther than `inner`: when no scanned block is nearer, the
+    // least block distance (the next pass's budget) comes from theirs, as a full scan gives.
+    if let Some(r) = inner
+        && !(lower2 < r * r * (1.0 - 1e-9))
+    {
+        let (i0, i1, j0, j1) = rect;
+        world.for_each_boundary_block(full, |bi, bj| {
+            if bi < i0 || bi > i1 || bj < j0 || bj > j1 {
+                lower2 = lower2.min(world.block_distance2(pos, bi, bj));
+            }
+        });
+    }
     if let Some(m) = memory
         && opts.learn
     {
