@@ -513,7 +513,6 @@ impl MemoryMap {
         let mut blocks: [(f64, usize); 64] = [(0.0, 0); 64];
         let mut nb = 0;
         let mut overflow = false;
-        let (hx, hy) = (cone.dir.x, cone.dir.y);
         let bs = BLOCK as f64 * world.spec.cell_m;
         self.mem_blocks
             .for_each_set((bi0, bi1, bj0, bj1), |bi, bj| {
@@ -526,16 +525,8 @@ impl MemoryMap {
                 if sqrt_gt(d2, reach) {
                     return;
                 }
-                // A block wholly behind the vehicle is outside any field of view up to ±90°
-                // (a cell in view has `v·dir >= cos_fov * d >= 0`).
-                if cone.cos_fov >= 0.0 {
-                    let (x0, y0) = (bi as f64 * bs - pos.x, bj as f64 * bs - pos.y);
-                    let ahead = [(x0, y0), (x0 + bs, y0), (x0, y0 + bs), (x0 + bs, y0 + bs)]
-                        .iter()
-                        .any(|&(x, y)| x * hx + y * hy >= 0.0);
-                    if !ahead {
-                        return;
-                    }
+                if cone.wholly_behind(pos, bi, bj, bs) {
+                    return;
                 }
                 if nb == blocks.len() {
                     overflow = true;
@@ -640,6 +631,21 @@ impl ViewCone {
             cos_fov: aim.cos_fov,
             cos_r: aim.cos_fov * r2.sqrt(),
         }
+    }
+
+    /// Is block `(bi, bj)`, of side `bs`, wholly behind a vehicle at `pos` whose view is at
+    /// most ±90° wide? Then none of its cells is in view (a cell in view has `v·dir >=
+    /// cos_fov * d >= 0`, and a cell centre lies at least half a cell inside its block).
+    #[inline]
+    fn wholly_behind(&self, pos: Point, bi: usize, bj: usize, bs: f64) -> bool {
+        if self.cos_fov < 0.0 {
+            return false;
+        }
+        let (hx, hy) = (self.dir.x, self.dir.y);
+        let (x0, y0) = (bi as f64 * bs - pos.x, bj as f64 * bs - pos.y);
+        [(x0, y0), (x0 + bs, y0), (x0, y0 + bs), (x0 + bs, y0 + bs)]
+            .iter()
+            .all(|&(x, y)| x * hx + y * hy < 0.0)
     }
 
     /// `d == 0 || v·dir >= cos_fov * d` for the offset `v` of a cell, `d2` its squared length

@@ -172,6 +172,7 @@ fn scan<const FORESEE: bool>(
     }
     let want_visible = visible.is_some();
     let cone = ViewCone::of(aim, r2);
+    let bs = BLOCK as f64 * world.spec.cell_m;
     // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
     let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
     let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
@@ -197,8 +198,11 @@ fn scan<const FORESEE: bool>(
         // could hold a nearer cell or the planner wants what is in view.
         let known = memory.as_deref().and_then(|m| m.known_bits(b));
         let learn = opts.learn && known.is_none_or(|k| k.0 < cells.len());
-        // A block's distance bounds its cells': one past `visible_below` lists none.
-        let see = want_visible && sqrt_lt(bd2, opts.visible_below);
+        // A block's distance bounds its cells': one past `visible_below` lists none, and
+        // neither does one wholly behind the vehicle.
+        let see = want_visible
+            && sqrt_lt(bd2, opts.visible_below)
+            && !cone.wholly_behind(pos, bi, bj, bs);
         if sqrt_gt(bd2, opts.r_s) {
             if FORESEE {
                 near2 = near2.min(bd2);
