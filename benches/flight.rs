@@ -190,6 +190,26 @@ fn bench(c: &mut Criterion) {
             m
         })
     });
+    // The APF's pass near an obstacle: the cells in view within its rho0 of 30 m, and the
+    // clearance below 20 m (a flight's least clearance so far).
+    let apf = SensePass {
+        visible_below: 30.0,
+        clearance_below: 20.0,
+        ..pass
+    };
+    c.bench_function("sense/apf_pass_near", |b| {
+        b.iter(|| {
+            sense(
+                &g.world,
+                None,
+                black_box(near),
+                std::f64::consts::FRAC_PI_4,
+                apf,
+                Some(&mut vis),
+                &mut scratch,
+            )
+        })
+    });
     c.bench_function("generate/moderate", |b| {
         b.iter(|| {
             generate(

@@ -172,15 +172,19 @@ fn scan<const FORESEE: bool>(
     }
     let want_visible = visible.is_some();
     let cone = ViewCone::of(aim, r2);
-    let bs = BLOCK as f64 * world.spec.cell_m;
     // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
     let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
     let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
     // A pass that neither learns nor foresees reads the cells of a block only when the block
     // is nearer than the visible radius or the clearance wanted (and within range). Its scan
     // covers the blocks that can be; those beyond only lower the least block distance, and
-    // only when the nearer ones leave it above `inner` (see below).
-    let inner = (!FORESEE && !opts.learn).then(|| opts.visible_below.max(below).min(opts.r_s));
+    // only when the nearer ones leave it above `inner` (see below). Worth it when that
+    // spares two rings of blocks or more: in open ground the second loop costs what the
+    // rings spared (`sense/one_pass`).
+    let bs = BLOCK as f64 * world.spec.cell_m;
+    let inner = (!FORESEE && !opts.learn)
+        .then(|| opts.visible_below.max(below).min(opts.r_s))
+        .filter(|&r| r + bs <= opts.r_s);
     let rect = match inner {
         // Padded against the rounding of the blocks' bounds: an extra block does the work it
         // did before.
@@ -263,7 +267,7 @@ fn scan<const FORESEE: bool>(
     // Blocks outside `rect` lie farther than `inner`: when no scanned block is nearer, the
     // least block distance (the next pass's budget) comes from theirs, as a full scan gives.
     if let Some(r) = inner
-        && !(lower2 < r * r * (1.0 - 1e-9))
+        && lower2 >= r * r * (1.0 - 1e-9)
     {
         let (i0, i1, j0, j1) = rect;
         world.for_each_boundary_block(full, |bi, bj| {
