@@ -175,16 +175,10 @@ fn scan<const FORESEE: bool>(
     // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
     let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
     let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
-    // A pass that neither learns nor foresees reads the cells of a block only when the block
-    // is nearer than the visible radius or the clearance wanted (and within range). Its scan
-    // covers the blocks that can be; those beyond only lower the least block distance, and
-    // only when the nearer ones leave it above `inner` (see below). Worth it when that
-    // spares two rings of blocks or more: in open ground the second loop costs what the
-    // rings spared (`sense/one_pass`).
     let bs = BLOCK as f64 * world.spec.cell_m;
     let inner = (!FORESEE && !opts.learn)
-        .then(|| opts.visible_below.max(below).min(opts.r_s))
-        .filter(|&r| r + bs <= opts.r_s);
+        .then(|| inner_radius(&opts, below, bs))
+        .flatten();
     let rect = match inner {
         // Padded against the rounding of the blocks' bounds: an extra block does the work it
         // did before.
@@ -269,12 +263,7 @@ fn scan<const FORESEE: bool>(
     if let Some(r) = inner
         && lower2 >= r * r * (1.0 - 1e-9)
     {
-        let (i0, i1, j0, j1) = rect;
-        world.for_each_boundary_block(full, |bi, bj| {
-            if bi < i0 || bi > i1 || bj < j0 || bj > j1 {
-                lower2 = lower2.min(world.block_distance2(pos, bi, bj));
-            }
-        });
+        lower2 = lower2.min(least_distance2_outside(world, pos, full, rect));
     }
     if let Some(m) = memory
         && opts.learn
@@ -298,4 +287,29 @@ fn scan<const FORESEE: bool>(
         lower_bound: reach.min(lower2.sqrt()),
         bounds,
     }
+}
+
+/// The radius within which a pass that neither learns nor foresees reads cells: a block is
+/// scanned only when nearer than the visible radius or the clearance wanted `below`, and
+/// within range. None when that spares less than two rings of blocks of side `bs` around
+/// the range (in open ground the second loop costs what one ring saves: `sense/one_pass`).
+fn inner_radius(opts: &SensePass, below: f64, bs: f64) -> Option<f64> {
+    Some(opts.visible_below.max(below).min(opts.r_s)).filter(|&r| r + bs <= opts.r_s)
+}
+
+/// The least squared distance from `pos` to a boundary block of rectangle `full` outside
+/// rectangle `rect` (both as `(bi0, bi1, bj0, bj1)`); infinite when there is none.
+fn least_distance2_outside(
+    world: &World,
+    pos: Point,
+    full: (usize, usize, usize, usize),
+    (i0, i1, j0, j1): (usize, usize, usize, usize),
+) -> f64 {
+    let mut least = f64::INFINITY;
+    world.for_each_boundary_block(full, |bi, bj| {
+        if bi < i0 || bi > i1 || bj < j0 || bj > j1 {
+            least = least.min(world.block_distance2(pos, bi, bj));
+        }
+    });
+    least
 }
