@@ -157,7 +157,8 @@ fn scan<const FORESEE: bool>(
     mut visible: Option<&mut Vec<Point>>,
     scratch: &mut Vec<u32>,
 ) -> SenseSummary {
-    let reach = opts.r_s + BLOCK as f64 * world.spec.cell_m;
+    let bs = BLOCK as f64 * world.spec.cell_m;
+    let reach = opts.r_s + bs;
     let full = world.blocks_around(pos, reach);
     // The clearance and its square: a cell lowers it only when its squared distance does
     // (no NaN-aware `min` chained through every cell). Both start a little above the bound
@@ -175,10 +176,11 @@ fn scan<const FORESEE: bool>(
     // The bounds for the passes after this one, squared while gathered (see `QuietBounds`).
     let (mut near2, mut far2) = (f64::INFINITY, f64::INFINITY);
     let (mut behind_margin, mut behind2) = (f64::INFINITY, f64::INFINITY);
-    let bs = BLOCK as f64 * world.spec.cell_m;
-    let inner = (!FORESEE && !opts.learn)
-        .then(|| inner_radius(&opts, below, bs))
-        .flatten();
+    let inner = if FORESEE || opts.learn {
+        None
+    } else {
+        inner_radius(&opts, below, bs)
+    };
     let rect = match inner {
         // Padded against the rounding of the blocks' bounds: an extra block does the work it
         // did before.
