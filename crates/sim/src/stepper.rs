@@ -72,9 +72,12 @@ pub struct Flight<S: Borrow<Scenario>, W: Borrow<World>> {
     seen: State,
     moving: Moving,
     metrics: Metrics,
-    traj: Trajectory,
+    /// Boxed, as is `noise`: a step reads neither's contents unless the flight records or is
+    /// noisy, and inline they were 720 of the flight's 1,728 bytes, between the fields a step
+    /// reads (a learning batch of a thousand flights misses the cache on each line it reads).
+    traj: Box<Trajectory>,
     tail: PoseTail,
-    noise: Option<NoiseState>,
+    noise: Option<Box<NoiseState>>,
     t: f64,
     hit_moving: bool,
     outcome: Option<Outcome>,
@@ -116,8 +119,8 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
             state,
             seen: state,
             metrics: Metrics::default(),
-            traj: Trajectory::default(),
-            noise,
+            traj: Box::default(),
+            noise: noise.map(Box::new),
             t: 0.0,
             hit_moving: false,
             outcome: None,
@@ -172,7 +175,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
                 return None;
             }
         };
-        let believed = match self.noise.as_mut() {
+        let believed = match self.noise.as_deref_mut() {
             Some(n) => n.believed(self.state.pos, p.dt),
             None => self.state.pos,
         };
@@ -181,7 +184,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
             &self.state,
             believed,
             self.metrics.steps,
-            self.noise.as_mut(),
+            self.noise.as_deref_mut(),
             &self.moving.threats,
         );
         self.seen = State {
@@ -217,7 +220,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
         let cmd = limit_command(&p, &state, cmd);
         // Wind drifts the ground track; the limits held for the motion through the air.
         let mut next = step_along(&p, &state, cmd, self.sensing.aim(state.heading).dir);
-        if let Some(n) = self.noise.as_mut() {
+        if let Some(n) = self.noise.as_deref_mut() {
             next.pos += n.wind(p.dt) * p.dt;
         }
         if self.cfg.record {
@@ -265,7 +268,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
         let (s, world) = (self.scenario.borrow(), self.world.borrow());
         let outcome = self.outcome.unwrap_or(Outcome::Timeout);
         let (state, mut traj, mut tail, mut moving) =
-            (self.state, self.traj, self.tail, self.moving);
+            (self.state, *self.traj, self.tail, self.moving);
         if self.cfg.record {
             let hold = Command {
                 speed: state.speed,

@@ -12,6 +12,7 @@
 use crate::error::SimError;
 use crate::math::{Point, Vec2, wrap_angle};
 use crate::planner::Observation;
+use smallvec::SmallVec;
 
 /// A sensed input of the vocabulary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -175,7 +176,10 @@ struct ViewScan {
 /// The inputs a controller reads, in its variables' order, with what "very far" is for each.
 #[derive(Debug, Clone)]
 pub struct Inputs {
-    slots: Vec<(Input, f64)>,
+    /// Inline up to four inputs (the paper's controller and the learning batch's observation
+    /// read four): a learning batch reads them every step, and on the heap they were a cache
+    /// line of their own.
+    slots: SmallVec<[(Input, f64); 4]>,
     scan: bool,
     /// Does an input read the closing speed (estimated, and its state kept, only then)?
     closing_read: bool,
@@ -192,7 +196,7 @@ impl Inputs {
         let slots = names
             .into_iter()
             .map(|(n, far)| Ok((Input::parse(n)?, far)))
-            .collect::<Result<Vec<_>, SimError>>()?;
+            .collect::<Result<SmallVec<[(Input, f64); 4]>, SimError>>()?;
         Ok(Inputs {
             scan: slots.iter().any(|(i, _)| i.needs_scan()),
             closing_read: slots.iter().any(|(i, _)| *i == Input::ClosingSpeed),
