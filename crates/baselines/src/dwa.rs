@@ -14,7 +14,7 @@
 //! none is admissible, the one with the largest `min_r` at the lowest speed. DWA keeps no
 //! memory: it sees only what is in view now, like the APF.
 
-use fuzzypilot_sim::math::{Point, wrap_angle};
+use fuzzypilot_sim::math::{Point, floor, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_in_range};
 use serde::{Deserialize, Serialize};
 
@@ -141,7 +141,7 @@ impl DwaPlanner {
             .visible
             .iter()
             .enumerate()
-            .map(|(k, v)| ((v.x / q).floor() as i64, (v.y / q).floor() as i64, k))
+            .map(|(k, v)| (floor(v.x / q) as i64, floor(v.y / q) as i64, k))
             .collect();
         keys.sort_unstable();
         keys.dedup_by(|a, b| (a.0, a.1) == (b.0, b.1));

@@ -6,7 +6,7 @@
 //! report it is a miss, and a cell whose log-odds falls to 0 is forgotten (its count too), as
 //! in the FLC's memory map.
 
-use fuzzypilot_sim::math::{Point, Vec2};
+use fuzzypilot_sim::math::{Point, Vec2, floor};
 use fuzzypilot_sim::{LogOdds, MemoryConfig, MemoryModel, WorldSpec};
 
 /// Cells per bucket side: queries visit the buckets that overlap their disc.
@@ -96,7 +96,7 @@ impl PointMemory {
         self.size_to(map);
         self.scratch.clear();
         for p in points {
-            let (i, j) = ((p.x / self.cell_m).floor(), (p.y / self.cell_m).floor());
+            let (i, j) = (floor(p.x / self.cell_m), floor(p.y / self.cell_m));
             if i >= 0.0 && j >= 0.0 && (i as usize) < self.w && (j as usize) < self.h {
                 self.scratch.push((j as usize * self.w + i as usize) as u32);
             }
@@ -187,7 +187,7 @@ impl PointMemory {
             return;
         }
         let bs = BUCKET as f64 * self.cell_m;
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        let clamp = |v: f64, n: usize| (floor(v).max(0.0) as usize).min(n - 1);
         let (bi0, bi1) = (
             clamp((p.x - r) / bs, self.bw),
             clamp((p.x + r) / bs, self.bw),

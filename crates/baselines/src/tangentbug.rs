@@ -19,11 +19,12 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use fuzzypilot_sim::math::{Point, Vec2, heading_vec, wrap_angle};
+use fuzzypilot_sim::math::{Point, Vec2, ceil, floor, heading_vec, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
 use crate::local_map::{PointMemory, view};
+use crate::sectors::runs;
 
 /// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
 /// method itself has no gains, only these tolerances of a sampled sensor. The four
@@ -203,22 +204,21 @@ impl TangentBugPlanner {
         for &(d, v) in cells.iter() {
             let beta = v.y.atan2(v.x);
             let gamma = if d > rho { (rho / d).asin() } else { FRAC_PI_2 };
-            let k0 = ((beta - gamma) / alpha).ceil() as i64;
-            let k1 = ((beta + gamma) / alpha).floor() as i64;
+            let k0 = ceil((beta - gamma) / alpha) as i64;
+            let k1 = floor((beta + gamma) / alpha) as i64;
             let lower = (d - rho).max(0.0);
-            let idx = |k: i64| crate::sectors::sector(k, n);
-            if lower >= to_target && (k0..=k1).all(|k| range[idx(k)] <= lower) {
+            if lower >= to_target && runs(k0, k1, n).all(|s| range[s].iter().all(|&r| r <= lower)) {
                 continue;
             }
-            for k in k0..=k1 {
-                let i = idx(k);
-                if range[i] <= lower {
-                    continue;
-                }
-                let u = rays[i];
-                let r = hit(d, u.dot(&v), u.perp(&v));
-                if r < range[i] {
-                    range[i] = r;
+            for s in runs(k0, k1, n) {
+                for (r, u) in range[s.clone()].iter_mut().zip(&rays[s]) {
+                    if *r <= lower {
+                        continue;
+                    }
+                    let h = hit(d, u.dot(&v), u.perp(&v));
+                    if h < *r {
+                        *r = h;
+                    }
                 }
             }
             let along = ut.dot(&v);

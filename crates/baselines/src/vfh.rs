@@ -22,7 +22,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use fuzzypilot_sim::math::wrap_angle;
+use fuzzypilot_sim::math::{ceil, floor, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
@@ -206,10 +206,12 @@ impl VfhPlanner {
             } else {
                 PI / 2.0
             };
-            let k0 = ((beta - gamma) / alpha).ceil() as i64;
-            let k1 = ((beta + gamma) / alpha).floor() as i64;
-            for k in k0..=k1 {
-                polar[crate::sectors::sector(k, n)] += m;
+            let k0 = ceil((beta - gamma) / alpha) as i64;
+            let k1 = floor((beta + gamma) / alpha) as i64;
+            for s in crate::sectors::runs(k0, k1, n) {
+                for h in &mut polar[s] {
+                    *h += m;
+                }
             }
             let rel = wrap_angle(beta - s.heading);
             if rel < 0.0 && (q - c_right).norm() < reach {
