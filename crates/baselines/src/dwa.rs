@@ -203,7 +203,12 @@ impl DwaPlanner {
                         if lb > 0.0 && lb * lb >= min2 {
                             break;
                         }
-                        min2 = min2.min((cell - pos).norm_squared());
+                        // A plain comparison (one minsd), not `f64::min`: its NaN handling
+                        // doubled this chain through every cell, and no distance is NaN.
+                        let d2 = (cell - pos).norm_squared();
+                        if d2 < min2 {
+                            min2 = d2;
+                        }
                     }
                     if min2 <= r2 {
                         break;
