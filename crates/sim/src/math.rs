@@ -29,6 +29,20 @@ pub fn wrap_angle(a: f64) -> f64 {
     r
 }
 
+/// The lesser of two numbers that are never NaN: `a.min(b)` with one comparison. `f64::min`
+/// blends in its NaN case with three more instructions, and a running minimum through
+/// every cell of a scan carries them on its dependency chain.
+///
+/// ```
+/// use fuzzypilot_sim::math::least;
+/// assert_eq!(least(2.0, 1.0), 1.0);
+/// assert_eq!(least(f64::INFINITY, 0.0), 0.0);
+/// ```
+#[inline]
+pub fn least(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
 /// `x.floor()`, bit for bit (signed zeros, infinities and NaN included), without the library
 /// call that x86-64's baseline instruction set needs for it (no SSE4.1 rounding instruction):
 /// the sensor and the grid take several floors a step.

@@ -3,7 +3,7 @@
 
 use super::{Aim, MemoryMap, ViewCone};
 use crate::grid::{BLOCK, World};
-use crate::math::{Point, sqrt_gt, sqrt_lt};
+use crate::math::{self, Point, least, sqrt_gt, sqrt_lt};
 
 /// Options of one sensor pass.
 #[derive(Debug, Clone, Copy)]
@@ -193,7 +193,7 @@ fn scan<const FORESEE: bool>(
         // Squared block distances: the root is taken once, of the least (the same bits as
         // the least of the roots), and the tests against r_s and the clearance need none.
         let bd2 = world.block_distance2(pos, bi, bj);
-        lower2 = lower2.min(bd2);
+        lower2 = least(lower2, bd2);
         // A block whose cells are all known has nothing to teach; scan it only when it
         // could hold a nearer cell or the planner wants what is in view.
         let known = memory.as_deref().and_then(|m| m.known_bits(b));
@@ -205,16 +205,16 @@ fn scan<const FORESEE: bool>(
             && !cone.wholly_behind(pos, bi, bj, bs);
         if sqrt_gt(bd2, opts.r_s) {
             if FORESEE {
-                near2 = near2.min(bd2);
+                near2 = least(near2, bd2);
                 if learn {
-                    far2 = far2.min(bd2);
+                    far2 = least(far2, bd2);
                 }
             }
             return;
         }
         if !(learn || see || sqrt_lt(bd2, clearance.min(below))) {
             if FORESEE {
-                near2 = near2.min(bd2);
+                near2 = least(near2, bd2);
             }
             return;
         }
@@ -226,7 +226,7 @@ fn scan<const FORESEE: bool>(
             let v = centers[n] - pos;
             let d2 = v.norm_squared();
             if FORESEE {
-                near2 = near2.min(d2);
+                near2 = least(near2, d2);
             }
             if d2 > r2 {
                 if FORESEE && learn && d2 < far2 && unknown(local[n]) {
@@ -245,7 +245,7 @@ fn scan<const FORESEE: bool>(
                 if FORESEE && learn && unknown(local[n]) {
                     let d = d2.sqrt();
                     behind_margin = behind_margin.min(cone.cos_fov - v.dot(&cone.dir) / d);
-                    behind2 = behind2.min(d2);
+                    behind2 = least(behind2, d2);
                 }
                 continue;
             }
@@ -310,7 +310,7 @@ fn least_distance2_outside(
     let mut least = f64::INFINITY;
     world.for_each_boundary_block(full, |bi, bj| {
         if bi < i0 || bi > i1 || bj < j0 || bj > j1 {
-            least = least.min(world.block_distance2(pos, bi, bj));
+            least = math::least(least, world.block_distance2(pos, bi, bj));
         }
     });
     least
