@@ -144,6 +144,8 @@ pub struct VfhPlanner {
     grid: PointMemory,
     polar: Vec<f64>,
     binary: Vec<bool>,
+    /// Scratch: the sectors free of the binary histogram and of the turning limits.
+    free: Vec<bool>,
     /// The previous chosen direction (absolute, rad).
     previous: Option<f64>,
 }
@@ -158,6 +160,7 @@ impl VfhPlanner {
             grid: PointMemory::new(cfg.cell_m),
             polar: vec![0.0; n],
             binary: vec![false; n],
+            free: Vec::with_capacity(n),
             previous: None,
         })
     }
@@ -227,12 +230,19 @@ impl VfhPlanner {
                 self.binary[k] = false;
             }
         }
-        let free: Vec<bool> = (0..n)
-            .map(|k| {
-                let rel = wrap_angle(k as f64 * alpha - s.heading);
-                !self.binary[k] && rel >= phi_r && rel <= phi_l
-            })
-            .collect();
+        // A sector's direction from a finite heading wraps into (-π, π], so with neither
+        // side limited (the bounds still at ±π) it passes both tests: no wrap to compute.
+        let unlimited = phi_r == -PI && phi_l == PI && s.heading.is_finite();
+        let binary = &self.binary;
+        self.free.clear();
+        self.free.extend((0..n).map(|k| {
+            !binary[k]
+                && (unlimited || {
+                    let rel = wrap_angle(k as f64 * alpha - s.heading);
+                    rel >= phi_r && rel <= phi_l
+                })
+        }));
+        let free = &self.free;
         let to_t = obs.target - s.pos;
         let target_dir = to_t.y.atan2(to_t.x);
         let k_t = self.sector_of(target_dir);

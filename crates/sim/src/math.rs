@@ -145,7 +145,7 @@ pub fn heading_vec(theta: f64) -> Vec2 {
 
 #[cfg(test)]
 mod tests {
-    use super::{ceil, floor, sqrt_gt, sqrt_lt, wrap_angle};
+    use super::{ceil, floor, least, sqrt_gt, sqrt_lt, wrap_angle};
     use proptest::prelude::*;
 
     proptest! {
@@ -168,6 +168,18 @@ mod tests {
                     r += std::f64::consts::TAU;
                 }
                 prop_assert!(wrap_angle(x).to_bits() == r.to_bits() || x.is_nan() || x.is_infinite());
+                // VFH+ relies on the range for finite angles (its unlimited sectors).
+                if x.is_finite() {
+                    let w = wrap_angle(x);
+                    prop_assert!(w > -std::f64::consts::PI && w <= std::f64::consts::PI, "{x} -> {w}");
+                    // Near the ends, where the range is decided by the rounding.
+                    for y in [std::f64::consts::PI.next_up(), -std::f64::consts::PI, 3.0 * std::f64::consts::PI, x + std::f64::consts::PI] {
+                        let w = wrap_angle(y);
+                        prop_assert!(w > -std::f64::consts::PI && w <= std::f64::consts::PI, "{y} -> {w}");
+                    }
+                }
+                // `least` is `min` for numbers that are not NaN (equal, where zeros differ in sign).
+                prop_assert!(x.is_nan() || least(x, small) == x.min(small));
                 // The root comparisons near and far from the square.
                 let (x2, rr) = (small.abs(), (small.abs() * (1.0 + x.fract() * 1e-12)).sqrt());
                 for r in [rr, rr.next_up(), rr.next_down(), small.abs(), 0.0] {
