@@ -124,6 +124,8 @@ pub struct TangentBugPlanner {
     rays: Vec<Vec2>,
     /// Scratch: the remembered cells in range, as (distance, offset).
     cells: Vec<(f64, Vec2)>,
+    /// Scratch: the order of `cells`, nearest first, as (distance bits << 32) | place.
+    order: Vec<u128>,
     mode: Mode,
     /// Side (+1 left of the target line, −1 right) of the last chosen discontinuity.
     last_side: f64,
@@ -151,6 +153,7 @@ impl TangentBugPlanner {
                 .map(|k| heading_vec(k as f64 * TAU / n as f64))
                 .collect(),
             cells: Vec::new(),
+            order: Vec::new(),
             mode: Mode::ToGoal {
                 best: f64::INFINITY,
             },
@@ -193,15 +196,26 @@ impl TangentBugPlanner {
         self.memory.for_each_within(pos, r_s + rho, |q, _| {
             cells.push(((q - pos).norm(), q - pos))
         });
-        // Nearest first (stable: equal distances keep the memory's order), so that a cell
-        // whose every ray is already shorter than its nearest possible hit is skipped.
-        cells.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some(&(d, v)) = cells.first()
+        // Nearest first (equal distances in the memory's order, as a stable sort would
+        // leave them), so that a cell whose every ray is already shorter than its nearest
+        // possible hit is skipped. Sorted as integers: a distance is never negative or NaN,
+        // so its bits order as it does, and the place breaks ties.
+        let order = &mut self.order;
+        order.clear();
+        order.extend(
+            cells
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (u128::from(c.0.to_bits()) << 32) | k as u128),
+        );
+        order.sort_unstable();
+        let sorted = order.iter().map(|&o| cells[(o as u32) as usize]);
+        if let Some((d, v)) = sorted.clone().next()
             && d <= r_s
         {
             nearest = Some((d, v.y.atan2(v.x)));
         }
-        for &(d, v) in cells.iter() {
+        for (d, v) in sorted {
             let beta = v.y.atan2(v.x);
             let gamma = if d > rho { (rho / d).asin() } else { FRAC_PI_2 };
             let k0 = ceil((beta - gamma) / alpha) as i64;
