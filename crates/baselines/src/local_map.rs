@@ -7,7 +7,7 @@
 //! in the FLC's memory map.
 
 use fuzzypilot_sim::math::{Point, Vec2, floor};
-use fuzzypilot_sim::{LogOdds, MemoryConfig, MemoryModel, WorldSpec};
+use fuzzypilot_sim::{BitGrid, LogOdds, MemoryConfig, MemoryModel, WorldSpec};
 
 /// Cells per bucket side: queries visit the buckets that overlap their disc.
 const BUCKET: usize = 8;
@@ -22,6 +22,9 @@ pub(crate) struct PointMemory {
     bw: usize,
     bh: usize,
     buckets: Vec<Vec<(u32, Point)>>,
+    /// One bit per bucket that holds a cell: a query's disc spans a hundred or more buckets,
+    /// most of them empty, and visits only these.
+    filled: BitGrid,
     scratch: Vec<u32>,
     /// The log-odds model and each cell's belief (None: counts only, the default).
     belief: Option<(LogOdds, Vec<f32>)>,
@@ -58,6 +61,7 @@ impl PointMemory {
             bw: 0,
             bh: 0,
             buckets: Vec::new(),
+            filled: BitGrid::new(0, 0),
             scratch: Vec::new(),
             belief: None,
         }
@@ -82,6 +86,7 @@ impl PointMemory {
             self.bw = w.div_ceil(BUCKET);
             self.bh = h.div_ceil(BUCKET);
             self.buckets = vec![Vec::new(); self.bw * self.bh];
+            self.filled = BitGrid::new(self.bw, self.bh);
             if let Some((_, l)) = self.belief.as_mut() {
                 *l = vec![0.0; w * h];
             }
@@ -112,6 +117,7 @@ impl PointMemory {
                     (j as f64 + 0.5) * self.cell_m,
                 );
                 self.buckets[(j / BUCKET) * self.bw + i / BUCKET].push((c, q));
+                self.filled.set(i / BUCKET, j / BUCKET);
             }
             *v = v.saturating_add(inc).min(cap.max(1));
         }
@@ -177,7 +183,11 @@ impl PointMemory {
     fn forget(&mut self, c: u32) {
         self.count[c as usize] = 0;
         let (i, j) = (c as usize % self.w, c as usize / self.w);
-        self.buckets[(j / BUCKET) * self.bw + i / BUCKET].retain(|&(k, _)| k != c);
+        let bucket = &mut self.buckets[(j / BUCKET) * self.bw + i / BUCKET];
+        bucket.retain(|&(k, _)| k != c);
+        if bucket.is_empty() {
+            self.filled.unset(i / BUCKET, j / BUCKET);
+        }
     }
 
     /// Calls `f(centre, count)` for every remembered cell whose centre is within `r` of `p`, in
@@ -197,17 +207,16 @@ impl PointMemory {
             clamp((p.y + r) / bs, self.bh),
         );
         let r2 = r * r;
-        for bj in bj0..=bj1 {
-            for bi in bi0..=bi1 {
-                // Each cell with its centre: a query divided every cell back into
-                // coordinates (two integer divisions a cell, most of VFH+'s time).
-                for &(c, q) in &self.buckets[bj * self.bw + bi] {
-                    if (q - p).norm_squared() <= r2 {
-                        f(q, self.count[c as usize]);
-                    }
+        // The filled buckets in the order of a double loop over rows, then columns.
+        self.filled.for_each_set((bi0, bi1, bj0, bj1), |bi, bj| {
+            // Each cell with its centre: a query divided every cell back into coordinates
+            // (two integer divisions a cell, most of VFH+'s time).
+            for &(c, q) in &self.buckets[bj * self.bw + bi] {
+                if (q - p).norm_squared() <= r2 {
+                    f(q, self.count[c as usize]);
                 }
             }
-        }
+        });
     }
 }
 
@@ -270,7 +279,8 @@ mod tests {
             r_s: 30.0,
             fov_half: std::f64::consts::FRAC_PI_2,
         });
-        let (wall, phantom) = (Point::new(70.5, 50.5), Point::new(70.5, 60.5));
+        // In buckets of their own (16 m squares), so that forgetting empties one.
+        let (wall, phantom) = (Point::new(70.5, 50.5), Point::new(70.5, 66.5));
         m.observe_in(&s.world, &[wall, phantom], 1, 3, view);
         let remembered = |m: &PointMemory| {
             let mut n = 0;
@@ -288,6 +298,9 @@ mod tests {
                 "after {k} misses"
             );
         }
+        // Reported again, it is remembered again in its emptied bucket.
+        m.observe_in(&s.world, &[wall, phantom], 1, 3, view);
+        assert_eq!(remembered(&m), 2);
         // The paper's counts keep it.
         let mut p = PointMemory::with_model(2.0, &MemoryConfig::default());
         p.observe_in(&s.world, &[wall, phantom], 1, 3, view);
