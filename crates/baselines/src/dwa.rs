@@ -14,7 +14,7 @@
 //! none is admissible, the one with the largest `min_r` at the lowest speed. DWA keeps no
 //! memory: it sees only what is in view now, like the APF.
 
-use fuzzypilot_sim::math::{Point, floor, wrap_angle};
+use fuzzypilot_sim::math::{Point, floor, least, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_in_range};
 use serde::{Deserialize, Serialize};
 
@@ -203,12 +203,9 @@ impl DwaPlanner {
                         if lb > 0.0 && lb * lb >= min2 {
                             break;
                         }
-                        // A plain comparison (one minsd), not `f64::min`: its NaN handling
-                        // doubled this chain through every cell, and no distance is NaN.
-                        let d2 = (cell - pos).norm_squared();
-                        if d2 < min2 {
-                            min2 = d2;
-                        }
+                        // `least`, not `f64::min`: its NaN handling doubled this chain
+                        // through every cell, and no distance is NaN.
+                        min2 = least(min2, (cell - pos).norm_squared());
                     }
                     if min2 <= r2 {
                         break;

@@ -173,13 +173,15 @@ struct ViewScan {
     goal_gap: f64,
 }
 
+/// Each input with what "very far" is for it, inline up to four (the paper's controller and
+/// the learning batch's observation read four): a learning batch reads them every step, and
+/// on the heap they were a cache line of their own.
+type Slots = SmallVec<[(Input, f64); 4]>;
+
 /// The inputs a controller reads, in its variables' order, with what "very far" is for each.
 #[derive(Debug, Clone)]
 pub struct Inputs {
-    /// Inline up to four inputs (the paper's controller and the learning batch's observation
-    /// read four): a learning batch reads them every step, and on the heap they were a cache
-    /// line of their own.
-    slots: SmallVec<[(Input, f64); 4]>,
+    slots: Slots,
     scan: bool,
     /// Does an input read the closing speed (estimated, and its state kept, only then)?
     closing_read: bool,
@@ -196,7 +198,7 @@ impl Inputs {
         let slots = names
             .into_iter()
             .map(|(n, far)| Ok((Input::parse(n)?, far)))
-            .collect::<Result<SmallVec<[(Input, f64); 4]>, SimError>>()?;
+            .collect::<Result<Slots, SimError>>()?;
         Ok(Inputs {
             scan: slots.iter().any(|(i, _)| i.needs_scan()),
             closing_read: slots.iter().any(|(i, _)| *i == Input::ClosingSpeed),

@@ -3,7 +3,7 @@
 
 use super::{Aim, MemoryMap, ViewCone};
 use crate::grid::{BLOCK, World};
-use crate::math::{self, Point, least, sqrt_gt, sqrt_lt};
+use crate::math::{Point, least, sqrt_gt, sqrt_lt};
 
 /// Options of one sensor pass.
 #[derive(Debug, Clone, Copy)]
@@ -307,11 +307,11 @@ fn least_distance2_outside(
     full: (usize, usize, usize, usize),
     (i0, i1, j0, j1): (usize, usize, usize, usize),
 ) -> f64 {
-    let mut least = f64::INFINITY;
+    let mut lowest = f64::INFINITY;
     world.for_each_boundary_block(full, |bi, bj| {
         if bi < i0 || bi > i1 || bj < j0 || bj > j1 {
-            least = math::least(least, world.block_distance2(pos, bi, bj));
+            lowest = least(lowest, world.block_distance2(pos, bi, bj));
         }
     });
-    least
+    lowest
 }
