@@ -36,16 +36,19 @@ impl Stepping {
 }
 
 /// The adaptive choice, in rounds of [`Pacer::ROUND`] steps: [`Pacer::TRIAL`] steps on the
-/// calling thread, as many across the lanes, then the rest of the round the way whose trial
-/// took less time. Only a trial's last steps are timed: the first ones of a way pay for
-/// waking it (threads asleep, cold caches) and would make a switch look dearer than it is.
+/// calling thread, as many across the lanes, then the rest of the round the way whose timed
+/// steps took less time at the median. Only a trial's last steps are timed: the first ones of
+/// a way pay for waking it (threads asleep, cold caches) and would make a switch look dearer
+/// than it is. The median, not the sum: on a shared machine a step now and then loses
+/// milliseconds to another tenant, and a sum let two such steps send a round of 1,024 steps
+/// the slower way (docs/performance.md, issue 27, fourteenth round).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Pacer {
     pub(crate) stepping: Stepping,
     /// Steps taken since the batch began.
     steps: u64,
     /// The timed trial steps of this round, serial [0] and parallel [1].
-    trial: [Duration; 2],
+    trial: [[Duration; Pacer::TIMED]; 2],
     /// This round's choice, once its trials are done.
     parallel: bool,
 }
@@ -57,6 +60,8 @@ impl Pacer {
     pub(crate) const TRIAL: u64 = 16;
     /// A trial's first steps, not timed.
     const WARM: u64 = 4;
+    /// A trial's timed steps.
+    const TIMED: usize = (Self::TRIAL - Self::WARM) as usize;
 
     /// Whether the next step of `n` environments goes across the lanes.
     pub(crate) fn parallel(&self, n: usize) -> bool {
@@ -76,14 +81,20 @@ impl Pacer {
     pub(crate) fn record(&mut self, parallel: bool, took: Duration) {
         let k = self.steps % Self::ROUND;
         if k < 2 * Self::TRIAL && k % Self::TRIAL >= Self::WARM {
-            self.trial[usize::from(parallel)] += took;
+            self.trial[usize::from(parallel)][(k % Self::TRIAL - Self::WARM) as usize] = took;
         }
         if k == 2 * Self::TRIAL - 1 {
-            self.parallel = self.trial[1] < self.trial[0];
-            self.trial = [Duration::ZERO; 2];
+            let [serial, across] = &mut self.trial;
+            self.parallel = median(across) < median(serial);
         }
         self.steps += 1;
     }
+}
+
+/// The middle of `steps` (the upper of the two middle ones: their count is even).
+fn median(steps: &mut [Duration]) -> Duration {
+    let mid = steps.len() / 2;
+    *steps.select_nth_unstable(mid).1
 }
 
 #[cfg(test)]
@@ -120,6 +131,36 @@ mod tests {
             ..Pacer::default()
         };
         assert!(fixed.parallel(1));
+    }
+
+    /// A few steps of the faster way that lose milliseconds to the machine (another tenant,
+    /// an interrupt) do not send the round the slower way, as the sum of a trial's steps did.
+    #[test]
+    fn a_few_slow_steps_do_not_send_the_round_the_slower_way() {
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let t = Pacer::TRIAL;
+        let ways: Vec<bool> = two.install(|| {
+            let mut p = Pacer::default();
+            (0..Pacer::ROUND)
+                .map(|k| {
+                    let par = p.parallel(1024);
+                    // Serial 800 µs a step; parallel 400 µs, but 10 ms for three of its
+                    // twelve timed steps (9.6 ms against 33.6 ms in all).
+                    let took = match par {
+                        false => 800,
+                        true if [t + 4, t + 9, t + 14].contains(&k) => 10_000,
+                        true => 400,
+                    };
+                    p.record(par, Duration::from_micros(took));
+                    par
+                })
+                .collect()
+        });
+        assert!(ways[..t as usize].iter().all(|&w| !w));
+        assert!(ways[t as usize..].iter().all(|&w| w));
     }
 
     /// The ways of two rounds and a half, when the faster way takes 100 µs a step and the
