@@ -25,6 +25,11 @@ pub(crate) const SPIN: Duration = Duration::from_micros(200);
 /// Chunks of a step per lane: the grain of the sharing out.
 const CHUNKS_PER_LANE: usize = 8;
 
+/// Items of a chunk at least (when each lane has that many): a chunk costs its lane a few
+/// hand-overs of cache lines and two allocations, about a microsecond on the development
+/// VM, which a chunk of a few environments' steps (a microsecond each) did not repay.
+const MIN_CHUNK: usize = 16;
+
 /// The work of one step: `work(ctx, item)` for each item.
 type Work<C, T, R> = fn(&C, &mut T) -> R;
 
@@ -125,7 +130,10 @@ where
             let results = items.iter_mut().map(|t| (self.work)(&ctx, t)).collect();
             return (items, results);
         }
-        let size = n.div_ceil(lanes * CHUNKS_PER_LANE).max(1);
+        let size = n
+            .div_ceil(lanes * CHUNKS_PER_LANE)
+            .max(MIN_CHUNK.min(n.div_ceil(lanes)))
+            .max(1);
         let mut chunks = Vec::with_capacity(n.div_ceil(size));
         let mut items = items.into_iter();
         loop {
