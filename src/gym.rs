@@ -14,6 +14,7 @@ use fuzzypilot_sim::{
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use smallvec::SmallVec;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
@@ -182,8 +183,24 @@ pub struct NavBatch {
 type StepCtx = (RewardWeights, UavParams);
 /// An environment and its action, as a step's lanes take it.
 type Item = (Box<Slot>, [f64; 2]);
-/// One environment's step: its reward, its end, and its final observation when it ended.
-type Stepped = (f64, StepEnd, Option<Vec<f64>>);
+/// One environment's step: its reward, its end, and its observation (the final one when it
+/// ended) when that fits inline (empty otherwise: the caller reads the slot's).
+type Stepped = (f64, StepEnd, Carried);
+
+/// An observation carried back from a step's lane in its result, when it holds at most
+/// [`CARRIED`] values (the `"paper"` observation holds 6). The calling thread then reads the
+/// results in order rather than each slot's feature vector: at N = 1024 half of those were
+/// in the other core's cache, two dependent misses an environment.
+type Carried = SmallVec<[f64; CARRIED]>;
+const CARRIED: usize = 8;
+
+/// The features of `r`, carried when they fit (see [`Carried`]).
+fn carried(r: &Reader) -> Carried {
+    match r.features.len() <= CARRIED {
+        true => SmallVec::from_slice(&r.features),
+        false => SmallVec::new(),
+    }
+}
 
 /// Steps one environment with its action (the same whichever lane runs it).
 fn step_slot(&(w, p): &StepCtx, (slot, action): &mut Item) -> Stepped {
@@ -199,7 +216,7 @@ fn step_slot(&(w, p): &StepCtx, (slot, action): &mut Item) -> Stepped {
     };
     if let Some(o) = slot.flight.observe() {
         slot.reader.read(&o);
-        return (r, end, None);
+        return (r, end, carried(&slot.reader));
     }
     let outcome = slot
         .flight
@@ -222,7 +239,7 @@ fn step_slot(&(w, p): &StepCtx, (slot, action): &mut Item) -> Stepped {
     end.terminated = matches!(outcome, Outcome::Reached | Outcome::Collision);
     end.truncated = !end.terminated;
     end.outcome = Some(outcome);
-    (r, end, Some(f.clone()))
+    (r, end, carried(&slot.reader))
 }
 
 fn action_to_command(a: [f64; 2], heading: f64, p: &UavParams) -> Command {
@@ -705,18 +722,30 @@ impl NavBatch {
         let mut slots: Vec<Box<Slot>> = items.into_iter().map(|(s, _)| s).collect();
         self.pacer.record(parallel, t0.elapsed());
         let mut ended = Vec::new();
-        for (j, (r, e, last)) in results.into_iter().enumerate() {
+        for (j, (r, e, f)) in results.into_iter().enumerate() {
             reward[j] = r;
+            let done = e.outcome.is_some();
             ends[j] = e;
-            if let Some(f) = last {
-                final_obs[m * j..m * (j + 1)].copy_from_slice(&f);
+            let out = match done {
+                true => &mut final_obs[m * j..m * (j + 1)],
+                false => &mut obs[m * j..m * (j + 1)],
+            };
+            if f.is_empty() {
+                out.copy_from_slice(&slots[j].reader.features);
+            } else {
+                out.copy_from_slice(&f);
+            }
+            if done {
                 ended.push(j);
             }
         }
         let restarted = self.restart(&mut slots, &ended);
         self.slots = slots;
         restarted?;
-        self.write_obs(obs);
+        // The ended environments' next episodes begin here.
+        for &j in &ended {
+            obs[m * j..m * (j + 1)].copy_from_slice(&self.slots[j].reader.features);
+        }
         Ok(())
     }
 
