@@ -2,7 +2,7 @@
 included (docs/learning.md, docs/performance.md).
 
     python examples/gym_bench.py [--seconds S] [--pool M] [--no-async] [--rounds R]
-                                 [--pairs K --slice T]
+                                 [--pairs K --slice T] [--ways R]
 
 With ``--pool M`` every environment (the vector's and each ``NavEnv``) cycles through the
 study's first ``M`` environments, each generated once, so that resets cost no generation.
@@ -16,6 +16,9 @@ from slice to slice (one reset each, at the start). Each pair's ratio is printed
 medians and quartiles: on this VM, whose speed changes within seconds, rounds of several
 seconds each way put different machine speeds into one ratio, and slices a quarter of a
 second long mostly do not.
+With ``--ways R`` the vector at N = 1024 steps serially, in parallel and adaptively in turn
+(``stepping=``), R rounds of ``--seconds`` each way: the adaptive way should match the
+faster of the other two.
 """
 
 import argparse
@@ -49,8 +52,12 @@ def main():
     ap.add_argument("--rounds", type=int, default=1, help="measure the vector and SyncVectorEnv side by side this many times")
     ap.add_argument("--pairs", type=int, default=0, help="alternate the vector and SyncVectorEnv in this many short slices each")
     ap.add_argument("--slice", type=float, default=0.25, help="seconds of a slice of --pairs")
+    ap.add_argument("--ways", type=int, default=0, help="rounds of the three stepping ways at N = 1024")
     a = ap.parse_args()
     rng = np.random.default_rng(0)
+    if a.ways > 0:
+        ways(a, rng)
+        return
     if a.pairs > 0:
         pairs(a, rng)
         return
@@ -117,6 +124,19 @@ def pairs(a, rng):
     print(f"| quartiles | {q[0][0]:,.0f}-{q[0][2]:,.0f} | {q[1][0]:,.0f}-{q[1][2]:,.0f} | "
           f"{q[2][0]:.1f}-{q[2][2]:.1f} |")
     print(f"pairs at 20x or more: {int(np.sum(cols[2] >= 20))} of {a.pairs}")
+
+
+def ways(a, rng):
+    """The vector at N = 1024 stepped each way in turn, over the same environments."""
+    names = ("serial", "parallel", "adaptive")
+    envs = {w: NavVectorEnv(1024, density="simple", pool=a.pool, stepping=w) for w in names}
+    for e in envs.values():
+        e.reset(seed=0)
+    print("| round | " + " | ".join(names) + " |")
+    print("|---|---|---|---|")
+    for k in range(a.ways):
+        r = [rate(envs[w], 1024, a.seconds, rng, reset=False)[0] for w in names]
+        print(f"| {k + 1} | " + " | ".join(f"{v:,.0f}" for v in r) + " |")
 
 
 def _make_env(pool):

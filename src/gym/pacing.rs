@@ -12,7 +12,7 @@ use std::time::Duration;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Stepping {
     /// Whichever way took less time lately (the default): every 1,024 steps the batch times
-    /// 16 steps each way, and takes the faster for the rest of the round.
+    /// 16 steps each way, and takes the faster at the median for the rest of the round.
     #[default]
     Adaptive,
     /// Always on the calling thread.
