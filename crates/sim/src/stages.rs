@@ -216,6 +216,23 @@ impl Sensing {
     /// Room below a pass's lower bound (m): rounding in the bound and in the path's sum.
     const FREE_ROOM: f64 = 1e-6;
 
+    /// How near an obstacle must come before a pass on the exact path could find anything
+    /// the flight uses: the whole range for a memory that learns, and for a planner that
+    /// reads no visible list (its quiet box does the rest). A planner that reads the visible
+    /// list only within `visible_below` (the APF's `rho0`) uses a pass only for a cell
+    /// within that, or one nearer than the least clearance so far, which would lower it:
+    /// while every obstacle is farther, a pass would list nothing and change nothing, and is
+    /// skipped as one beyond the range is. The margin covers the clearance's rounding (a
+    /// pass takes cells up to `1e-12` above it).
+    fn skip_radius(pass: &SensePass, needs: &SensorNeeds, min_clear: f64) -> f64 {
+        if needs.memory || !needs.visible {
+            return pass.r_s;
+        }
+        pass.visible_below
+            .max(min_clear * (1.0 + 1e-9))
+            .min(pass.r_s)
+    }
+
     /// Lists in `visible` only the cells nearer than `r` (m) on the exact path (see
     /// [`SensePass::visible_below`], [`Planner::visible_within`]); an `r` that is NaN or
     /// negative lists none.
@@ -267,7 +284,8 @@ impl Sensing {
                 self.min_clear = self.min_clear.min(c);
             }
             self.free_radius = s.lower_bound - Sensing::FREE_ROOM;
-            let far = s.lower_bound - pass.r_s - self.margin;
+            let reads = Sensing::skip_radius(&self.pass, &self.needs, self.min_clear);
+            let far = s.lower_bound - reads - self.margin;
             *budget = far.max(0.0);
             *travelled = 0.0;
             // A pass is skipped only where it could not have started the skip above either
