@@ -70,6 +70,19 @@ impl PathFollower {
         a + (b - a) * ((s - self.cum[k - 1]) / (self.cum[k] - self.cum[k - 1]))
     }
 
+    /// Arc length of the point of segment `k` nearest to `p`, no less than the progress.
+    fn arc_on(&self, k: usize, p: Point) -> f64 {
+        let (a, b) = (self.path[k - 1], self.path[k]);
+        let ab: Vec2 = b - a;
+        let l2 = ab.norm_squared();
+        let t = if l2 > 0.0 {
+            ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (self.cum[k - 1] + t * l2.sqrt()).max(self.progress)
+    }
+
     /// Arc length of the point of the path nearest to `p`, searched forward from the progress
     /// so far (never backwards, so loops in the path are followed in order).
     fn project(&mut self, p: Point) -> f64 {
@@ -78,15 +91,7 @@ impl PathFollower {
             self.first += 1;
         }
         for k in self.first..self.path.len() {
-            let (a, b) = (self.path[k - 1], self.path[k]);
-            let ab: Vec2 = b - a;
-            let l2 = ab.norm_squared();
-            let t = if l2 > 0.0 {
-                ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let s = (self.cum[k - 1] + t * l2.sqrt()).max(self.progress);
+            let s = self.arc_on(k, p);
             let d = (self.point_on(k, s) - p).norm();
             if d < best.0 {
                 best = (d, s);
@@ -150,15 +155,7 @@ mod tests {
             if f.cum[k] < f.progress {
                 continue;
             }
-            let (a, b) = (f.path[k - 1], f.path[k]);
-            let ab: Vec2 = b - a;
-            let l2 = ab.norm_squared();
-            let t = if l2 > 0.0 {
-                ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let s = (f.cum[k - 1] + t * l2.sqrt()).max(f.progress);
+            let s = f.arc_on(k, p);
             let d = (f.point_at(s) - p).norm();
             if d < best.0 {
                 best = (d, s);
