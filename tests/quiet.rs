@@ -48,8 +48,14 @@ fn pass(clear: f64) -> SensePass {
 
 /// Walks `moves` (a step length and a turn each) from the map's centre as a flight senses:
 /// a pass where the last box does not hold, and where it holds a check that a real pass
-/// (on a copy of the memory) would have found nothing. Returns the steps skipped.
-fn walk(w: &World, heading0: f64, moves: &[(f64, f64)]) -> Result<usize, String> {
+/// (on a copy of the memory) would have found nothing. The passes learn when `learn`, as
+/// the FLC's do; otherwise they find only the clearance, as the path follower's do.
+/// Returns the steps skipped.
+fn walk(w: &World, heading0: f64, moves: &[(f64, f64)], learn: bool) -> Result<usize, String> {
+    let pass = |clear: f64| SensePass {
+        learn,
+        ..pass(clear)
+    };
     let mut memory = MemoryMap::new(w);
     let mut scratch = Vec::new();
     let (mut pos, mut heading) = (Point::new(150.0, 150.0), heading0);
@@ -119,7 +125,8 @@ proptest! {
         moves in proptest::collection::vec((0.0f64..1.5, -0.4f64..0.4), 1..150),
     ) {
         let w = world(&obstacles);
-        prop_assert_eq!(walk(&w, heading, &moves).map(|_| ()), Ok(()));
+        prop_assert_eq!(walk(&w, heading, &moves, true).map(|_| ()), Ok(()));
+        prop_assert_eq!(walk(&w, heading, &moves, false).map(|_| ()), Ok(()));
     }
 }
 
@@ -172,7 +179,7 @@ proptest! {
 fn a_straight_flight_past_obstacles_skips_passes() {
     let w = world(&[(200.0, 175.0, 10.0), (120.0, 110.0, 6.0)]);
     let moves = vec![(0.5, 0.0); 240];
-    let skipped = walk(&w, 0.0, &moves).unwrap();
+    let skipped = walk(&w, 0.0, &moves, true).unwrap();
     assert!(skipped >= 60, "{skipped} of 240 passes skipped");
 }
 
