@@ -443,3 +443,66 @@ impl Metrics {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensor::sense;
+    use crate::{MemoryConfig, Scenario};
+
+    /// A planner that reads the visible list within 30 m flies straight past a square whose
+    /// nearest side it passes at 38 m: every pass the exact sensor skips would have listed
+    /// nothing within 30 m and lowered no clearance, and some passes are skipped with the
+    /// square within the 50 m range (only a radius below the range allows those).
+    #[test]
+    fn a_visible_radius_planner_skips_only_passes_that_would_find_nothing() {
+        let json = r#"{"world": {"width_m": 400, "height_m": 400},
+            "obstacles": [{"vertices": [[190,238],[230,238],[230,278],[190,278]]}],
+            "start": {"x": 20, "y": 200}, "targets": [{"x": 380, "y": 200}]}"#;
+        let s = Scenario::from_json(json).unwrap();
+        let w = World::build(&s);
+        let needs = SensorNeeds {
+            memory: false,
+            visible: true,
+        };
+        let mut sensing = Sensing::new(&s, &w, needs, None, &MemoryConfig::default());
+        sensing.visible_within(30.0);
+        let threats = Threats::new(&s);
+        // A first approach within 30 m of a corner sets the least clearance below 30 m.
+        sensing.min_clear = 20.0;
+        let (mut skipped_in_range, mut scratch) = (0, Vec::new());
+        for k in 0..700u64 {
+            let pos = Point::new(30.0 + 0.5 * k as f64, 200.0);
+            let state = State {
+                pos,
+                heading: 0.0,
+                speed: 10.0,
+                turn_rate: 0.0,
+                accel: 0.0,
+            };
+            let clear = sensing.min_clear;
+            sensing.sense(&w, &state, pos, k, None, &threats);
+            if !sensing.updated {
+                let mut visible = Vec::new();
+                let pass = SensePass {
+                    clearance_below: clear,
+                    ..sensing.pass
+                };
+                let found = sense(&w, None, pos, 0.0, pass, Some(&mut visible), &mut scratch);
+                assert!(
+                    visible.is_empty(),
+                    "step {k}: a skipped pass lists {visible:?}"
+                );
+                assert!(found.clearance.is_none(), "step {k}: {:?}", found.clearance);
+                if w.nearest_obstacle(pos, 50.0).is_some() {
+                    skipped_in_range += 1;
+                }
+            }
+            sensing.moved(0.5);
+        }
+        assert!(
+            skipped_in_range >= 10,
+            "{skipped_in_range} skipped in range"
+        );
+    }
+}
