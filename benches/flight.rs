@@ -5,7 +5,7 @@ use fuzzypilot_baselines::{
     TangentBugPlanner, VfhConfig, VfhPlanner,
 };
 use fuzzypilot_sim::{
-    Density, FlcPlanner, FlightConfig, GeneratorConfig, MemoryMap, Planner, Reachability,
+    Density, FlcPlanner, Flight, FlightConfig, GeneratorConfig, MemoryMap, Planner, Reachability,
     RouteConfig, SensePass, UavParams, Uncertainty, World, env_seed, fly, fly_uncertain, generate,
     sense,
 };
@@ -31,6 +31,23 @@ fn bench(c: &mut Criterion) {
     );
     c.bench_function("flight/flc_moderate_0", |b| {
         b.iter(|| fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &fc).unwrap())
+    });
+    // A flight's start and end alone (its memory's block table: what a learning batch pays
+    // for each episode).
+    let needs = FlcPlanner::paper().needs();
+    c.bench_function("flight/start_moderate_0", |b| {
+        b.iter(|| {
+            Flight::start(
+                &g.scenario,
+                &g.world,
+                needs,
+                true,
+                &fc,
+                &Uncertainty::default(),
+                0,
+            )
+            .unwrap()
+        })
     });
     // The same flight with the route extension ([flc_route] enabled = true).
     let routed = || {

@@ -14,6 +14,7 @@ use crate::logodds::{Belief, MemoryConfig, MemoryModel, Redefinition};
 use crate::math::{Point, Vec2, floor, sqrt_gt};
 
 mod pass;
+mod spare;
 pub(crate) use pass::sense_aimed;
 pub use pass::{Quiet, QuietBounds, SensePass, SenseSummary, sense};
 
@@ -77,6 +78,28 @@ pub struct MemoryMap {
     /// Scratch of `learn`: the cells a newly sensed one is joined to (kept, so that learning
     /// a cell allocates nothing).
     partners: Vec<(u32, Point)>,
+}
+
+impl Drop for MemoryMap {
+    fn drop(&mut self) {
+        if !self.slot.is_empty() {
+            self.leave_table();
+        }
+    }
+}
+
+impl MemoryMap {
+    /// Leaves the block table, its used slots cleared, for the next memory (see [`spare`]).
+    /// Every slot that is not 0 has its block's bit in `mem_blocks` (`block_mut` sets both).
+    /// Out of line: a flight's drop stays small.
+    #[inline(never)]
+    fn leave_table(&mut self) {
+        let mut table = std::mem::take(&mut self.slot);
+        let (bw, bh) = (self.bw, table.len() / self.bw);
+        self.mem_blocks
+            .for_each_set((0, bw - 1, 0, bh - 1), |bi, bj| table[bj * bw + bi] = 0);
+        spare::give(table);
+    }
 }
 
 /// What the memory holds of one block.
@@ -148,7 +171,7 @@ impl MemoryMap {
             h: world.h(),
             bw: world.bw,
             cell_m: world.spec.cell_m,
-            slot: vec![0; n],
+            slot: spare::take(n),
             blocks: Vec::new(),
             mem_blocks: BitGrid::new(world.bw, world.bh),
             redefined: Vec::new(),
@@ -705,6 +728,44 @@ mod tests {
             }
         }
         Ok(())
+    }
+
+    #[test]
+    fn a_memory_that_ends_leaves_its_table_cleared_for_the_next() {
+        let s = Scenario::from_json(
+            r#"{"world": {"width_m": 400, "height_m": 400},
+            "obstacles": [{"vertices": [[130, 150], [300, 150], [300, 250], [130, 250]]}],
+            "start": {"x": 100, "y": 200}, "targets": [{"x": 390, "y": 200}]}"#,
+        )
+        .unwrap();
+        let world = World::build(&s);
+        let n = world.bw * world.bh;
+        let pass = SensePass {
+            r_s: 50.0,
+            r_f: 25.0,
+            fov_half: 1.5,
+            learn: true,
+            clearance_below: f64::INFINITY,
+            visible_below: f64::INFINITY,
+        };
+        let kept = spare::kept(n);
+        let mut m = MemoryMap::new(&world);
+        for k in 0..8 {
+            let p = Point::new(100.0 + 3.0 * k as f64, 200.0);
+            sense(&world, Some(&mut m), p, 0.0, pass, None, &mut Vec::new());
+        }
+        let used = m.slot.iter().filter(|&&s| s != 0).count();
+        assert!(used >= 4, "the memory learnt in {used} blocks");
+        drop(m);
+        assert_eq!(spare::kept(n), kept + 1, "the ended memory's table is kept");
+        let fresh = MemoryMap::new(&world);
+        assert_eq!(spare::kept(n), kept, "the next memory took it");
+        assert!(fresh.slot.len() == n && fresh.slot.iter().all(|&s| s == 0));
+        assert!(
+            fresh
+                .nearest_in_view(&world, Point::new(120.0, 200.0), 0.0, 50.0, 1.5)
+                .is_none()
+        );
     }
 
     proptest! {

@@ -162,6 +162,11 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
     /// Judges the mission (the target to steer for, or the end of the flight) and senses from
     /// the true pose into the believed frame: what the planner sees this step, never the true
     /// map. None once the flight has ended.
+    // Always inlined, as is `act`: the flight loops (`fly_uncertain`, a learning batch's
+    // step) call each once a step, and whether the compiler inlined them hung on the size of
+    // unrelated set-up code. Out of line, the two cost 1 % more instructions in the default
+    // study (the observation copied out through memcpy).
+    #[inline(always)]
     pub fn observe(&mut self) -> Option<Observation<'_>> {
         if self.outcome.is_some() {
             return None;
@@ -213,6 +218,7 @@ impl<S: Borrow<Scenario>, W: Borrow<World>> Flight<S, W> {
 
     /// One step with `cmd` (bounded by the vehicle's limits): the vehicle and the moving
     /// obstacles move, the step is recorded, and the new pose is judged for a collision.
+    #[inline(always)]
     pub fn act(&mut self, cmd: Command) {
         let (s, world) = (self.scenario.borrow(), self.world.borrow());
         let p = s.uav;
