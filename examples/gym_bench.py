@@ -39,7 +39,9 @@ def rate(env, n, seconds, rng, reset=True):
     while time.perf_counter() - t0 < seconds:
         _, _, term, trunc, _ = env.step(rng.uniform(-1, 1, (n, 2)))
         steps += n
-        ends += int(np.sum(term | trunc))
+        # count_nonzero, not np.sum: the same count in 1.2 µs instead of 5.5 µs, a tenth of a
+        # step of 64 that the benchmark charged to the environment (docs/performance.md).
+        ends += np.count_nonzero(term | trunc)
     dt = time.perf_counter() - t0
     return steps / dt, ends
 
