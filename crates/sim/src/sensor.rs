@@ -748,7 +748,10 @@ mod tests {
             clearance_below: f64::INFINITY,
             visible_below: f64::INFINITY,
         };
-        let kept = spare::kept(n);
+        // Tests may share a thread (`--test-threads 1`): start with none of this size kept.
+        while spare::kept(n) > 0 {
+            drop(spare::take(n));
+        }
         let mut m = MemoryMap::new(&world);
         for k in 0..8 {
             let p = Point::new(100.0 + 3.0 * k as f64, 200.0);
@@ -757,9 +760,9 @@ mod tests {
         let used = m.slot.iter().filter(|&&s| s != 0).count();
         assert!(used >= 4, "the memory learnt in {used} blocks");
         drop(m);
-        assert_eq!(spare::kept(n), kept + 1, "the ended memory's table is kept");
+        assert_eq!(spare::kept(n), 1, "the ended memory's table is kept");
         let fresh = MemoryMap::new(&world);
-        assert_eq!(spare::kept(n), kept, "the next memory took it");
+        assert_eq!(spare::kept(n), 0, "the next memory took it");
         assert!(fresh.slot.len() == n && fresh.slot.iter().all(|&s| s == 0));
         assert!(
             fresh
