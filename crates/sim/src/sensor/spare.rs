@@ -1,7 +1,7 @@
 //! Block tables of memories that ended, kept per thread for the next memory of the same size.
 //!
-//! A memory's table of block slots (4 bytes for each 16 x 16 m block: 192 kB on the study's
-//! 3.5 km maps) was allocated zeroed for every flight. The allocator handed it out as fresh
+//! A memory's table of block slots (4 bytes for each block of 16 x 16 cells: 192 kB on the
+//! study's 3.5 km maps of 1 m cells) was allocated zeroed for every flight. The allocator handed it out as fresh
 //! pages, so that a flight's start cost about 70 µs of page faults on the development VM,
 //! and later writes to those pages faulted again, each flushing the other core's TLB. A
 //! learning batch restarts an episode every few steps (docs/performance.md, issue 27,
@@ -33,15 +33,13 @@ pub(super) fn take(n: usize) -> Vec<u32> {
 }
 
 /// Keeps `table`, which must hold only zeros, for a later [`take`] on this thread (dropped
-/// when enough are kept, or while the thread ends).
+/// when enough are kept, or while the thread ends). The memory's drop gives only tables of
+/// a real map, never the empty one of [`super::MemoryMap::empty`].
 pub(super) fn give(table: Vec<u32>) {
     debug_assert!(
         table.iter().all(|&s| s == 0),
         "a spare table holds only zeros"
     );
-    if table.is_empty() {
-        return;
-    }
     let _ = SPARE.try_with(|s| {
         let mut s = s.borrow_mut();
         if s.len() < KEPT {
