@@ -415,12 +415,16 @@ pub fn generate(
                 obstacles.push(Obstacle { vertices: v });
             }
         }
-        // The occupancy decides a draw; the sensor's structures are built for the one kept.
-        let (occ, oa) =
-            World::occupancy(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
+        // The obstacles' runs of cells decide a draw: the grid is drawn for a draw its area
+        // keeps, and the sensor's structures are built for the one kept.
+        let spans =
+            World::obstacle_spans(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
+        let oa = World::area_frac(cfg.world, &spans);
         if cfg.area_band && (oa < lo || oa >= hi) {
             continue;
         }
+        let occ = World::occupancy_of(cfg.world, &spans);
+        drop(spans);
         let reach = Reachability::on_grid(
             &occ,
             &cfg.world,

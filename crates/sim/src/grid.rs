@@ -1,7 +1,8 @@
 //! The occupancy grid: obstacles rasterized into cells, the border as a wall, and the boundary
 //! cells indexed by coarse blocks so that range queries skip empty space.
 
-use crate::math::{Point, ceil, floor};
+use crate::math::{Point, floor};
+use crate::raster::Spans;
 use crate::scenario::{Scenario, WorldSpec};
 
 /// Side of a coarse block, in cells.
@@ -113,6 +114,21 @@ impl BitGrid {
         }
     }
 
+    /// Sets cells `i0..=i1` of row `j`, a word at a time, without counting them.
+    pub fn fill_span(&mut self, j: usize, i0: usize, i1: usize) {
+        let row = &mut self.bits[j * self.words_per_row..(j + 1) * self.words_per_row];
+        let (k0, k1) = (i0 / 64, i1 / 64);
+        let lo = u64::MAX << (i0 % 64);
+        let hi = u64::MAX >> (63 - i1 % 64);
+        if k0 == k1 {
+            row[k0] |= lo & hi;
+        } else {
+            row[k0] |= lo;
+            row[k0 + 1..k1].fill(u64::MAX);
+            row[k1] |= hi;
+        }
+    }
+
     /// True when any of cells `i0..i1` (exclusive) of a row given as words is set.
     pub fn any_in(row: &[u64], i0: usize, i1: usize) -> bool {
         if i1 <= i0 {
@@ -144,70 +160,6 @@ impl BitGrid {
     pub fn row(&self, j: usize) -> &[u64] {
         &self.bits[j * self.words_per_row..(j + 1) * self.words_per_row]
     }
-}
-
-/// Rasterizes a polygon by cell centres (even-odd rule) into `grid`; returns how many of its
-/// cells were not set before.
-pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) -> u64 {
-    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in vertices {
-        ymin = ymin.min(v[1]);
-        ymax = ymax.max(v[1]);
-    }
-    let j0 = (ceil(ymin / cell - 0.5).max(0.0)) as usize;
-    let j1 = floor(ymax / cell - 0.5).min(grid.h as f64 - 1.0);
-    if j1 < 0.0 {
-        return 0;
-    }
-    let Some(&last) = vertices.last() else {
-        return 0;
-    };
-    let mut added = 0;
-    let mut xs: Vec<f64> = Vec::with_capacity(8);
-    // Each edge from the vertex before, as (lower y, upper y, from, to), by lower y: a row
-    // at `y` crosses the edge when `lower <= y < upper` (exactly one end above it), so the
-    // rows visit only the edges they cross (a row of a tall polygon crosses two of its
-    // ten or so). The crossings are sorted, so the order of the edges does not matter.
-    let mut edges: Vec<(f64, f64, [f64; 2], [f64; 2])> = Vec::with_capacity(vertices.len());
-    let mut a = last;
-    for &b in vertices {
-        if a[1] != b[1] {
-            edges.push((a[1].min(b[1]), a[1].max(b[1]), a, b));
-        }
-        a = b;
-    }
-    edges.sort_unstable_by(|e, f| e.0.total_cmp(&f.0));
-    let mut active: Vec<(f64, [f64; 2], [f64; 2])> = Vec::with_capacity(edges.len());
-    let mut next = 0;
-    for j in j0..=(j1 as usize) {
-        let y = (j as f64 + 0.5) * cell;
-        while next < edges.len() && edges[next].0 <= y {
-            let (_, upper, a, b) = edges[next];
-            active.push((upper, a, b));
-            next += 1;
-        }
-        active.retain(|e| e.0 > y);
-        xs.clear();
-        for &(_, a, b) in &active {
-            xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
-        }
-        if xs.len() == 2 {
-            // The common case, ordered without a call into the sort.
-            if xs[0].total_cmp(&xs[1]).is_gt() {
-                xs.swap(0, 1);
-            }
-        } else {
-            xs.sort_unstable_by(f64::total_cmp);
-        }
-        for pair in xs.chunks_exact(2) {
-            let i0 = ceil(pair[0] / cell - 0.5).max(0.0);
-            let i1 = floor(pair[1] / cell - 0.5).min(grid.w as f64 - 1.0);
-            if i1 >= i0 {
-                added += grid.set_span(j, i0 as usize, i1 as usize);
-            }
-        }
-    }
-    added
 }
 
 /// Visits every cell the segment `a -> b` (in cell units) passes through (Amanatides-Woo),
@@ -330,15 +282,32 @@ impl World {
         spec: WorldSpec,
         polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
     ) -> (BitGrid, f64) {
+        let spans = World::obstacle_spans(spec, polys);
+        let frac = World::area_frac(spec, &spans);
+        (World::occupancy_of(spec, &spans), frac)
+    }
+
+    /// The runs of cells of polygons on a map: its obstacle cells, counted before any grid
+    /// is drawn (see [`World::area_frac`] and [`World::occupancy_of`]).
+    pub fn obstacle_spans<'a>(
+        spec: WorldSpec,
+        polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
+    ) -> Spans {
+        let (w, h) = spec.cells();
+        Spans::of(w, h, spec.cell_m, polys)
+    }
+
+    /// Obstacle cells / all cells of a map, the border ring not included.
+    pub fn area_frac(spec: WorldSpec, spans: &Spans) -> f64 {
+        let (w, h) = spec.cells();
+        spans.cells() as f64 / (w * h) as f64
+    }
+
+    /// The occupancy of a map's obstacle runs, its border ring included.
+    pub fn occupancy_of(spec: WorldSpec, spans: &Spans) -> BitGrid {
         let (w, h) = spec.cells();
         let mut occ = BitGrid::new(w, h);
-        // The obstacle cells, counted as they are set (overlaps once): a count of the whole
-        // grid afterwards was a tenth of a draw's work.
-        let mut cells = 0;
-        for p in polys {
-            cells += rasterize_polygon(&mut occ, p, spec.cell_m);
-        }
-        let obstacle_area_frac = cells as f64 / (w * h) as f64;
+        spans.draw(&mut occ);
         for i in 0..w {
             occ.set(i, 0);
             occ.set(i, h - 1);
@@ -347,7 +316,7 @@ impl World {
             occ.set(0, j);
             occ.set(w - 1, j);
         }
-        (occ, obstacle_area_frac)
+        occ
     }
 
     /// The world of an occupancy from [`World::occupancy`]: its boundary cells by block.
@@ -574,6 +543,8 @@ fn boundary_cells(g: &BitGrid, mut visit: impl FnMut(usize, usize)) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::ceil;
+    use crate::raster::rasterize_polygon;
 
     fn square_world() -> World {
         let spec = WorldSpec {

@@ -37,6 +37,7 @@ pub mod math;
 mod moving;
 mod params;
 mod planner;
+mod raster;
 mod reach;
 mod route;
 mod scenario;
@@ -58,7 +59,7 @@ pub use flight::{
 pub use generator::{
     Density, Generated, GeneratorConfig, ObstacleType, TypePer, env_seed, generate, obstacle_types,
 };
-pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment, rasterize_polygon};
+pub use grid::{BLOCK, BitGrid, World, for_each_cell_on_segment};
 pub use logodds::{LogOdds, MemoryConfig, MemoryModel, Redefinition};
 pub use moving::{Motion, MovingObstacle, Threats, Track};
 pub use params::{
@@ -66,6 +67,7 @@ pub use params::{
     require_positive,
 };
 pub use planner::{Observation, Planner, SensorNeeds};
+pub use raster::{Spans, polygon_spans, rasterize_polygon};
 pub use reach::Reachability;
 pub use route::{MemoryRoute, RouteConfig};
 pub use scenario::{

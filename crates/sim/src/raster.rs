@@ -1,0 +1,253 @@
+//! Polygons rasterized by cell centres, as runs of cells in rows. The generator judges a draw
+//! by the cells its obstacles cover, overlaps once; [`Spans`] counts them from the runs alone,
+//! so that a draw it rejects is never drawn into a grid (3500 x 3500 cells on the study's maps).
+
+use crate::grid::BitGrid;
+use crate::math::{ceil, floor};
+
+/// Calls `span(j, i0, i1)` for each run `i0..=i1` of cells of row `j` of a `w` x `h` grid
+/// whose centres `vertices` cover (even-odd rule), rows in increasing order and a row's runs
+/// left to right. Runs of one row may touch or overlap where the outline does.
+pub fn polygon_spans(
+    vertices: &[[f64; 2]],
+    cell: f64,
+    w: usize,
+    h: usize,
+    mut span: impl FnMut(usize, usize, usize),
+) {
+    let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in vertices {
+        ymin = ymin.min(v[1]);
+        ymax = ymax.max(v[1]);
+    }
+    let j0 = (ceil(ymin / cell - 0.5).max(0.0)) as usize;
+    let j1 = floor(ymax / cell - 0.5).min(h as f64 - 1.0);
+    if j1 < 0.0 {
+        return;
+    }
+    let Some(&last) = vertices.last() else {
+        return;
+    };
+    let mut xs: Vec<f64> = Vec::with_capacity(8);
+    // Each edge from the vertex before, as (lower y, upper y, from, to), by lower y: a row
+    // at `y` crosses the edge when `lower <= y < upper` (exactly one end above it), so the
+    // rows visit only the edges they cross (a row of a tall polygon crosses two of its
+    // ten or so). The crossings are sorted, so the order of the edges does not matter.
+    let mut edges: Vec<(f64, f64, [f64; 2], [f64; 2])> = Vec::with_capacity(vertices.len());
+    let mut a = last;
+    for &b in vertices {
+        if a[1] != b[1] {
+            edges.push((a[1].min(b[1]), a[1].max(b[1]), a, b));
+        }
+        a = b;
+    }
+    edges.sort_unstable_by(|e, f| e.0.total_cmp(&f.0));
+    let mut active: Vec<(f64, [f64; 2], [f64; 2])> = Vec::with_capacity(edges.len());
+    let mut next = 0;
+    // The lowest upper end of the active edges: rows below it retire none.
+    let mut retire = f64::NEG_INFINITY;
+    // Whether the last row's crossings hold for this one: the same active edges, all of
+    // them vertical. A vertical edge crosses every row at `a + (y - ay) * 0 / dy`, which is
+    // `a` itself (or a zero of the other sign, which rounds to the same cells), so the runs
+    // repeat. The study's rectangles and C shapes are made of such edges.
+    let mut repeat = false;
+    let mut runs: Vec<(usize, usize)> = Vec::with_capacity(4);
+    for j in j0..=(j1 as usize) {
+        let y = (j as f64 + 0.5) * cell;
+        let mut changed = false;
+        while next < edges.len() && edges[next].0 <= y {
+            let (_, upper, a, b) = edges[next];
+            active.push((upper, a, b));
+            next += 1;
+            changed = true;
+        }
+        if changed || retire <= y {
+            let before = active.len();
+            active.retain(|e| e.0 > y);
+            changed |= active.len() != before;
+            retire = active.iter().fold(f64::INFINITY, |m, e| m.min(e.0));
+        }
+        if changed {
+            repeat = false;
+        }
+        if !repeat {
+            xs.clear();
+            for &(_, a, b) in &active {
+                xs.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+            }
+            if xs.len() == 2 {
+                // The common case, ordered without a call into the sort.
+                if xs[0].total_cmp(&xs[1]).is_gt() {
+                    xs.swap(0, 1);
+                }
+            } else {
+                xs.sort_unstable_by(f64::total_cmp);
+            }
+            runs.clear();
+            for pair in xs.chunks_exact(2) {
+                let i0 = ceil(pair[0] / cell - 0.5).max(0.0);
+                let i1 = floor(pair[1] / cell - 0.5).min(w as f64 - 1.0);
+                if i1 >= i0 {
+                    runs.push((i0 as usize, i1 as usize));
+                }
+            }
+            repeat = active.iter().all(|&(_, a, b)| a[0] == b[0]);
+        }
+        for &(i0, i1) in &runs {
+            span(j, i0, i1);
+        }
+    }
+}
+
+/// Rasterizes a polygon by cell centres (even-odd rule) into `grid`; returns how many of its
+/// cells were not set before.
+pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) -> u64 {
+    let mut added = 0;
+    let (w, h) = (grid.w, grid.h);
+    polygon_spans(vertices, cell, w, h, |j, i0, i1| {
+        added += grid.set_span(j, i0, i1)
+    });
+    added
+}
+
+/// The runs of cells of a set of polygons on a `w` x `h` grid, by row, and the number of
+/// cells they cover (overlapping runs and polygons once), known before any grid is drawn.
+#[derive(Debug, Clone)]
+pub struct Spans {
+    w: usize,
+    h: usize,
+    /// Row `j`'s runs are `runs[start[j]..start[j + 1]]`, as `(i0, i1)` ordered by `i0`.
+    start: Vec<u32>,
+    runs: Vec<(u32, u32)>,
+    cells: u64,
+}
+
+impl Spans {
+    /// The runs of `polys` rasterized with square cells of side `cell`.
+    pub fn of<'a>(
+        w: usize,
+        h: usize,
+        cell: f64,
+        polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
+    ) -> Spans {
+        let mut raw: Vec<(u32, u32, u32)> = Vec::new();
+        for p in polys {
+            polygon_spans(p, cell, w, h, |j, i0, i1| {
+                raw.push((j as u32, i0 as u32, i1 as u32))
+            });
+        }
+        // Bucketed by row (a counting sort); the few runs of a row are then sorted by start.
+        let mut start = vec![0u32; h + 1];
+        for &(j, _, _) in &raw {
+            start[j as usize + 1] += 1;
+        }
+        for j in 1..start.len() {
+            start[j] += start[j - 1];
+        }
+        let mut fill = start.clone();
+        let mut runs = vec![(0u32, 0u32); raw.len()];
+        for &(j, i0, i1) in &raw {
+            runs[fill[j as usize] as usize] = (i0, i1);
+            fill[j as usize] += 1;
+        }
+        let mut cells = 0u64;
+        for j in 0..h {
+            let row = &mut runs[start[j] as usize..start[j + 1] as usize];
+            if row.len() > 1 {
+                row.sort_unstable();
+            }
+            // The union's length: each run adds the part beyond the furthest end so far.
+            let mut end: Option<u32> = None;
+            for &(i0, i1) in row.iter() {
+                let from = match end {
+                    Some(e) if e >= i1 => continue,
+                    Some(e) if e >= i0 => e + 1,
+                    _ => i0,
+                };
+                cells += u64::from(i1 - from + 1);
+                end = Some(i1);
+            }
+        }
+        Spans {
+            w,
+            h,
+            start,
+            runs,
+            cells,
+        }
+    }
+
+    /// The cells covered, each once.
+    pub fn cells(&self) -> u64 {
+        self.cells
+    }
+
+    /// Sets the covered cells of `grid` (of this size).
+    pub fn draw(&self, grid: &mut BitGrid) {
+        assert_eq!(
+            (grid.w, grid.h),
+            (self.w, self.h),
+            "spans drawn on another grid"
+        );
+        for j in 0..self.h {
+            for &(i0, i1) in &self.runs[self.start[j] as usize..self.start[j + 1] as usize] {
+                grid.fill_span(j, i0 as usize, i1 as usize);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        /// The runs count and draw what rasterizing the polygons one by one into a grid sets,
+        /// for overlapping polygons of any shape (self-crossing ones, vertices on the rows'
+        /// centre lines and runs that touch among them) and for grids they stick out of.
+        #[test]
+        fn spans_count_and_draw_what_rasterizing_sets(
+            polys in proptest::collection::vec(
+                proptest::collection::vec((0u32..90, 0u32..90, proptest::bool::ANY), 3..10),
+                0..6,
+            ),
+            (w, h) in (1usize..50, 1usize..45),
+        ) {
+            let polys: Vec<Vec<[f64; 2]>> = polys
+                .iter()
+                .map(|p| {
+                    p.iter()
+                        .map(|&(x, y, snap)| match snap {
+                            true => [x as f64 * 0.5, y as f64 * 0.5],
+                            false => [x as f64 * 0.53 + 0.011, y as f64 * 0.47 + 0.007],
+                        })
+                        .collect()
+                })
+                .collect();
+            let mut want = BitGrid::new(w, h);
+            let mut added = 0;
+            for p in &polys {
+                added += rasterize_polygon(&mut want, p, 1.0);
+            }
+            let spans = Spans::of(w, h, 1.0, polys.iter().map(|p| p.as_slice()));
+            let mut got = BitGrid::new(w, h);
+            spans.draw(&mut got);
+            proptest::prop_assert_eq!(spans.cells(), added);
+            proptest::prop_assert_eq!(spans.cells(), want.count());
+            for j in 0..h as i64 {
+                for i in 0..w as i64 {
+                    proptest::prop_assert_eq!(got.get(i, j), want.get(i, j), "cell {} {}", i, j);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn two_overlapping_squares_cover_their_union_once() {
+        let a = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+        let b = [[5.0, 5.0], [15.0, 5.0], [15.0, 15.0], [5.0, 15.0]];
+        let s = Spans::of(20, 20, 1.0, [a.as_slice(), b.as_slice()]);
+        // 100 + 100 cells, 25 of them shared.
+        assert_eq!(s.cells(), 175);
+    }
+}
