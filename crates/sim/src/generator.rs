@@ -424,7 +424,6 @@ pub fn generate(
             continue;
         }
         let occ = World::occupancy_of(cfg.world, &spans);
-        drop(spans);
         let reach = Reachability::on_grid(
             &occ,
             &cfg.world,
@@ -459,7 +458,7 @@ pub fn generate(
         if targets.len() < cfg.n_targets {
             continue;
         }
-        let world = World::from_occupancy(cfg.world, occ, oa);
+        let world = World::from_spans(cfg.world, occ, &spans, oa);
         let scenario = Scenario {
             world: cfg.world,
             obstacles,

@@ -2,7 +2,7 @@
 //! cells indexed by coarse blocks so that range queries skip empty space.
 
 use crate::math::{Point, floor};
-use crate::raster::Spans;
+use crate::raster::{Spans, boundary_of_runs};
 use crate::scenario::{Scenario, WorldSpec};
 
 /// Side of a coarse block, in cells.
@@ -271,8 +271,9 @@ impl World {
         spec: WorldSpec,
         polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
     ) -> World {
-        let (occ, area) = World::occupancy(spec, polys);
-        World::from_occupancy(spec, occ, area)
+        let spans = World::obstacle_spans(spec, polys);
+        let area = World::area_frac(spec, &spans);
+        World::from_spans(spec, World::occupancy_of(spec, &spans), &spans, area)
     }
 
     /// The occupancy of polygons on a map, its border ring included, and the obstacle area
@@ -322,14 +323,59 @@ impl World {
     /// The world of an occupancy from [`World::occupancy`]: its boundary cells by block.
     pub fn from_occupancy(spec: WorldSpec, occ: BitGrid, obstacle_area_frac: f64) -> World {
         let (w, h) = (occ.w, occ.h);
-        let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
-        // Each boundary cell with its block, bucketed by block (a counting sort).
+        let bw = w.div_ceil(BLOCK);
         // Fewer than one cell in 128 is a boundary cell on the study's maps (one in 400 on
         // moderate environment 0): one allocation, not a dozen growths and their copies.
         let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
         boundary_cells(&occ, |i, j| {
             boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
         });
+        World::with_boundary(spec, occ, boundary, obstacle_area_frac)
+    }
+
+    /// [`World::from_occupancy`] for the occupancy `occ` that [`World::occupancy_of`] drew
+    /// from `spans`: the same world, its boundary cells found from the runs of each row (the
+    /// border ring's among them) instead of a pass over every word of the grid.
+    pub fn from_spans(
+        spec: WorldSpec,
+        occ: BitGrid,
+        spans: &Spans,
+        obstacle_area_frac: f64,
+    ) -> World {
+        let (w, h) = (occ.w, occ.h);
+        let bw = w.div_ceil(BLOCK);
+        let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
+        let last = w.saturating_sub(1) as u32;
+        let row = |j: usize, runs: &mut Vec<(u32, u32)>| {
+            if j == 0 || j + 1 == h {
+                runs.push((0, last));
+                return;
+            }
+            // The ring's cells at both ends, merged with the runs they touch.
+            let mut add = |(a, b): (u32, u32)| match runs.last_mut() {
+                Some(r) if a <= r.1 + 1 => r.1 = r.1.max(b),
+                _ => runs.push((a, b)),
+            };
+            add((0, 0));
+            spans.row(j).iter().for_each(|&r| add(r));
+            add((last, last));
+        };
+        boundary_of_runs(w, h, row, |i, j| {
+            boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
+        });
+        World::with_boundary(spec, occ, boundary, obstacle_area_frac)
+    }
+
+    /// The world of an occupancy and its boundary cells as (block, i, j), row by row.
+    fn with_boundary(
+        spec: WorldSpec,
+        occ: BitGrid,
+        boundary: Vec<(u32, u32, u32)>,
+        obstacle_area_frac: f64,
+    ) -> World {
+        let (w, h) = (occ.w, occ.h);
+        let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
+        // Each boundary cell with its block, bucketed by block (a counting sort).
         let mut counts = vec![0u32; bw * bh + 1];
         for &(b, _, _) in &boundary {
             counts[b as usize + 1] += 1;
@@ -606,6 +652,68 @@ mod tests {
                 }
             }
             proptest::prop_assert_eq!(got, want);
+        }
+
+        /// The boundary found from each row's maximal runs is the grid pass's, cell for cell
+        /// and in its order, on the same random grids.
+        #[test]
+        fn boundary_of_runs_equals_the_pass_over_the_grid(
+            w in 1usize..300,
+            h in 1usize..12,
+            cells in proptest::collection::vec(proptest::bool::weighted(0.55), 1..400),
+        ) {
+            let mut g = BitGrid::new(w, h);
+            for j in 0..h {
+                for i in 0..w {
+                    if cells[(j * w + i) % cells.len()] {
+                        g.set(i, j);
+                    }
+                }
+            }
+            let mut want = vec![];
+            boundary_cells(&g, |i, j| want.push((i, j)));
+            let row = |j: usize, runs: &mut Vec<(u32, u32)>| {
+                for i in 0..w {
+                    if !g.get(i as i64, j as i64) {
+                        continue;
+                    }
+                    match runs.last_mut() {
+                        Some(r) if r.1 as usize + 1 == i => r.1 = i as u32,
+                        _ => runs.push((i as u32, i as u32)),
+                    }
+                }
+            };
+            let mut got = vec![];
+            boundary_of_runs(w, h, row, |i, j| got.push((i, j)));
+            proptest::prop_assert_eq!(got, want);
+        }
+
+        /// A world built from its polygons' runs is the world of their drawn grid: the same
+        /// occupancy, boundary cells, blocks and centres, for overlapping polygons that touch
+        /// the border and stick out of the map.
+        #[test]
+        fn a_world_from_runs_equals_the_world_from_its_grid(
+            polys in proptest::collection::vec(
+                proptest::collection::vec((0u32..140, 0u32..100), 3..9),
+                0..5,
+            ),
+        ) {
+            let spec = WorldSpec { width_m: 60.0, height_m: 45.0, cell_m: 0.5 };
+            let polys: Vec<Vec<[f64; 2]>> = polys
+                .iter()
+                .map(|p| p.iter().map(|&(x, y)| [x as f64 * 0.5 - 5.0, y as f64 * 0.5 - 2.0]).collect())
+                .collect();
+            let got = World::from_polygons(spec, polys.iter().map(|p| p.as_slice()));
+            let (occ, area) = World::occupancy(spec, polys.iter().map(|p| p.as_slice()));
+            let want = World::from_occupancy(spec, occ, area);
+            proptest::prop_assert_eq!(&got.occ.bits, &want.occ.bits);
+            proptest::prop_assert_eq!(&got.block_start, &want.block_start);
+            proptest::prop_assert_eq!(&got.block_cells, &want.block_cells);
+            proptest::prop_assert_eq!(&got.block_local, &want.block_local);
+            proptest::prop_assert_eq!(&got.boundary_blocks.bits, &want.boundary_blocks.bits);
+            let bits = |v: &[Point]| v.iter().map(|p| (p.x.to_bits(), p.y.to_bits())).collect::<Vec<_>>();
+            proptest::prop_assert_eq!(bits(&got.block_centers), bits(&want.block_centers));
+            proptest::prop_assert_eq!(got.obstacle_area_frac, want.obstacle_area_frac);
         }
 
         /// The active-edge rasterizer sets the cells of the loop over every edge per row

@@ -116,7 +116,7 @@ pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) -
 pub struct Spans {
     w: usize,
     h: usize,
-    /// Row `j`'s runs are `runs[start[j]..start[j + 1]]`, as `(i0, i1)` ordered by `i0`.
+    /// Row `j`'s maximal runs are `runs[start[j]..start[j + 1]]`, as `(i0, i1)` left to right.
     start: Vec<u32>,
     runs: Vec<(u32, u32)>,
     cells: u64,
@@ -150,31 +150,39 @@ impl Spans {
             runs[fill[j as usize] as usize] = (i0, i1);
             fill[j as usize] += 1;
         }
-        let mut cells = 0u64;
+        // Each row's runs merged where they overlap or touch: the row's maximal runs.
+        let mut merged: Vec<(u32, u32)> = Vec::with_capacity(raw.len());
+        let mut row_start = Vec::with_capacity(h + 1);
+        row_start.push(0u32);
         for j in 0..h {
             let row = &mut runs[start[j] as usize..start[j + 1] as usize];
             if row.len() > 1 {
                 row.sort_unstable();
             }
-            // The union's length: each run adds the part beyond the furthest end so far.
-            let mut end: Option<u32> = None;
+            let first = merged.len();
             for &(i0, i1) in row.iter() {
-                let from = match end {
-                    Some(e) if e >= i1 => continue,
-                    Some(e) if e >= i0 => e + 1,
-                    _ => i0,
-                };
-                cells += u64::from(i1 - from + 1);
-                end = Some(i1);
+                let n = merged.len();
+                if n > first && i0 <= merged[n - 1].1 + 1 {
+                    merged[n - 1].1 = merged[n - 1].1.max(i1);
+                } else {
+                    merged.push((i0, i1));
+                }
             }
+            row_start.push(merged.len() as u32);
         }
+        let cells = merged.iter().map(|&(i0, i1)| u64::from(i1 - i0 + 1)).sum();
         Spans {
             w,
             h,
-            start,
-            runs,
+            start: row_start,
+            runs: merged,
             cells,
         }
+    }
+
+    /// Row `j`'s maximal runs of covered cells `(i0, i1)`, inclusive, left to right.
+    pub fn row(&self, j: usize) -> &[(u32, u32)] {
+        &self.runs[self.start[j] as usize..self.start[j + 1] as usize]
     }
 
     /// The cells covered, each once.
@@ -190,9 +198,96 @@ impl Spans {
             "spans drawn on another grid"
         );
         for j in 0..self.h {
-            for &(i0, i1) in &self.runs[self.start[j] as usize..self.start[j + 1] as usize] {
+            for &(i0, i1) in self.row(j) {
                 grid.fill_span(j, i0 as usize, i1 as usize);
             }
+        }
+    }
+}
+
+/// The occupied cells with a free 4-neighbour (outside the map counts as occupied), row by
+/// row and left to right, found from each row's maximal runs of occupied cells (`row(j,
+/// runs)` fills `runs`, left to right): a row's boundary is its runs less their inside, the
+/// cells whose row neighbours are in the run and whose column neighbours are occupied too.
+/// A few interval operations a row instead of a pass over its words.
+pub(crate) fn boundary_of_runs(
+    w: usize,
+    h: usize,
+    mut row: impl FnMut(usize, &mut Vec<(u32, u32)>),
+    mut visit: impl FnMut(usize, usize),
+) {
+    if w == 0 || h == 0 {
+        return;
+    }
+    let last = (w - 1) as u32;
+    let full = [(0u32, last)];
+    let mut down: Vec<(u32, u32)> = full.to_vec();
+    let mut cur = Vec::new();
+    row(0, &mut cur);
+    let mut up = Vec::new();
+    let (mut eroded, mut both, mut inside) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..h {
+        up.clear();
+        if j + 1 < h {
+            row(j + 1, &mut up);
+        } else {
+            up.extend_from_slice(&full);
+        }
+        // A run's end cells have a free row neighbour, except at the map's sides.
+        eroded.clear();
+        eroded.extend(cur.iter().filter_map(|&(a, b)| {
+            let a = if a == 0 { 0 } else { a + 1 };
+            let b = if b == last { b } else { b.checked_sub(1)? };
+            (a <= b).then_some((a, b))
+        }));
+        intersect(&eroded, &up, &mut both);
+        intersect(&both, &down, &mut inside);
+        // `inside` lies within the runs: each run's cells outside it are its boundary.
+        let mut p = 0;
+        for &(a, b) in &cur {
+            let mut i = a;
+            loop {
+                while p < inside.len() && inside[p].1 < i {
+                    p += 1;
+                }
+                match inside.get(p) {
+                    Some(&(c, d)) if c <= b => {
+                        for k in i..c {
+                            visit(k as usize, j);
+                        }
+                        i = d + 1;
+                        p += 1;
+                        if i > b {
+                            break;
+                        }
+                    }
+                    _ => {
+                        for k in i..=b {
+                            visit(k as usize, j);
+                        }
+                        break;
+                    }
+                }
+            }
+        }
+        std::mem::swap(&mut down, &mut cur);
+        std::mem::swap(&mut cur, &mut up);
+    }
+}
+
+/// The intersection of two lists of disjoint inclusive intervals, each left to right.
+fn intersect(a: &[(u32, u32)], b: &[(u32, u32)], out: &mut Vec<(u32, u32)>) {
+    out.clear();
+    let (mut i, mut k) = (0, 0);
+    while i < a.len() && k < b.len() {
+        let (lo, hi) = (a[i].0.max(b[k].0), a[i].1.min(b[k].1));
+        if lo <= hi {
+            out.push((lo, hi));
+        }
+        if a[i].1 < b[k].1 {
+            i += 1;
+        } else {
+            k += 1;
         }
     }
 }
