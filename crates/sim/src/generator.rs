@@ -415,17 +415,16 @@ pub fn generate(
                 obstacles.push(Obstacle { vertices: v });
             }
         }
-        // The obstacles' runs of cells decide a draw: the grid is drawn for a draw its area
-        // keeps, and the sensor's structures are built for the one kept.
+        // The obstacles' runs of cells decide a draw, by its area and then by its targets'
+        // reachability: the grid and the sensor's structures are built for the one kept.
         let spans =
             World::obstacle_spans(cfg.world, obstacles.iter().map(|o| o.vertices.as_slice()));
         let oa = World::area_frac(cfg.world, &spans);
         if cfg.area_band && (oa < lo || oa >= hi) {
             continue;
         }
-        let occ = World::occupancy_of(cfg.world, &spans);
-        let reach = Reachability::on_grid(
-            &occ,
+        let reach = Reachability::on_spans(
+            &spans,
             &cfg.world,
             Point::new(start[0], start[1]),
             route_clearance,
@@ -458,6 +457,7 @@ pub fn generate(
         if targets.len() < cfg.n_targets {
             continue;
         }
+        let occ = World::occupancy_of(cfg.world, &spans);
         let world = World::from_spans(cfg.world, occ, &spans, oa);
         let scenario = Scenario {
             world: cfg.world,

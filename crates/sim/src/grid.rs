@@ -345,21 +345,7 @@ impl World {
         let (w, h) = (occ.w, occ.h);
         let bw = w.div_ceil(BLOCK);
         let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
-        let last = w.saturating_sub(1) as u32;
-        let row = |j: usize, runs: &mut Vec<(u32, u32)>| {
-            if j == 0 || j + 1 == h {
-                runs.push((0, last));
-                return;
-            }
-            // The ring's cells at both ends, merged with the runs they touch.
-            let mut add = |(a, b): (u32, u32)| match runs.last_mut() {
-                Some(r) if a <= r.1 + 1 => r.1 = r.1.max(b),
-                _ => runs.push((a, b)),
-            };
-            add((0, 0));
-            spans.row(j).iter().for_each(|&r| add(r));
-            add((last, last));
-        };
+        let row = |j: usize, runs: &mut Vec<(u32, u32)>| spans.row_with_border(j, runs);
         boundary_of_runs(w, h, row, |i, j| {
             boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
         });

@@ -185,6 +185,23 @@ impl Spans {
         &self.runs[self.start[j] as usize..self.start[j + 1] as usize]
     }
 
+    /// Row `j`'s maximal runs with the cells of a border ring around the grid (the whole of
+    /// the first and last rows, the first and last cell of the others), into `out`.
+    pub fn row_with_border(&self, j: usize, out: &mut Vec<(u32, u32)>) {
+        let last = self.w.saturating_sub(1) as u32;
+        if j == 0 || j + 1 == self.h {
+            out.push((0, last));
+            return;
+        }
+        let mut add = |(a, b): (u32, u32)| match out.last_mut() {
+            Some(r) if a <= r.1 + 1 => r.1 = r.1.max(b),
+            _ => out.push((a, b)),
+        };
+        add((0, 0));
+        self.row(j).iter().for_each(|&r| add(r));
+        add((last, last));
+    }
+
     /// The cells covered, each once.
     pub fn cells(&self) -> u64 {
         self.cells

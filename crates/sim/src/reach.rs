@@ -5,6 +5,7 @@
 
 use crate::grid::{BitGrid, World};
 use crate::math::Point;
+use crate::raster::Spans;
 use crate::scenario::WorldSpec;
 
 /// The bit rows (`nx` bits each, `nx.div_ceil(64)` words a row) of `bits` dilated by the
@@ -184,10 +185,24 @@ impl Reachability {
     /// [`Reachability::new`] on the occupancy `occ` of a map `spec` (see
     /// [`World::occupancy`]).
     pub fn on_grid(occ: &BitGrid, spec: &WorldSpec, start: Point, clearance: f64) -> Self {
-        let cell = 10.0;
-        let nx = (spec.width_m / cell).ceil() as usize;
-        let ny = (spec.height_m / cell).ceil() as usize;
-        let near = blocked_near(occ, spec, cell, nx, ny, clearance);
+        let (nx, ny) = lattice(spec);
+        let near = blocked_near(occ, spec, LATTICE_M, nx, ny, clearance);
+        Reachability::from_near(near, nx, ny, start)
+    }
+
+    /// [`Reachability::on_grid`] on the occupancy that [`World::occupancy_of`] draws from
+    /// `spans`, read from its runs of cells (the border ring's among them) instead of its
+    /// grid: the same lattice cells hold an occupied cell.
+    pub fn on_spans(spans: &Spans, spec: &WorldSpec, start: Point, clearance: f64) -> Self {
+        let (nx, ny) = lattice(spec);
+        let blocked = blocked_of_runs(spans, spec, LATTICE_M, nx, ny);
+        let near = dilate_blocked(&blocked, nx, ny, LATTICE_M, clearance);
+        Reachability::from_near(near, nx, ny, start)
+    }
+
+    /// The flood from `start` over the lattice cells not `near` an occupied cell.
+    fn from_near(near: Vec<u64>, nx: usize, ny: usize, start: Point) -> Self {
+        let cell = LATTICE_M;
         let wl = nx.div_ceil(64);
         let tail = tail_mask(nx);
         let mut free: Vec<u64> = near.iter().map(|w| !w).collect();
@@ -251,14 +266,7 @@ fn blocked_near(
     let f = spec.cell_m;
     let (fw, fh) = (occ.w, occ.h);
     let mut acc = vec![0u64; fw.div_ceil(64)];
-    let cols: Vec<(usize, usize)> = (0..nx)
-        .map(|ci| {
-            (
-                ((ci as f64 * cell) / f).floor() as usize,
-                ((((ci + 1) as f64 * cell) / f).ceil() as usize).min(fw),
-            )
-        })
-        .collect();
+    let cols = lattice_spans(nx, cell, f, fw);
     // A column's fine cells as masks of at most two words (a lattice cell of 10 m spans
     // them for fine cells down to 0.16 m; wider spans take `any_in`).
     let masks: Vec<Option<(usize, u64, usize, u64)>> = cols
@@ -291,9 +299,7 @@ fn blocked_near(
     // are: a test per column of the 350 x 350 lattice was a tenth of a learning batch).
     let wl = nx.div_ceil(64);
     let mut blocked = vec![0u64; wl * ny];
-    for cj in 0..ny {
-        let j0 = ((cj as f64 * cell) / f).floor() as usize;
-        let j1 = ((((cj + 1) as f64 * cell) / f).ceil() as usize).min(fh);
+    for (cj, &(j0, j1)) in lattice_spans(ny, cell, f, fh).iter().enumerate() {
         acc.iter_mut().for_each(|a| *a = 0);
         for j in j0..j1 {
             for (a, w) in acc.iter_mut().zip(occ.row(j)) {
@@ -316,15 +322,99 @@ fn blocked_near(
             }
         }
     }
+    dilate_blocked(&blocked, nx, ny, cell, clearance)
+}
+
+/// The lattice cells within `clearance` of a blocked one (see [`blocked_near`]).
+fn dilate_blocked(blocked: &[u64], nx: usize, ny: usize, cell: f64, clearance: f64) -> Vec<u64> {
     // A cell at Chebyshev distance k (in lattice cells) from every blocked cell has its
     // centre at least (k - 0.5) cells from any occupied fine cell. It is free when k >=
     // need, that is when no blocked cell lies within the square of radius need - 1
     // around it: the blocked bits dilated by that square.
     let need = (clearance / cell + 0.5).ceil() as u32;
     if need == 0 {
-        vec![0u64; wl * ny]
+        vec![0u64; nx.div_ceil(64) * ny]
     } else {
-        dilate(&blocked, nx, ny, (need - 1) as usize)
+        dilate(blocked, nx, ny, (need - 1) as usize)
+    }
+}
+
+/// The side of the reachability lattice's cells (m).
+const LATTICE_M: f64 = 10.0;
+
+/// The lattice's columns and rows on a map.
+fn lattice(spec: &WorldSpec) -> (usize, usize) {
+    (
+        (spec.width_m / LATTICE_M).ceil() as usize,
+        (spec.height_m / LATTICE_M).ceil() as usize,
+    )
+}
+
+/// The fine cells `[start, end)` of each lattice column (or row) of side `cell`, on a fine
+/// grid of `n` cells of side `f`.
+fn lattice_spans(count: usize, cell: f64, f: f64, n: usize) -> Vec<(usize, usize)> {
+    (0..count)
+        .map(|ci| {
+            (
+                ((ci as f64 * cell) / f).floor() as usize,
+                ((((ci + 1) as f64 * cell) / f).ceil() as usize).min(n),
+            )
+        })
+        .collect()
+}
+
+/// The blocked lattice of [`blocked_near`] (before its dilation) from the runs of cells of
+/// `spans` and the border ring. A run `i0..=i1` meets the lattice columns whose fine cells
+/// start at or before `i1` and end after `i0`: a range, since both ends rise with the
+/// column, found from two tables over the fine columns.
+fn blocked_of_runs(spans: &Spans, spec: &WorldSpec, cell: f64, nx: usize, ny: usize) -> Vec<u64> {
+    let (fw, fh) = spec.cells();
+    let f = spec.cell_m;
+    let cols = lattice_spans(nx, cell, f, fw);
+    // first[i]: the first column ending after fine column i; last[i]: one past the last
+    // starting at or before it. Both rise with i: one sweep each.
+    let count_upto = |key: fn(&(usize, usize)) -> usize| {
+        let mut n = 0;
+        (0..fw)
+            .map(|i| {
+                while n < cols.len() && key(&cols[n]) <= i {
+                    n += 1;
+                }
+                n as u32
+            })
+            .collect::<Vec<u32>>()
+    };
+    let first = count_upto(|c| c.1);
+    let last = count_upto(|c| c.0);
+    let wl = nx.div_ceil(64);
+    let mut blocked = vec![0u64; wl * ny];
+    let mut runs = Vec::new();
+    for (cj, &(j0, j1)) in lattice_spans(ny, cell, f, fh).iter().enumerate() {
+        let row = &mut blocked[cj * wl..(cj + 1) * wl];
+        for j in j0..j1 {
+            runs.clear();
+            spans.row_with_border(j, &mut runs);
+            for &(a, b) in &runs {
+                let (lo, hi) = (first[a as usize] as usize, last[b as usize] as usize);
+                if lo < hi {
+                    or_bits(row, lo, hi - 1);
+                }
+            }
+        }
+    }
+    blocked
+}
+
+/// Sets bits `lo..=hi` of a row of words.
+fn or_bits(row: &mut [u64], lo: usize, hi: usize) {
+    let (k0, k1) = (lo / 64, hi / 64);
+    let (a, b) = (u64::MAX << (lo % 64), u64::MAX >> (63 - hi % 64));
+    if k0 == k1 {
+        row[k0] |= a & b;
+    } else {
+        row[k0] |= a;
+        row[k0 + 1..k1].fill(u64::MAX);
+        row[k1] |= b;
     }
 }
 
@@ -363,7 +453,11 @@ fn flood_queue(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
 
 #[cfg(test)]
 mod tests {
-    use super::{dilate, flood, flood_queue, tail_mask};
+    use super::{
+        LATTICE_M, Reachability, blocked_near, blocked_of_runs, dilate, flood, flood_queue,
+        lattice, tail_mask,
+    };
+    use crate::math::Point;
     use proptest::prelude::*;
 
     #[test]
@@ -481,6 +575,41 @@ mod tests {
             }
             assert!(want.iter().any(|&w| w != 0));
             assert_eq!(got, want, "cell {cell_m}, {points} points");
+        }
+    }
+
+    proptest::proptest! {
+        /// The lattice read from the runs of cells is the lattice read from the drawn grid,
+        /// blocked cells and reached cells, on fine cells that divide the lattice's (1 m,
+        /// 0.125 m: spans of 80 bits) and that do not (3 m, 7 m: columns that share a cell).
+        #[test]
+        fn the_lattice_of_runs_equals_the_lattice_of_the_grid(
+            polys in proptest::collection::vec(
+                proptest::collection::vec((0u32..200, 0u32..60), 3..9),
+                0..6,
+            ),
+            cell_m in proptest::sample::select(vec![1.0, 0.125, 3.0, 7.0]),
+            clearance in 0.0f64..40.0,
+        ) {
+            use crate::grid::World;
+            use crate::scenario::WorldSpec;
+            let spec = WorldSpec { width_m: 730.0, height_m: 55.0, cell_m };
+            let polys: Vec<Vec<[f64; 2]>> = polys
+                .iter()
+                .map(|p| p.iter().map(|&(x, y)| [x as f64 * 3.7 - 10.0, y as f64]).collect())
+                .collect();
+            let spans = World::obstacle_spans(spec, polys.iter().map(|p| p.as_slice()));
+            let occ = World::occupancy_of(spec, &spans);
+            let (nx, ny) = lattice(&spec);
+            prop_assert_eq!(
+                blocked_of_runs(&spans, &spec, LATTICE_M, nx, ny),
+                blocked_near(&occ, &spec, LATTICE_M, nx, ny, 0.0)
+            );
+            let start = Point::new(31.0, 27.0);
+            prop_assert_eq!(
+                Reachability::on_spans(&spans, &spec, start, clearance).reached,
+                Reachability::on_grid(&occ, &spec, start, clearance).reached
+            );
         }
     }
 
