@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-use crate::grid::World;
+use crate::grid::{BitGrid, World};
 use crate::math::Point;
 use crate::params::UavParams;
 use crate::reach::Reachability;
@@ -392,6 +392,10 @@ pub fn generate(
     let start = [cfg.start.x, cfg.start.y];
     let margin = 300.0f64.min(0.25 * w.min(h));
     let (lo, hi) = density.band();
+    // The grid of the draw kept, allocated before the draws' own buffers: allocated after
+    // them, it came from fresh pages for every environment (a page fault every 4 kB).
+    let (gw, gh) = cfg.world.cells();
+    let mut grid = Some(BitGrid::new(gw, gh));
     for attempt in 0..cfg.max_attempts {
         let mut obstacles = Vec::with_capacity(density.n_obstacles());
         let mut placements = 0usize;
@@ -457,7 +461,8 @@ pub fn generate(
         if targets.len() < cfg.n_targets {
             continue;
         }
-        let occ = World::occupancy_of(cfg.world, &spans);
+        let mut occ = grid.take().unwrap_or_else(|| BitGrid::new(gw, gh));
+        World::draw_occupancy(&spans, &mut occ);
         let world = World::from_spans(cfg.world, occ, &spans, oa);
         let scenario = Scenario {
             world: cfg.world,

@@ -308,7 +308,14 @@ impl World {
     pub fn occupancy_of(spec: WorldSpec, spans: &Spans) -> BitGrid {
         let (w, h) = spec.cells();
         let mut occ = BitGrid::new(w, h);
-        spans.draw(&mut occ);
+        World::draw_occupancy(spans, &mut occ);
+        occ
+    }
+
+    /// [`World::occupancy_of`] into a clear grid of the map's size.
+    pub fn draw_occupancy(spans: &Spans, occ: &mut BitGrid) {
+        let (w, h) = (occ.w, occ.h);
+        spans.draw(occ);
         for i in 0..w {
             occ.set(i, 0);
             occ.set(i, h - 1);
@@ -317,7 +324,6 @@ impl World {
             occ.set(0, j);
             occ.set(w - 1, j);
         }
-        occ
     }
 
     /// The world of an occupancy from [`World::occupancy`]: its boundary cells by block.

@@ -110,6 +110,19 @@ pub fn rasterize_polygon(grid: &mut BitGrid, vertices: &[[f64; 2]], cell: f64) -
     added
 }
 
+/// The working lists of [`Spans::of`].
+#[derive(Default)]
+struct Scratch {
+    raw: Vec<(u32, u32, u32)>,
+    start: Vec<u32>,
+    fill: Vec<u32>,
+    runs: Vec<(u32, u32)>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
 /// The runs of cells of a set of polygons on a `w` x `h` grid, by row, and the number of
 /// cells they cover (overlapping runs and polygons once), known before any grid is drawn.
 #[derive(Debug, Clone)]
@@ -130,23 +143,42 @@ impl Spans {
         cell: f64,
         polys: impl IntoIterator<Item = &'a [[f64; 2]]>,
     ) -> Spans {
-        let mut raw: Vec<(u32, u32, u32)> = Vec::new();
-        for p in polys {
-            polygon_spans(p, cell, w, h, |j, i0, i1| {
-                raw.push((j as u32, i0 as u32, i1 as u32))
-            });
-        }
+        // The working lists are kept per thread: made afresh for every draw, they changed
+        // where the allocator put the world built after them, which then came from fresh
+        // pages for every environment (a page fault every 4 kB; docs/performance.md).
+        SCRATCH.with_borrow_mut(|s| {
+            s.raw.clear();
+            for p in polys {
+                polygon_spans(p, cell, w, h, |j, i0, i1| {
+                    s.raw.push((j as u32, i0 as u32, i1 as u32))
+                });
+            }
+            Spans::merged(w, h, s)
+        })
+    }
+
+    /// The maximal runs of each row from the runs in `s.raw`.
+    fn merged(w: usize, h: usize, s: &mut Scratch) -> Spans {
         // Bucketed by row (a counting sort); the few runs of a row are then sorted by start.
-        let mut start = vec![0u32; h + 1];
-        for &(j, _, _) in &raw {
+        let Scratch {
+            raw,
+            start,
+            fill,
+            runs,
+        } = s;
+        start.clear();
+        start.resize(h + 1, 0);
+        for &(j, _, _) in raw.iter() {
             start[j as usize + 1] += 1;
         }
         for j in 1..start.len() {
             start[j] += start[j - 1];
         }
-        let mut fill = start.clone();
-        let mut runs = vec![(0u32, 0u32); raw.len()];
-        for &(j, i0, i1) in &raw {
+        fill.clear();
+        fill.extend_from_slice(start);
+        runs.clear();
+        runs.resize(raw.len(), (0, 0));
+        for &(j, i0, i1) in raw.iter() {
             runs[fill[j as usize] as usize] = (i0, i1);
             fill[j as usize] += 1;
         }
