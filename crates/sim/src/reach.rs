@@ -50,70 +50,45 @@ fn tail_mask(nx: usize) -> u64 {
     }
 }
 
-/// `src` shifted by `k` bits towards higher cells (`up`) or lower ones, across the words of a
-/// row, into `dst`.
-fn shift(src: &[u64], k: usize, up: bool, dst: &mut [u64]) {
-    let (words, bits) = (k / 64, k % 64);
-    let n = src.len();
-    let at = |i: isize| -> u64 {
-        if i < 0 || i as usize >= n {
-            0
-        } else {
-            src[i as usize]
-        }
-    };
-    for (w, d) in dst.iter_mut().enumerate() {
-        let w = w as isize;
-        let o = words as isize;
-        *d = if up {
-            let hi = at(w - o);
-            let lo = if bits == 0 {
-                0
-            } else {
-                at(w - o - 1) >> (64 - bits)
-            };
-            (hi << bits) | lo
-        } else {
-            let lo = at(w + o);
-            let hi = if bits == 0 {
-                0
-            } else {
-                at(w + o + 1) << (64 - bits)
-            };
-            (lo >> bits) | hi
-        };
+/// The runs of `free` that hold a bit of `seed` (a subset of `free`), from each run's lowest
+/// seed up to its end, into `out`. One add a word: the sum's carry runs up from a seed
+/// through the run's ones, clearing them, and stops at the run's end (a free bit is never
+/// set past a row's end, so no carry leaves the row).
+fn fill_up(seed: &[u64], free: &[u64], out: &mut [u64]) {
+    let mut carry = false;
+    for ((o, &s), &f) in out.iter_mut().zip(seed).zip(free) {
+        let (sum, c1) = f.overflowing_add(s);
+        let (sum, c2) = sum.overflowing_add(u64::from(carry));
+        carry = c1 | c2;
+        // A second seed in a run keeps its bit in the sum; `| s` puts it back.
+        *o = (f & !sum) | s;
     }
 }
 
-/// Scratch rows for [`fill_row`].
+/// Scratch rows for [`fill_row`]: a row's seed, free cells and fill, mirrored.
 struct RowScratch {
-    g: Vec<u64>,
-    p: Vec<u64>,
-    sg: Vec<u64>,
-    sp: Vec<u64>,
+    seed: Vec<u64>,
+    free: Vec<u64>,
+    fill: Vec<u64>,
 }
 
-/// The runs of `free` (a row of `nx` cells) that hold a bit of `seed`, filled, into `out`:
-/// the cells a seed reaches along its row. An occluded fill in both directions (Kogge-Stone:
-/// log2 nx doubling steps, each a shift and a mask).
-fn fill_row(seed: &[u64], free: &[u64], nx: usize, s: &mut RowScratch, out: &mut [u64]) {
-    out.copy_from_slice(seed);
-    for up in [true, false] {
-        s.g.copy_from_slice(seed);
-        s.p.copy_from_slice(free);
-        let mut k = 1;
-        while k < nx {
-            shift(&s.g, k, up, &mut s.sg);
-            shift(&s.p, k, up, &mut s.sp);
-            for w in 0..s.g.len() {
-                s.g[w] |= s.p[w] & s.sg[w];
-                s.p[w] &= s.sp[w];
-            }
-            k *= 2;
-        }
-        for (o, g) in out.iter_mut().zip(&s.g) {
-            *o |= g;
-        }
+/// The row mirrored: words in reverse order, each with its bits reversed.
+fn mirror(src: &[u64], dst: &mut [u64]) {
+    for (d, &w) in dst.iter_mut().zip(src.iter().rev()) {
+        *d = w.reverse_bits();
+    }
+}
+
+/// The runs of `free` (a row) that hold a bit of `seed`, filled, into `out`: the cells a
+/// seed reaches along its row. Filled up from each run's lowest seed, and down from its
+/// highest, as a fill up of the mirrored row.
+fn fill_row(seed: &[u64], free: &[u64], s: &mut RowScratch, out: &mut [u64]) {
+    fill_up(seed, free, out);
+    mirror(seed, &mut s.seed);
+    mirror(free, &mut s.free);
+    fill_up(&s.seed, &s.free, &mut s.fill);
+    for (o, &w) in out.iter_mut().zip(s.fill.iter().rev()) {
+        *o |= w.reverse_bits();
     }
 }
 
@@ -126,10 +101,9 @@ fn flood(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
     // A row is closed once filled along its runs; it is filled again only when it grows.
     let mut closed = vec![false; ny];
     let mut s = RowScratch {
-        g: vec![0; wl],
-        p: vec![0; wl],
-        sg: vec![0; wl],
-        sp: vec![0; wl],
+        seed: vec![0; wl],
+        free: vec![0; wl],
+        fill: vec![0; wl],
     };
     let (mut grow, mut filled) = (vec![0u64; wl], vec![0u64; wl]);
     let mut changed = true;
@@ -154,7 +128,7 @@ fn flood(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
                 if !grew && (closed[y] || grow.iter().all(|&w| w == 0)) {
                     continue;
                 }
-                fill_row(&grow, &free[row..row + wl], nx, &mut s, &mut filled);
+                fill_row(&grow, &free[row..row + wl], &mut s, &mut filled);
                 closed[y] = true;
                 if filled[..] != r[row..row + wl] {
                     r[row..row + wl].copy_from_slice(&filled);
@@ -454,8 +428,8 @@ fn flood_queue(free: &[u64], seed: &[u64], nx: usize, ny: usize) -> Vec<u64> {
 #[cfg(test)]
 mod tests {
     use super::{
-        LATTICE_M, Reachability, blocked_near, blocked_of_runs, dilate, flood, flood_queue,
-        lattice, tail_mask,
+        LATTICE_M, Reachability, RowScratch, blocked_near, blocked_of_runs, dilate, fill_row,
+        flood, flood_queue, lattice, tail_mask,
     };
     use crate::math::Point;
     use proptest::prelude::*;
@@ -515,6 +489,36 @@ mod tests {
             rng_seed: proptest::test_runner::RngSeed::Fixed(11),
             ..ProptestConfig::default()
         })]
+
+        /// A row's fill by carries is the cell-by-cell walk from every seed both ways along
+        /// its free run: runs across words, several seeds in a run, runs at both ends.
+        #[test]
+        fn a_row_filled_by_carries_is_the_walk_from_its_seeds(
+            nx in 1usize..300,
+            free_bits in proptest::collection::vec(proptest::bool::weighted(0.8), 1..400),
+            seeds in proptest::collection::vec(0usize..300, 0..6),
+        ) {
+            let (free, seed) = rows(nx, 1, &free_bits, &seeds.iter().map(|&x| (x, 0)).collect::<Vec<_>>());
+            let wl = nx.div_ceil(64);
+            let get = |v: &[u64], x: usize| v[x / 64] >> (x % 64) & 1 == 1;
+            let mut want = vec![0u64; wl];
+            for x in (0..nx).filter(|&x| get(&seed, x)) {
+                let (mut a, mut b) = (x, x);
+                while a > 0 && get(&free, a - 1) {
+                    a -= 1;
+                }
+                while b + 1 < nx && get(&free, b + 1) {
+                    b += 1;
+                }
+                for c in a..=b {
+                    want[c / 64] |= 1 << (c % 64);
+                }
+            }
+            let mut s = RowScratch { seed: vec![0; wl], free: vec![0; wl], fill: vec![0; wl] };
+            let mut got = vec![0u64; wl];
+            fill_row(&seed, &free, &mut s, &mut got);
+            prop_assert_eq!(got, want);
+        }
 
         /// The bit sweeps reach exactly the cells the queue reaches, rows across words too.
         #[test]
