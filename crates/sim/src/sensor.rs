@@ -279,7 +279,7 @@ impl MemoryMap {
         let redefine = self.redefinition;
         for bj in bj0..=bj1 {
             for bi in bi0..=bi1 {
-                if redefine == Redefinition::Off || world.block_distance(p, bi, bj) > r_f {
+                if redefine == Redefinition::Off || sqrt_gt(world.block_distance2(p, bi, bj), r_f) {
                     continue;
                 }
                 let Some(block) = self.block(bj * self.bw + bi) else {
@@ -290,9 +290,14 @@ impl MemoryMap {
                     _ => &block.known,
                 };
                 for &(q, qp) in cells {
-                    let d = (qp - p).norm();
+                    // The tests of the distances' roots, decided on their squares (the root
+                    // is taken only within a hair of a bound: the same answers, bit for bit).
+                    let d2 = (qp - p).norm_squared();
                     // Neighbouring cells leave no gap to close.
-                    if d <= r_f && d > 1.5 * cell && (qp - vehicle).norm() <= r_s {
+                    if !sqrt_gt(d2, r_f)
+                        && sqrt_gt(d2, 1.5 * cell)
+                        && !sqrt_gt((qp - vehicle).norm_squared(), r_s)
+                    {
                         partners.push((q, qp));
                     }
                 }
