@@ -22,7 +22,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use fuzzypilot_sim::math::{ceil, floor, wrap_angle};
+use fuzzypilot_sim::math::{ceil, floor, sqrt_lt, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
@@ -217,9 +217,10 @@ impl VfhPlanner {
                 }
             }
             let rel = wrap_angle(beta - s.heading);
-            if rel < 0.0 && (q - c_right).norm() < reach {
+            // On squares, a root only within a hair of `reach`: the same answers.
+            if rel < 0.0 && sqrt_lt((q - c_right).norm_squared(), reach) {
                 phi_r = phi_r.max(rel);
-            } else if rel > 0.0 && (q - c_left).norm() < reach {
+            } else if rel > 0.0 && sqrt_lt((q - c_left).norm_squared(), reach) {
                 phi_l = phi_l.min(rel);
             }
         });
