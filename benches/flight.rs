@@ -178,6 +178,19 @@ fn bench(c: &mut Criterion) {
     c.bench_function("generate/reachability_moderate_0", |b| {
         b.iter(|| Reachability::new(&g.world, black_box(p), 0.5 * uav.r_f))
     });
+    // The same stages as the generator runs them: from the obstacles' runs of cells.
+    let spec = g.scenario.world;
+    let spans = World::obstacle_spans(spec, polys());
+    c.bench_function("generate/spans_moderate_0", |b| {
+        b.iter(|| World::obstacle_spans(black_box(spec), polys()))
+    });
+    let drawn = World::occupancy_of(spec, &spans);
+    c.bench_function("generate/world_from_spans_moderate_0", |b| {
+        b.iter(|| World::from_spans(spec, black_box(drawn.clone()), &spans, area))
+    });
+    c.bench_function("generate/reachability_of_spans_moderate_0", |b| {
+        b.iter(|| Reachability::on_spans(black_box(&spans), &spec, p, 0.5 * uav.r_f))
+    });
     // A paper-memory sensor pass 10 m or more off an obstacle's corner, looking at it,
     // learning what is in view into a fresh memory.
     let v = g.scenario.obstacles[0].vertices[0];

@@ -1,6 +1,7 @@
 //! The occupancy grid: obstacles rasterized into cells, the border as a wall, and the boundary
 //! cells indexed by coarse blocks so that range queries skip empty space.
 
+use crate::blocks::BlockLists;
 use crate::math::{Point, floor};
 use crate::raster::{Spans, boundary_of_runs};
 use crate::scenario::{Scenario, WorldSpec};
@@ -228,6 +229,12 @@ pub fn all_cells_on_segment(
     true
 }
 
+/// Room for a map's boundary cells: fewer than one cell in 128 is one on the study's maps
+/// (one in 400 on moderate environment 0), so one allocation, not a dozen growths.
+fn boundary_capacity(w: usize, h: usize) -> usize {
+    w * h / 128
+}
+
 /// Centre of cell `(i, j)` of a grid of `cell_m` cells.
 #[inline]
 pub fn cell_center(i: usize, j: usize, cell_m: f64) -> Point {
@@ -329,14 +336,9 @@ impl World {
     /// The world of an occupancy from [`World::occupancy`]: its boundary cells by block.
     pub fn from_occupancy(spec: WorldSpec, occ: BitGrid, obstacle_area_frac: f64) -> World {
         let (w, h) = (occ.w, occ.h);
-        let bw = w.div_ceil(BLOCK);
-        // Fewer than one cell in 128 is a boundary cell on the study's maps (one in 400 on
-        // moderate environment 0): one allocation, not a dozen growths and their copies.
-        let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
-        boundary_cells(&occ, |i, j| {
-            boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
-        });
-        World::with_boundary(spec, occ, boundary, obstacle_area_frac)
+        let mut lists = BlockLists::new(w, h, spec.cell_m, boundary_capacity(w, h));
+        boundary_cells(&occ, |i, j| lists.push(i, j));
+        World::with_boundary(spec, occ, lists.finish(), obstacle_area_frac)
     }
 
     /// [`World::from_occupancy`] for the occupancy `occ` that [`World::occupancy_of`] drew
@@ -349,62 +351,30 @@ impl World {
         obstacle_area_frac: f64,
     ) -> World {
         let (w, h) = (occ.w, occ.h);
-        let bw = w.div_ceil(BLOCK);
-        let mut boundary: Vec<(u32, u32, u32)> = Vec::with_capacity(w * h / 128);
+        let mut lists = BlockLists::new(w, h, spec.cell_m, boundary_capacity(w, h));
         let row = |j: usize, runs: &mut Vec<(u32, u32)>| spans.row_with_border(j, runs);
-        boundary_of_runs(w, h, row, |i, j| {
-            boundary.push((((j / BLOCK) * bw + i / BLOCK) as u32, i as u32, j as u32));
-        });
-        World::with_boundary(spec, occ, boundary, obstacle_area_frac)
+        boundary_of_runs(w, h, row, |i, j| lists.push(i, j));
+        World::with_boundary(spec, occ, lists.finish(), obstacle_area_frac)
     }
 
-    /// The world of an occupancy and its boundary cells as (block, i, j), row by row.
+    /// The world of an occupancy and its boundary cells by block.
     fn with_boundary(
         spec: WorldSpec,
         occ: BitGrid,
-        boundary: Vec<(u32, u32, u32)>,
+        lists: BlockLists,
         obstacle_area_frac: f64,
     ) -> World {
         let (w, h) = (occ.w, occ.h);
-        let (bw, bh) = (w.div_ceil(BLOCK), h.div_ceil(BLOCK));
-        // Each boundary cell with its block, bucketed by block (a counting sort).
-        let mut counts = vec![0u32; bw * bh + 1];
-        for &(b, _, _) in &boundary {
-            counts[b as usize + 1] += 1;
-        }
-        for k in 1..counts.len() {
-            counts[k] += counts[k - 1];
-        }
-        let mut boundary_blocks = BitGrid::new(bw, bh);
-        for bj in 0..bh {
-            for bi in 0..bw {
-                let b = bj * bw + bi;
-                if counts[b + 1] > counts[b] {
-                    boundary_blocks.set(bi, bj);
-                }
-            }
-        }
-        let mut fill = counts.clone();
-        let mut block_cells = vec![0u32; boundary.len()];
-        let mut block_centers = vec![Point::origin(); boundary.len()];
-        let mut block_local = vec![0u8; boundary.len()];
-        for &(b, i, j) in &boundary {
-            let k = fill[b as usize] as usize;
-            block_cells[k] = j * w as u32 + i;
-            block_centers[k] = cell_center(i as usize, j as usize, spec.cell_m);
-            block_local[k] = ((j as usize % BLOCK) * BLOCK + i as usize % BLOCK) as u8;
-            fill[b as usize] += 1;
-        }
         World {
             spec,
             occ,
-            bw,
-            bh,
-            block_start: counts,
-            block_cells,
-            block_centers,
-            block_local,
-            boundary_blocks,
+            bw: w.div_ceil(BLOCK),
+            bh: h.div_ceil(BLOCK),
+            block_start: lists.start,
+            block_cells: lists.cells_of,
+            block_centers: lists.centers,
+            block_local: lists.local,
+            boundary_blocks: lists.blocks,
             obstacle_area_frac,
         }
     }

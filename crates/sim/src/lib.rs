@@ -24,6 +24,7 @@
 //! ```
 
 pub mod astar;
+mod blocks;
 mod dynamics;
 mod error;
 mod failure;
