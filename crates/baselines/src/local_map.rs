@@ -6,6 +6,8 @@
 //! report it is a miss, and a cell whose log-odds falls to 0 is forgotten (its count too), as
 //! in the FLC's memory map.
 
+use std::cell::RefCell;
+
 use fuzzypilot_sim::math::{Point, Vec2, floor};
 use fuzzypilot_sim::{BitGrid, LogOdds, MemoryConfig, MemoryModel, WorldSpec};
 
@@ -82,13 +84,26 @@ impl PointMemory {
         if (w, h) != (self.w, self.h) {
             self.w = w;
             self.h = h;
-            self.count = vec![0; w * h];
             self.bw = w.div_ceil(BUCKET);
             self.bh = h.div_ceil(BUCKET);
-            self.buckets = vec![Vec::new(); self.bw * self.bh];
+            let spare = take_spare(w, h);
+            let (count, buckets, belief) = match spare {
+                Some(t) => (t.count, t.buckets, t.belief),
+                None => (
+                    vec![0; w * h],
+                    vec![Vec::new(); self.bw * self.bh],
+                    Vec::new(),
+                ),
+            };
+            self.count = count;
+            self.buckets = buckets;
             self.filled = BitGrid::new(self.bw, self.bh);
             if let Some((_, l)) = self.belief.as_mut() {
-                *l = vec![0.0; w * h];
+                *l = if belief.len() == w * h {
+                    belief
+                } else {
+                    vec![0.0; w * h]
+                };
             }
         }
     }
@@ -220,6 +235,81 @@ impl PointMemory {
     }
 }
 
+/// The tables of a memory that ended, cleared: its counts, its buckets (each empty, its
+/// storage freed) and its beliefs (empty when it had none).
+struct Spare {
+    w: usize,
+    h: usize,
+    count: Vec<u8>,
+    buckets: Vec<Vec<(u32, Point)>>,
+    belief: Vec<f32>,
+}
+
+/// Tables kept per thread at most: a thread flies one flight at a time, and the six-planner
+/// study flies VFH+ and TangentBug, whose cells may differ, one after the other.
+const KEPT: usize = 2;
+
+thread_local! {
+    static SPARE: RefCell<Vec<Spare>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The cleared tables of a `w` x `h` memory kept on this thread, if any.
+fn take_spare(w: usize, h: usize) -> Option<Spare> {
+    SPARE
+        .try_with(|s| {
+            let mut s = s.borrow_mut();
+            let k = s.iter().position(|t| (t.w, t.h) == (w, h))?;
+            Some(s.swap_remove(k))
+        })
+        .ok()
+        .flatten()
+}
+
+/// A memory that ends clears the cells it used and leaves its tables to the next memory of
+/// its size on the thread. Allocated afresh for every flight (a count a cell: 3 MB on the
+/// study's maps at 2 m, and a bucket table of 1.2 MB), they came from fresh pages for
+/// every flight, a page fault each 4 kB (docs/performance.md, sixteenth round). Every cell
+/// with a count or a belief is in its bucket, so clearing the buckets' cells clears them all.
+impl Drop for PointMemory {
+    fn drop(&mut self) {
+        if self.count.is_empty() {
+            return;
+        }
+        let mut belief = self
+            .belief
+            .as_mut()
+            .map(|(_, l)| std::mem::take(l))
+            .unwrap_or_default();
+        let (count, buckets) = (&mut self.count, &mut self.buckets);
+        let bw = self.bw;
+        self.filled
+            .for_each_set((0, bw - 1, 0, self.bh - 1), |bi, bj| {
+                let bucket = &mut buckets[bj * bw + bi];
+                for &(c, _) in bucket.iter() {
+                    count[c as usize] = 0;
+                    if let Some(l) = belief.get_mut(c as usize) {
+                        *l = 0.0;
+                    }
+                }
+                // Freed, not kept: a thread's buckets would otherwise grow to every flight's.
+                *bucket = Vec::new();
+            });
+        let spare = Spare {
+            w: self.w,
+            h: self.h,
+            count: std::mem::take(count),
+            buckets: std::mem::take(buckets),
+            belief,
+        };
+        let _ = SPARE.try_with(|s| {
+            let mut s = s.borrow_mut();
+            if s.len() < KEPT {
+                s.push(spare);
+            }
+        });
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -259,6 +349,64 @@ mod tests {
         let mut all = 0;
         m.for_each_within(Point::new(50.0, 50.0), 200.0, |_, _| all += 1);
         assert_eq!(all, 2);
+    }
+
+    /// A memory that ends leaves its tables cleared, and the next memory of its size on the
+    /// thread takes them: it starts empty, its counts and beliefs from zero, and answers as a
+    /// memory made afresh does.
+    #[test]
+    fn a_memory_that_ends_leaves_cleared_tables_to_the_next() {
+        let s = Scenario::from_json(
+            r#"{"world": {"width_m": 100, "height_m": 102}, "obstacles": [],
+                "start": {"x": 1, "y": 1}, "targets": [{"x": 90, "y": 90}]}"#,
+        )
+        .unwrap();
+        let cfg = MemoryConfig {
+            model: MemoryModel::LogOdds,
+            ..MemoryConfig::default()
+        };
+        let view = Some(View {
+            pos: Point::new(50.0, 50.0),
+            heading: 0.0,
+            r_s: 45.0,
+            fov_half: std::f64::consts::FRAC_PI_2,
+        });
+        let pts: Vec<Point> = (0..40)
+            .map(|k| Point::new(52.0 + (k % 8) as f64 * 5.3, 20.0 + (k / 8) as f64 * 13.1))
+            .collect();
+        let seen = |m: &PointMemory| {
+            let mut v = Vec::new();
+            m.for_each_within(Point::new(50.0, 50.0), 60.0, |q, c| v.push((q, c)));
+            v
+        };
+        // Drain what earlier tests on this thread kept.
+        while take_spare(50, 51).is_some() {}
+        {
+            let mut used = PointMemory::with_model(2.0, &cfg);
+            for _ in 0..3 {
+                used.observe_in(&s.world, &pts, 1, 3, view);
+            }
+            assert_eq!(seen(&used).len(), 40);
+        }
+        let kept = |s: &[Spare]| s.iter().filter(|t| (t.w, t.h) == (50, 51)).count();
+        assert_eq!(SPARE.with(|s| kept(&s.borrow())), 1);
+        let mut next = PointMemory::with_model(2.0, &cfg);
+        let mut fresh = PointMemory::with_model(2.0, &cfg);
+        // Sized (and so the kept tables taken) by an observation that reports nothing.
+        next.observe_in(&s.world, &[], 1, 3, view);
+        assert_eq!(SPARE.with(|s| kept(&s.borrow())), 0);
+        assert!(next.count.iter().all(|&c| c == 0));
+        assert!(next.belief.as_ref().unwrap().1.iter().all(|&l| l == 0.0));
+        assert!(seen(&next).is_empty());
+        for m in [&mut next, &mut fresh] {
+            m.observe_in(&s.world, &pts[..20], 1, 3, view);
+            m.observe_in(&s.world, &pts[10..], 1, 3, view);
+        }
+        assert_eq!(seen(&next), seen(&fresh));
+        assert_eq!(
+            next.belief.as_ref().unwrap().1,
+            fresh.belief.as_ref().unwrap().1
+        );
     }
 
     #[test]
