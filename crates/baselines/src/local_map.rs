@@ -315,6 +315,23 @@ mod tests {
     use super::*;
     use fuzzypilot_sim::Scenario;
 
+    /// A scenario of an empty 100 m wide map, `height_m` high.
+    fn empty_scenario(height_m: f64) -> Scenario {
+        Scenario::from_json(&format!(
+            r#"{{"world": {{"width_m": 100, "height_m": {height_m}}}, "obstacles": [],
+                "start": {{"x": 1, "y": 1}}, "targets": [{{"x": 90, "y": 90}}]}}"#
+        ))
+        .unwrap()
+    }
+
+    /// The log-odds memory with its default parameters.
+    fn log_odds() -> MemoryConfig {
+        MemoryConfig {
+            model: MemoryModel::LogOdds,
+            ..MemoryConfig::default()
+        }
+    }
+
     #[test]
     fn counts_saturate_and_queries_see_only_the_disc() {
         let s = Scenario::from_json(
@@ -356,15 +373,8 @@ mod tests {
     /// memory made afresh does.
     #[test]
     fn a_memory_that_ends_leaves_cleared_tables_to_the_next() {
-        let s = Scenario::from_json(
-            r#"{"world": {"width_m": 100, "height_m": 102}, "obstacles": [],
-                "start": {"x": 1, "y": 1}, "targets": [{"x": 90, "y": 90}]}"#,
-        )
-        .unwrap();
-        let cfg = MemoryConfig {
-            model: MemoryModel::LogOdds,
-            ..MemoryConfig::default()
-        };
+        let s = empty_scenario(102.0);
+        let cfg = log_odds();
         let view = Some(View {
             pos: Point::new(50.0, 50.0),
             heading: 0.0,
@@ -411,15 +421,8 @@ mod tests {
 
     #[test]
     fn with_log_odds_a_phantom_is_forgotten_after_three_updates_that_miss_it() {
-        let s = Scenario::from_json(
-            r#"{"world": {"width_m": 100, "height_m": 100}, "obstacles": [],
-                "start": {"x": 1, "y": 1}, "targets": [{"x": 90, "y": 90}]}"#,
-        )
-        .unwrap();
-        let cfg = MemoryConfig {
-            model: MemoryModel::LogOdds,
-            ..MemoryConfig::default()
-        };
+        let s = empty_scenario(100.0);
+        let cfg = log_odds();
         let mut m = PointMemory::with_model(2.0, &cfg);
         let view = Some(View {
             pos: Point::new(50.0, 50.0),

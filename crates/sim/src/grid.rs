@@ -579,6 +579,19 @@ mod tests {
         assert_eq!(w.nearest_obstacle(Point::new(40.5, 15.5), 50.0), Some(11.0));
     }
 
+    /// A `w` x `h` grid whose cell `(i, j)` is set when `cells` (repeated) says so.
+    fn grid_of(w: usize, h: usize, cells: &[bool]) -> BitGrid {
+        let mut g = BitGrid::new(w, h);
+        for j in 0..h {
+            for i in 0..w {
+                if cells[(j * w + i) % cells.len()] {
+                    g.set(i, j);
+                }
+            }
+        }
+        g
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig {
             cases: 100,
@@ -594,14 +607,7 @@ mod tests {
             h in 1usize..12,
             cells in proptest::collection::vec(proptest::bool::weighted(0.55), 1..400),
         ) {
-            let mut g = BitGrid::new(w, h);
-            for j in 0..h {
-                for i in 0..w {
-                    if cells[(j * w + i) % cells.len()] {
-                        g.set(i, j);
-                    }
-                }
-            }
+            let g = grid_of(w, h, &cells);
             let mut got = vec![];
             boundary_cells(&g, |i, j| got.push((i, j)));
             let mut want = vec![];
@@ -624,14 +630,7 @@ mod tests {
             h in 1usize..12,
             cells in proptest::collection::vec(proptest::bool::weighted(0.55), 1..400),
         ) {
-            let mut g = BitGrid::new(w, h);
-            for j in 0..h {
-                for i in 0..w {
-                    if cells[(j * w + i) % cells.len()] {
-                        g.set(i, j);
-                    }
-                }
-            }
+            let g = grid_of(w, h, &cells);
             let mut want = vec![];
             boundary_cells(&g, |i, j| want.push((i, j)));
             let row = |j: usize, runs: &mut Vec<(u32, u32)>| {
