@@ -137,8 +137,9 @@ proptest! {
         ..ProptestConfig::default()
     })]
 
+    /// The nearest remembered cell in view is the brute force's, hinted or not.
     #[test]
-    fn a_hinted_nearest_query_answers_as_the_plain_one(
+    fn a_nearest_query_answers_as_brute_force_hinted_or_not(
         obstacles in squares(),
         heading0 in -3.2f64..3.2,
         moves in proptest::collection::vec((0.0f64..1.5, -0.4f64..0.4, any::<u32>()), 1..120),
@@ -151,6 +152,25 @@ proptest! {
         for &(ds, turn, pick) in &moves {
             sense(&w, Some(&mut memory), pos, heading, pass(R_S), None, &mut scratch);
             let plain = memory.nearest_in_view(&w, pos, heading, R_S, std::f64::consts::FRAC_PI_2);
+            // The least (squared distance, cell) over every memory cell in view, by brute
+            // force: the blocks' order and cut-offs lose no cell and break ties alike.
+            let (sin, cos) = heading.sin_cos();
+            let cos_fov = std::f64::consts::FRAC_PI_2.cos();
+            let brute = memory
+                .obstacle_cells()
+                .iter()
+                .filter_map(|&c| {
+                    let v = w.center(c) - pos;
+                    let d2 = v.norm_squared();
+                    let dot = v.dot(&fuzzypilot_sim::math::Vec2::new(cos, sin));
+                    let seen = d2 == 0.0 || dot >= cos_fov * d2.sqrt();
+                    (d2 <= R_S * R_S && seen).then_some((d2, c))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            prop_assert_eq!(
+                plain.map(|n| (n.distance.to_bits(), n.point)),
+                brute.map(|(d2, c)| (d2.sqrt().to_bits(), w.center(c)))
+            );
             // The last answer (as a flight hints), and any memory cell or none.
             let cells = memory.obstacle_cells();
             let any = (!cells.is_empty()).then(|| cells[pick as usize % cells.len()]);

@@ -112,6 +112,34 @@ struct BlockMemory {
     known: Vec<(u32, Point)>,
     /// Memory obstacle cells, with their centres (see `World::block_centers`).
     mem: Vec<(u32, Point)>,
+    /// A box holding the centres of `mem` (`[x0, y0, x1, y1]`; meaningless while `mem` is
+    /// empty, and a cell taken out leaves it as it was): the nearest-cell query orders and
+    /// cuts off blocks by it, which is tighter than the block's square.
+    mem_box: [f64; 4],
+}
+
+impl BlockMemory {
+    /// Adds a memory cell with its centre, growing the box.
+    fn push_mem(&mut self, c: u32, p: Point) {
+        self.mem_box = match self.mem.is_empty() {
+            true => [p.x, p.y, p.x, p.y],
+            false => {
+                let [x0, y0, x1, y1] = self.mem_box;
+                [x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y)]
+            }
+        };
+        self.mem.push((c, p));
+    }
+
+    /// The squared distance from `p` to the box of the memory cells. No cell's squared
+    /// distance, as `(centre - p).norm_squared()` rounds it, is below it: a difference of
+    /// coordinates, its square and their sum all round monotonically.
+    fn mem_distance2(&self, p: Point) -> f64 {
+        let [x0, y0, x1, y1] = self.mem_box;
+        let dx = (x0 - p.x).max(p.x - x1).max(0.0);
+        let dy = (y0 - p.y).max(p.y - y1).max(0.0);
+        dx * dx + dy * dy
+    }
 }
 
 impl MemoryMap {
@@ -245,7 +273,7 @@ impl MemoryMap {
         if self.set_bit(i, j, |b| &mut b.mem_bits) {
             let p = cell_center(i, j, self.cell_m);
             let b = (j / BLOCK) * self.bw + i / BLOCK;
-            self.block_mut(b).mem.push((c, p));
+            self.block_mut(b).push_mem(c, p);
             self.added.push(c);
             if redefined {
                 self.redefined.push(c);
@@ -545,11 +573,11 @@ impl MemoryMap {
         self.mem_blocks
             .for_each_set((bi0, bi1, bj0, bj1), |bi, bj| {
                 let b = bj * self.bw + bi;
-                if overflow || self.block(b).is_none_or(|m| m.mem.is_empty()) {
+                let Some(m) = self.block(b).filter(|m| !overflow && !m.mem.is_empty()) else {
                     return;
-                }
+                };
                 // Squared: the blocks are ordered and cut off by it without a root each.
-                let d2 = world.block_distance2(pos, bi, bj);
+                let d2 = m.mem_distance2(pos);
                 if sqrt_gt(d2, reach) {
                     return;
                 }
@@ -588,10 +616,10 @@ impl MemoryMap {
                 }
             }
         } else {
-            // Nearest blocks first, until a block is farther than the best cell. (Blocks
-            // whose distances have one root but two squares may come in either order; a
-            // cell centre lies half a cell inside its block, so the later of them cannot
-            // hold a nearer cell than what cut it off.)
+            // Nearest boxes first, until a box is farther than the best cell: a root above
+            // the best's means a square above the best's square, and no cell of that block
+            // or a later one is nearer (`BlockMemory::mem_distance2`). The best is the least
+            // (distance, cell) of the cells scanned, whatever their order.
             for &(d2, b) in list.iter() {
                 if best.is_some_and(|(_, _, bd)| sqrt_gt(d2, bd)) {
                     break;
