@@ -14,6 +14,7 @@
 //! none is admissible, the one with the largest `min_r` at the lowest speed. DWA keeps no
 //! memory: it sees only what is in view now, like the APF.
 
+use crate::sectors::{ATAN_ERROR, atan2_near};
 use fuzzypilot_sim::math::{Point, floor, least, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_in_range};
 use serde::{Deserialize, Serialize};
@@ -130,6 +131,12 @@ impl DwaPlanner {
 
     /// The chosen (speed, turn rate) for an observation.
     pub fn choose(&mut self, obs: &Observation<'_>) -> (f64, f64) {
+        self.choose_with(obs, true)
+    }
+
+    /// [`DwaPlanner::choose`]; `cut` passes over an arc whose cost, by the series' bearing,
+    /// cannot beat the best so far (without it every arc takes libm's: the test's reference).
+    fn choose_with(&mut self, obs: &Observation<'_>, cut: bool) -> (f64, f64) {
         let p = obs.params;
         let s = obs.state;
         let c = &self.cfg;
@@ -225,18 +232,31 @@ impl DwaPlanner {
                 let t_h = c.horizon_s.min(d_target / v);
                 let (pos_h, th_h) = arc_from(s.pos, s.heading, dir0, v, w, t_h);
                 let to_target = obs.target - pos_h;
-                let bearing = if to_target.norm() < 1e-6 {
-                    0.0
+                let clearance = if min_r.is_finite() {
+                    c.clearance_weight * c.radius_m / min_r
                 } else {
-                    wrap_angle(to_target.y.atan2(to_target.x) - th_h).abs()
+                    0.0
                 };
-                let cost = c.heading_weight * bearing
-                    + c.speed_weight * (p.v_max - v) / p.v_max
-                    + if min_r.is_finite() {
-                        c.clearance_weight * c.radius_m / min_r
-                    } else {
-                        0.0
-                    };
+                let cost_of = |bearing: f64| {
+                    c.heading_weight * bearing
+                        + c.speed_weight * (p.v_max - v) / p.v_max
+                        + clearance
+                };
+                let cost = if to_target.norm() < 1e-6 {
+                    cost_of(0.0)
+                } else {
+                    // Only an arc that could beat the best so far needs libm's bearing: the
+                    // series' is within ATAN_ERROR of it, so a cost that far above the best
+                    // (a few ulps of room for the wrap and the sums) cannot win.
+                    let turn = atan2_near(to_target.y, to_target.x) - th_h;
+                    let near = cost_of(wrap_angle(turn).abs());
+                    let margin = c.heading_weight.abs() * (ATAN_ERROR + 1e-12 * (1.0 + turn.abs()))
+                        + 1e-12 * (1.0 + near.abs());
+                    if cut && best.is_some_and(|b| near - margin >= b.0) {
+                        continue;
+                    }
+                    cost_of(wrap_angle(to_target.y.atan2(to_target.x) - th_h).abs())
+                };
                 if best.is_none_or(|b| cost < b.0) {
                     best = Some((cost, v, w));
                 }
@@ -315,6 +335,65 @@ mod tests {
         );
         assert!((p.x - 10.0).abs() < 1e-9 && (p.y - 10.0).abs() < 1e-9);
         assert!((th - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    }
+
+    /// Arcs passed over by the series' bearing change no decision: scenes at random, with
+    /// targets near and far and walls in view, choose bit for bit as with libm's bearing
+    /// for every arc.
+    #[test]
+    fn arcs_passed_over_by_their_bearing_change_no_decision() {
+        use fuzzypilot_sim::{MemoryMap, State, UavParams, WorldSpec};
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let params = UavParams::default();
+        let memory = MemoryMap::empty();
+        let bounds = WorldSpec {
+            width_m: 500.0,
+            height_m: 500.0,
+            cell_m: 1.0,
+        };
+        for _ in 0..400 {
+            let state = State {
+                pos: Point::new(
+                    rng.random_range(100.0..400.0),
+                    rng.random_range(100.0..400.0),
+                ),
+                heading: rng.random_range(-4.0..4.0),
+                speed: rng.random_range(params.v_min..params.v_max),
+                turn_rate: 0.0,
+                accel: 0.0,
+            };
+            let target = state.pos
+                + fuzzypilot_sim::math::Vec2::new(
+                    rng.random_range(-300.0..300.0),
+                    rng.random_range(-300.0..300.0),
+                ) * if rng.random_bool(0.2) { 0.01 } else { 1.0 };
+            // A wall of cells in view across a random line.
+            let (a, b) = (rng.random_range(-40.0..40.0), rng.random_range(5.0..40.0));
+            let visible: Vec<Point> = (0..rng.random_range(0..60))
+                .map(|k| state.pos + fuzzypilot_sim::math::Vec2::new(a + k as f64 * 0.7, b))
+                .collect();
+            let obs = Observation {
+                t: 0.0,
+                state: &state,
+                target,
+                target_index: 0,
+                params: &params,
+                nearest: None,
+                visible: &visible,
+                sensed: true,
+                memory: &memory,
+                bounds,
+            };
+            let mut planner = DwaPlanner::new(DwaConfig::default()).unwrap();
+            let want = planner.choose_with(&obs, false);
+            let got = planner.choose_with(&obs, true);
+            assert_eq!(
+                (got.0.to_bits(), got.1.to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "state {state:?}, target {target:?}"
+            );
+        }
     }
 
     #[test]

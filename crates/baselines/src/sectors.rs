@@ -1,7 +1,10 @@
 //! Polar sectors of the histogram planners (VFH+, TangentBug): a cell's angular span is a run
 //! of sector numbers `k0..=k1` that may pass either end of the circle.
 
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 use std::ops::Range;
+
+use fuzzypilot_sim::math::{Vec2, ceil, floor};
 
 /// The sector of number `k` on a circle of `n` sectors: `k.rem_euclid(n)`, without the
 /// integer division for the numbers a span can take (`-n..2n`), which the planners compute
@@ -60,9 +63,256 @@ impl Iterator for Runs {
     }
 }
 
+/// A circle of `n` sectors, each `alpha = 2π / n` wide.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Circle {
+    alpha: f64,
+    per_radian: f64,
+}
+
+impl Circle {
+    pub(crate) fn of(n: usize) -> Circle {
+        let alpha = TAU / n as f64;
+        Circle {
+            alpha,
+            per_radian: 1.0 / alpha,
+        }
+    }
+
+    /// The sector numbers `k0..=k1` that a disc of `radius` at `v` from the vehicle
+    /// (`d = |v|`) spans: `k0 = ceil((β − γ) / α)`, `k1 = floor((β + γ) / α)` with
+    /// `β = atan2(v.y, v.x)` and `γ = asin(radius / d)` (π/2 when the vehicle is within the
+    /// disc), exactly as libm's `atan2` and `asin` give them.
+    ///
+    /// libm's two calls were 14 % of the local planners' instructions, and only these
+    /// integers are kept. So the two angles are first taken from a series whose error is
+    /// bounded (see [`atan2_near`]); where neither quotient lies within the error's reach of
+    /// an integer the integers are the same, and otherwise (about one cell in two thousand)
+    /// libm decides.
+    #[inline]
+    pub(crate) fn span(self, v: Vec2, d: f64, radius: f64) -> (i64, i64) {
+        self.span_near(v, d, radius)
+            .unwrap_or_else(|| self.span_libm(v, d, radius))
+    }
+
+    /// [`Circle::span`] from the series' angles, or None where libm must decide.
+    #[inline(always)]
+    fn span_near(self, v: Vec2, d: f64, radius: f64) -> Option<(i64, i64)> {
+        // Near the disc's rim `asin` is steep, and the rounding of `radius / d` alone could
+        // move libm's γ by more than the margin below allows: libm decides there.
+        if d > radius && d <= radius * (1.0 + 1e-6) {
+            return None;
+        }
+        let beta = atan2_near(v.y, v.x);
+        let gamma = if d > radius {
+            // asin(r / d) = atan2(r, √(d² − r²)); (d − r)(d + r) keeps the root within 2 ulp.
+            atan2_near(radius, ((d - radius) * (d + radius)).sqrt())
+        } else {
+            FRAC_PI_2
+        };
+        let (lo, hi) = (
+            (beta - gamma) * self.per_radian,
+            (beta + gamma) * self.per_radian,
+        );
+        // Each angle is within ATAN_ERROR of libm's (libm is within an ulp of the truth, and
+        // `radius / d` rounded moves its γ by under 1e-13 this far from the rim); libm's
+        // subtraction and division, and the multiplication here, add a few ulps.
+        let margin =
+            (2.0 * ATAN_ERROR + 1e-12) * self.per_radian + 1e-12 * (1.0 + lo.abs() + hi.abs());
+        let (flo, fhi) = (floor(lo), floor(hi));
+        // Not within the margin of an integer (NaN fails): libm's quotients have the same
+        // floors, and `lo`'s ceiling is its floor + 1.
+        let clear = |q: f64, f: f64| q - f > margin && q - f < 1.0 - margin;
+        (clear(lo, flo) && clear(hi, fhi)).then_some((flo as i64 + 1, fhi as i64))
+    }
+
+    /// [`Circle::span`] by libm's `atan2` and `asin`: the reference its series must equal.
+    #[inline(never)]
+    pub(crate) fn span_libm(self, v: Vec2, d: f64, radius: f64) -> (i64, i64) {
+        let beta = v.y.atan2(v.x);
+        let gamma = if d > radius {
+            (radius / d).asin()
+        } else {
+            FRAC_PI_2
+        };
+        (
+            ceil((beta - gamma) / self.alpha) as i64,
+            floor((beta + gamma) / self.alpha) as i64,
+        )
+    }
+}
+
+/// A bound on `|atan2_near(y, x) − atan2(y, x)|`: five times the series' own bound (1.8e-8,
+/// below), which leaves room for the rounding of its arithmetic (a few ulps of π).
+pub(crate) const ATAN_ERROR: f64 = 1e-7;
+
+/// `atan2(y, x)` within [`ATAN_ERROR`], with libm's signs (the sign bit of `y`, zero
+/// included, gives the half plane, that of `x` the side); NaN for two zeros, two infinities
+/// or a NaN. One division: the octant's reduction puts the series' argument within
+/// `tan(π/8)` of zero, by `atan t = π/4 + atan((t − 1)/(t + 1))` between `tan(π/8)` and its
+/// inverse and `atan t = π/2 − atan(1/t)` above. The series `u − u³/3 + u⁵/5 − …` alternates
+/// with falling terms, so stopping after `−u¹⁵/15` errs by less than the next term,
+/// `tan(π/8)¹⁷ / 17 < 1.8e-8`. Its eight terms are summed by Estrin's scheme: a short chain,
+/// since libm's call pipelines well and a long one was slower than libm.
+#[inline(always)]
+pub(crate) fn atan2_near(y: f64, x: f64) -> f64 {
+    const TAN_PI_8: f64 = 0.414_213_562_373_095;
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den, base) = if ay <= TAN_PI_8 * ax {
+        (ay, ax, 0.0)
+    } else if ax <= TAN_PI_8 * ay {
+        (-ax, ay, FRAC_PI_2)
+    } else {
+        (ay - ax, ay + ax, FRAC_PI_4)
+    };
+    let u = num / den;
+    let z = u * u;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let p01 = 1.0 - z * (1.0 / 3.0);
+    let p23 = 1.0 / 5.0 - z * (1.0 / 7.0);
+    let p45 = 1.0 / 9.0 - z * (1.0 / 11.0);
+    let p67 = 1.0 / 13.0 - z * (1.0 / 15.0);
+    let p = (p01 + z2 * p23) + z4 * (p45 + z2 * p67);
+    let mut a = base + u * p;
+    if x.is_sign_negative() {
+        a = PI - a;
+    }
+    if y.is_sign_negative() { -a } else { a }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{runs, sector};
+    use super::{Circle, atan2_near, runs, sector};
+    use fuzzypilot_sim::math::Vec2;
+    use rand::{Rng, SeedableRng};
+    use std::f64::consts::{PI, TAU};
+
+    #[test]
+    fn the_series_stays_within_its_bound_of_libm() {
+        // The series' bound is 1.8e-8, rounding adds ulps: ATAN_ERROR (1e-7) has room.
+        let mut worst = 0.0f64;
+        let mut check = |t: f64| {
+            let e = (atan2_near(t, 1.0) - t.atan()).abs();
+            worst = worst.max(e);
+        };
+        for k in 0..=2_000_000 {
+            check(k as f64 / 1_000_000.0); // [0, 2]: all three octant reductions
+        }
+        for e in -300..300 {
+            check(10f64.powf(e as f64 / 10.0));
+        }
+        // The reductions' seams, where the series' argument is largest.
+        let c = (PI / 8.0).tan();
+        for t in [
+            c,
+            c * (1.0 - 1e-15),
+            c * (1.0 + 1e-15),
+            1.0 / c,
+            1.0 / c * (1.0 + 1e-15),
+        ] {
+            check(t);
+        }
+        assert!(worst < 2e-8, "worst {worst:e}");
+    }
+
+    #[test]
+    fn atan2_near_keeps_libms_quadrants_and_signed_zeros() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..200_000 {
+            let th: f64 = rng.random_range(-PI..PI);
+            let r: f64 = 10f64.powf(rng.random_range(-3.0..3.0));
+            let (y, x) = (r * th.sin(), r * th.cos());
+            let e = (atan2_near(y, x) - y.atan2(x)).abs();
+            assert!(e < 2e-8, "atan2({y}, {x}) off by {e:e}");
+        }
+        for (y, x) in [
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (1.0, -0.0),
+            (-1.0, 0.0),
+            (-1.0, -0.0),
+            (2.0, 2.0),
+            (-2.0, -2.0),
+        ] {
+            assert_eq!(atan2_near(y, x), y.atan2(x), "atan2({y}, {x})");
+        }
+        for (y, x) in [
+            (1.0, f64::INFINITY),
+            (-1.0, f64::NEG_INFINITY),
+            (f64::INFINITY, 2.0),
+        ] {
+            assert!(
+                (atan2_near(y, x) - y.atan2(x)).abs() < 1e-15,
+                "atan2({y}, {x})"
+            );
+        }
+        for (y, x) in [
+            (0.0, 0.0),
+            (-0.0, -0.0),
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NAN, 1.0),
+        ] {
+            assert!(atan2_near(y, x).is_nan(), "atan2({y}, {x})");
+        }
+    }
+
+    /// Spans of discs drawn at random and of discs whose tangents fall on a sector's edge
+    /// (within 1e-15 to 1e-7 radians of it, both sides), against libm's.
+    #[test]
+    fn a_span_is_libms_at_random_and_on_sector_edges() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut fast, mut all) = (0u32, 0u32);
+        for n in [36usize, 72, 90, 180, 360] {
+            let alpha = TAU / n as f64;
+            let circle = Circle::of(n);
+            for i in 0..40_000 {
+                let radius: f64 = rng.random_range(0.2..8.0);
+                let d: f64 = match i % 4 {
+                    0 => rng.random_range(0.0..radius),
+                    1 => radius * (1.0 + 10f64.powf(rng.random_range(-12.0..-3.0))),
+                    _ => rng.random_range(radius..60.0),
+                };
+                let th: f64 = if i % 2 == 0 {
+                    rng.random_range(-PI..PI)
+                } else {
+                    // A tangent (or, within the disc, the bearing ± π/2) on an edge k α.
+                    let gamma = if d > radius {
+                        (radius / d).asin()
+                    } else {
+                        PI / 2.0
+                    };
+                    let k = rng.random_range(-(n as i64)..n as i64) as f64;
+                    let off = 10f64.powf(rng.random_range(-15.0..-7.0))
+                        * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+                    let side = if rng.random_bool(0.5) { gamma } else { -gamma };
+                    k * alpha + side + off
+                };
+                let v = Vec2::new(d * th.cos(), d * th.sin());
+                let d = v.norm();
+                let want = circle.span_libm(v, d, radius);
+                assert_eq!(
+                    circle.span(v, d, radius),
+                    want,
+                    "v {v:?}, r {radius}, n {n}"
+                );
+                let near = circle.span_near(v, d, radius);
+                if let Some(got) = near {
+                    assert_eq!(got, want);
+                }
+                // A disc drawn at random, off its rim.
+                if i % 2 == 0 && i % 4 != 1 {
+                    fast += u32::from(near.is_some());
+                    all += 1;
+                }
+            }
+        }
+        // Discs at random, off their rim, nearly always take the series.
+        assert!(fast as f64 > 0.999 * all as f64, "{fast} of {all}");
+    }
 
     fn flat(k0: i64, k1: i64, n: usize) -> Vec<usize> {
         runs(k0, k1, n).flatten().collect()

@@ -19,12 +19,12 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use fuzzypilot_sim::math::{Point, Vec2, ceil, floor, heading_vec, wrap_angle};
+use fuzzypilot_sim::math::{Point, Vec2, heading_vec, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
 use crate::local_map::{PointMemory, view};
-use crate::sectors::runs;
+use crate::sectors::{Circle, runs};
 
 /// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
 /// method itself has no gains, only these tolerances of a sampled sensor. The four
@@ -171,7 +171,7 @@ impl TangentBugPlanner {
 
     fn scan(&mut self, pos: Point, target_dir: f64, r_s: f64) -> Scan {
         let n = self.range.len();
-        let alpha = TAU / n as f64;
+        let circle = Circle::of(n);
         let rho = self.cfg.radius_m;
         self.range.iter_mut().for_each(|r| *r = r_s);
         let mut to_target = r_s;
@@ -216,10 +216,7 @@ impl TangentBugPlanner {
             nearest = Some((d, v.y.atan2(v.x)));
         }
         for (d, v) in sorted {
-            let beta = v.y.atan2(v.x);
-            let gamma = if d > rho { (rho / d).asin() } else { FRAC_PI_2 };
-            let k0 = ceil((beta - gamma) / alpha) as i64;
-            let k1 = floor((beta + gamma) / alpha) as i64;
+            let (k0, k1) = circle.span(v, d, rho);
             let lower = (d - rho).max(0.0);
             if lower >= to_target && runs(k0, k1, n).all(|s| range[s].iter().all(|&r| r <= lower)) {
                 continue;

@@ -22,7 +22,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use fuzzypilot_sim::math::{ceil, floor, sqrt_lt, wrap_angle};
+use fuzzypilot_sim::math::{sqrt_lt, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
@@ -186,6 +186,7 @@ impl VfhPlanner {
         let s = obs.state;
         let n = self.polar.len();
         let alpha = TAU / n as f64;
+        let circle = crate::sectors::Circle::of(n);
         let d_max = p.r_s;
         let b = (c.a - 1.0) / (d_max * d_max);
         let cmax2 = (c.certainty_max as f64).powi(2);
@@ -202,26 +203,24 @@ impl VfhPlanner {
         self.grid.for_each_within(s.pos, d_max, |q, cert| {
             let v = q - s.pos;
             let d = v.norm();
-            let beta = v.y.atan2(v.x);
             let m = (cert as f64).powi(2) / cmax2 * (c.a - b * d * d);
-            let gamma = if d > c.radius_m {
-                (c.radius_m / d).asin()
-            } else {
-                PI / 2.0
-            };
-            let k0 = ceil((beta - gamma) / alpha) as i64;
-            let k1 = floor((beta + gamma) / alpha) as i64;
+            let (k0, k1) = circle.span(v, d, c.radius_m);
             for s in crate::sectors::runs(k0, k1, n) {
                 for h in &mut polar[s] {
                     *h += m;
                 }
             }
-            let rel = wrap_angle(beta - s.heading);
-            // On squares, a root only within a hair of `reach`: the same answers.
-            if rel < 0.0 && sqrt_lt((q - c_right).norm_squared(), reach) {
-                phi_r = phi_r.max(rel);
-            } else if rel > 0.0 && sqrt_lt((q - c_left).norm_squared(), reach) {
-                phi_l = phi_l.min(rel);
+            // On squares, a root only within a hair of `reach`: the same answers. The bearing
+            // (libm's, a limit keeps it) only for a cell within reach of a turning circle.
+            let near_r = sqrt_lt((q - c_right).norm_squared(), reach);
+            let near_l = sqrt_lt((q - c_left).norm_squared(), reach);
+            if near_r || near_l {
+                let rel = wrap_angle(v.y.atan2(v.x) - s.heading);
+                if rel < 0.0 && near_r {
+                    phi_r = phi_r.max(rel);
+                } else if rel > 0.0 && near_l {
+                    phi_l = phi_l.min(rel);
+                }
             }
         });
         for k in 0..n {
