@@ -68,14 +68,24 @@ impl Iterator for Runs {
 pub(crate) struct Circle {
     alpha: f64,
     per_radian: f64,
+    /// How near an integer the series' quotient may fall and still decide (see
+    /// [`Circle::span_near`]).
+    margin: f64,
 }
 
 impl Circle {
     pub(crate) fn of(n: usize) -> Circle {
         let alpha = TAU / n as f64;
+        let per_radian = 1.0 / alpha;
+        // Each angle is within ATAN_ERROR of libm's (libm is within an ulp of the truth, and
+        // `radius / d` rounded moves its γ by under 1e-13 away from the rim). libm's
+        // subtraction and division, and the multiplication here, add a few ulps of the
+        // quotients, which are under n in size (|β| <= π, γ <= π/2).
+        let margin = (2.0 * ATAN_ERROR + 1e-12) * per_radian + 1e-12 * (1.0 + 2.0 * n as f64);
         Circle {
             alpha,
-            per_radian: 1.0 / alpha,
+            per_radian,
+            margin,
         }
     }
 
@@ -114,16 +124,20 @@ impl Circle {
             (beta - gamma) * self.per_radian,
             (beta + gamma) * self.per_radian,
         );
-        // Each angle is within ATAN_ERROR of libm's (libm is within an ulp of the truth, and
-        // `radius / d` rounded moves its γ by under 1e-13 this far from the rim); libm's
-        // subtraction and division, and the multiplication here, add a few ulps.
-        let margin =
-            (2.0 * ATAN_ERROR + 1e-12) * self.per_radian + 1e-12 * (1.0 + lo.abs() + hi.abs());
-        let (flo, fhi) = (floor(lo), floor(hi));
+        // The quotients are small (under n), so truncation and one comparison give floors.
+        let floor_of = |q: f64| {
+            let t = q as i64;
+            t - i64::from(t as f64 > q)
+        };
+        let (flo, fhi) = (floor_of(lo), floor_of(hi));
         // Not within the margin of an integer (NaN fails): libm's quotients have the same
         // floors, and `lo`'s ceiling is its floor + 1.
-        let clear = |q: f64, f: f64| q - f > margin && q - f < 1.0 - margin;
-        (clear(lo, flo) && clear(hi, fhi)).then_some((flo as i64 + 1, fhi as i64))
+        let m = self.margin;
+        let clear = |q: f64, f: i64| {
+            let frac = q - f as f64;
+            frac > m && frac < 1.0 - m
+        };
+        (clear(lo, flo) && clear(hi, fhi)).then_some((flo + 1, fhi))
     }
 
     /// [`Circle::span`] by libm's `atan2` and `asin`: the reference its series must equal.
