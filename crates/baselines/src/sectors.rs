@@ -63,6 +63,73 @@ impl Iterator for Runs {
     }
 }
 
+/// The rays of a scan that a cell could still shorten, a bit each. TangentBug visits cells
+/// nearest first, so the least range a cell can give a ray, `d − radius`, never falls: a ray
+/// already that short is closed for the rest of the scan, and skipping it changes nothing.
+/// Nine in ten of the scan's visits were to such rays.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct OpenRays {
+    words: Vec<u64>,
+}
+
+impl OpenRays {
+    /// Rays `0..n` all open.
+    pub(crate) fn reset(&mut self, n: usize) {
+        self.words.clear();
+        self.words.resize(n / 64, u64::MAX);
+        if n % 64 != 0 {
+            self.words.push((1u64 << (n % 64)) - 1);
+        }
+    }
+
+    /// Calls `f(k)` for every open ray `k` of `run`, in order, and closes those for which it
+    /// returns true.
+    #[inline]
+    pub(crate) fn visit(&mut self, run: Range<usize>, mut f: impl FnMut(usize) -> bool) {
+        let mut k = run.start;
+        while k < run.end {
+            let w = k / 64;
+            let end = run.end.min((w + 1) * 64);
+            let mut word = self.words[w] & span_mask(k % 64, end - w * 64);
+            while word != 0 {
+                let b = word.trailing_zeros() as usize;
+                word &= word - 1;
+                if f(w * 64 + b) {
+                    self.words[w] &= !(1u64 << b);
+                }
+            }
+            k = end;
+        }
+    }
+
+    /// Whether `f(k)` holds for every open ray `k` of `run`.
+    #[inline]
+    pub(crate) fn all(&self, run: Range<usize>, mut f: impl FnMut(usize) -> bool) -> bool {
+        let mut k = run.start;
+        while k < run.end {
+            let w = k / 64;
+            let end = run.end.min((w + 1) * 64);
+            let mut word = self.words[w] & span_mask(k % 64, end - w * 64);
+            while word != 0 {
+                let b = word.trailing_zeros() as usize;
+                word &= word - 1;
+                if !f(w * 64 + b) {
+                    return false;
+                }
+            }
+            k = end;
+        }
+        true
+    }
+}
+
+/// The bits `lo..hi` of a word (`lo < hi <= 64`).
+#[inline(always)]
+fn span_mask(lo: usize, hi: usize) -> u64 {
+    let upper = if hi == 64 { u64::MAX } else { (1u64 << hi) - 1 };
+    upper & !((1u64 << lo) - 1)
+}
+
 /// A circle of `n` sectors, each `alpha = 2π / n` wide.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Circle {
@@ -326,6 +393,42 @@ mod tests {
         }
         // Discs at random, off their rim, nearly always take the series.
         assert!(fast as f64 > 0.999 * all as f64, "{fast} of {all}");
+    }
+
+    #[test]
+    fn open_rays_visit_and_close_as_a_list_of_flags_does() {
+        use super::OpenRays;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        for n in [8usize, 63, 64, 65, 72, 128, 360, 361] {
+            let mut open = OpenRays::default();
+            open.reset(n);
+            let mut flags = vec![true; n];
+            for _ in 0..400 {
+                let a = rng.random_range(0..n);
+                let b = rng.random_range(a..=n);
+                let close: Vec<bool> = (0..n).map(|_| rng.random_bool(0.3)).collect();
+                let want: Vec<usize> = (a..b).filter(|&k| flags[k]).collect();
+                assert_eq!(
+                    open.all(a..b, |k| k % 2 == 0),
+                    want.iter().all(|k| k % 2 == 0)
+                );
+                let mut got = Vec::new();
+                open.visit(a..b, |k| {
+                    got.push(k);
+                    close[k]
+                });
+                assert_eq!(got, want, "n {n}, {a}..{b}");
+                for &k in &want {
+                    flags[k] &= !close[k];
+                }
+            }
+            let mut left = Vec::new();
+            open.visit(0..n, |k| {
+                left.push(k);
+                false
+            });
+            assert_eq!(left, (0..n).filter(|&k| flags[k]).collect::<Vec<_>>());
+        }
     }
 
     fn flat(k0: i64, k1: i64, n: usize) -> Vec<usize> {

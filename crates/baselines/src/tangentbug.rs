@@ -24,7 +24,7 @@ use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, requi
 use serde::{Deserialize, Serialize};
 
 use crate::local_map::{PointMemory, view};
-use crate::sectors::{Circle, runs};
+use crate::sectors::{Circle, OpenRays, runs};
 
 /// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
 /// method itself has no gains, only these tolerances of a sampled sensor. The four
@@ -126,6 +126,8 @@ pub struct TangentBugPlanner {
     cells: Vec<(f64, Vec2)>,
     /// Scratch: the order of `cells`, nearest first, as (distance bits << 32) | place.
     order: Vec<u128>,
+    /// Scratch: the rays a farther cell could still shorten.
+    open: OpenRays,
     mode: Mode,
     /// Side (+1 left of the target line, −1 right) of the last chosen discontinuity.
     last_side: f64,
@@ -154,6 +156,7 @@ impl TangentBugPlanner {
                 .collect(),
             cells: Vec::new(),
             order: Vec::new(),
+            open: OpenRays::default(),
             mode: Mode::ToGoal {
                 best: f64::INFINITY,
             },
@@ -178,6 +181,8 @@ impl TangentBugPlanner {
         let mut nearest: Option<(f64, f64)> = None;
         let range = &mut self.range;
         let rays = &self.rays;
+        let open = &mut self.open;
+        open.reset(n);
         // The distance along a ray until it comes within rho of a cell at `v` from the
         // vehicle (0 when the vehicle is already that near): with `along = u·v` and
         // `across = u×v`, the first root of |t u − v| = rho.
@@ -218,19 +223,23 @@ impl TangentBugPlanner {
         for (d, v) in sorted {
             let (k0, k1) = circle.span(v, d, rho);
             let lower = (d - rho).max(0.0);
-            if lower >= to_target && runs(k0, k1, n).all(|s| range[s].iter().all(|&r| r <= lower)) {
+            if lower >= to_target && runs(k0, k1, n).all(|s| open.all(s, |k| range[k] <= lower)) {
                 continue;
             }
             for s in runs(k0, k1, n) {
-                for (r, u) in range[s.clone()].iter_mut().zip(&rays[s]) {
+                open.visit(s, |k| {
+                    let r = &mut range[k];
                     if *r <= lower {
-                        continue;
+                        // No farther cell can shorten it: closed (see `OpenRays`).
+                        return true;
                     }
+                    let u = rays[k];
                     let h = hit(d, u.dot(&v), u.perp(&v));
                     if h < *r {
                         *r = h;
                     }
-                }
+                    false
+                });
             }
             let along = ut.dot(&v);
             if along > 0.0 || d <= rho {
