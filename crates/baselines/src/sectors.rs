@@ -66,7 +66,7 @@ impl Iterator for Runs {
 /// The rays of a scan that a cell could still shorten, a bit each. TangentBug visits cells
 /// nearest first, so the least range a cell can give a ray, `d − radius`, never falls: a ray
 /// already that short is closed for the rest of the scan, and skipping it changes nothing.
-/// Nine in ten of the scan's visits were to such rays.
+/// About 85 % of the scan's visits were to such rays (by a profile's line counts).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct OpenRays {
     words: Vec<u64>,
