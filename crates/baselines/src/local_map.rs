@@ -115,10 +115,17 @@ impl PointMemory {
         }
         self.size_to(map);
         self.scratch.clear();
+        // A cell already at the cap is in its bucket and stays as it is: without the log-odds
+        // model (which wants every reported cell in `scratch`) it need not be sorted in.
+        // TangentBug's cap is 1, so nearly every report after the first is such a cell.
+        let (skip_full, full) = (self.belief.is_none(), cap.max(1));
         for p in points {
             let (i, j) = (floor(p.x / self.cell_m), floor(p.y / self.cell_m));
             if i >= 0.0 && j >= 0.0 && (i as usize) < self.w && (j as usize) < self.h {
-                self.scratch.push((j as usize * self.w + i as usize) as u32);
+                let c = j as usize * self.w + i as usize;
+                if !(skip_full && self.count[c] == full) {
+                    self.scratch.push(c as u32);
+                }
             }
         }
         self.scratch.sort_unstable();
@@ -366,6 +373,53 @@ mod tests {
         let mut all = 0;
         m.for_each_within(Point::new(50.0, 50.0), 200.0, |_, _| all += 1);
         assert_eq!(all, 2);
+    }
+
+    /// Counts: each distinct cell of an update gains `inc` up to the cap, and the query lists
+    /// cells in bucket order, each bucket's in the order first seen (an update's new cells by
+    /// index). Reports of cells already at the cap skip the sort; the answers must not move.
+    #[test]
+    fn counts_and_order_follow_a_plain_model_with_cells_at_the_cap() {
+        use rand::{Rng, SeedableRng};
+        let s = empty_scenario(102.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        for (inc, cap) in [(1u8, 1u8), (1, 3), (2, 15), (1, 15)] {
+            let mut m = PointMemory::new(2.0);
+            let mut count = std::collections::BTreeMap::<u32, u8>::new();
+            let mut first: Vec<u32> = Vec::new();
+            for _ in 0..60 {
+                let pts: Vec<Point> = (0..rng.random_range(0..50))
+                    .map(|_| Point::new(rng.random_range(30.0..60.0), rng.random_range(30.0..60.0)))
+                    .collect();
+                m.observe(&s.world, &pts, inc, cap);
+                let mut cells: Vec<u32> = pts
+                    .iter()
+                    .map(|p| ((p.y / 2.0) as u32) * m.w as u32 + (p.x / 2.0) as u32)
+                    .collect();
+                cells.sort_unstable();
+                cells.dedup();
+                for c in cells {
+                    let v = count.entry(c).or_insert(0);
+                    if *v == 0 {
+                        first.push(c);
+                    }
+                    *v = v.saturating_add(inc).min(cap);
+                }
+            }
+            let bucket = |c: u32| {
+                let (i, j) = (c as usize % m.w, c as usize / m.w);
+                (j / BUCKET) * m.bw + i / BUCKET
+            };
+            // Bucket order, then first sight within a bucket (a stable sort keeps it).
+            let mut want: Vec<(u32, u8)> = first.iter().map(|&c| (c, count[&c])).collect();
+            want.sort_by_key(|&(c, _)| bucket(c));
+            let mut got = Vec::new();
+            m.for_each_within(Point::new(45.0, 45.0), 100.0, |q, n| {
+                let c = (q.y / 2.0) as u32 * m.w as u32 + (q.x / 2.0) as u32;
+                got.push((c, n));
+            });
+            assert_eq!(got, want, "inc {inc}, cap {cap}");
+        }
     }
 
     /// A memory that ends leaves its tables cleared, and the next memory of its size on the
