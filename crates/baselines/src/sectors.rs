@@ -77,7 +77,7 @@ impl OpenRays {
     pub(crate) fn reset(&mut self, n: usize) {
         self.words.clear();
         self.words.resize(n / 64, u64::MAX);
-        if n % 64 != 0 {
+        if !n.is_multiple_of(64) {
             self.words.push((1u64 << (n % 64)) - 1);
         }
     }
