@@ -141,7 +141,7 @@ impl PointMemory {
                 self.buckets[(j / BUCKET) * self.bw + i / BUCKET].push((c, q));
                 self.filled.set(i / BUCKET, j / BUCKET);
             }
-            *v = v.saturating_add(inc).min(cap.max(1));
+            *v = v.saturating_add(inc).min(full);
         }
     }
 

@@ -86,41 +86,47 @@ impl OpenRays {
     /// returns true.
     #[inline]
     pub(crate) fn visit(&mut self, run: Range<usize>, mut f: impl FnMut(usize) -> bool) {
-        let mut k = run.start;
-        while k < run.end {
-            let w = k / 64;
-            let end = run.end.min((w + 1) * 64);
-            let mut word = self.words[w] & span_mask(k % 64, end - w * 64);
-            while word != 0 {
-                let b = word.trailing_zeros() as usize;
-                word &= word - 1;
+        for (w, mask) in word_masks(run) {
+            for b in set_bits(self.words[w] & mask) {
                 if f(w * 64 + b) {
                     self.words[w] &= !(1u64 << b);
                 }
             }
-            k = end;
         }
     }
 
     /// Whether `f(k)` holds for every open ray `k` of `run`.
     #[inline]
     pub(crate) fn all(&self, run: Range<usize>, mut f: impl FnMut(usize) -> bool) -> bool {
-        let mut k = run.start;
-        while k < run.end {
+        word_masks(run).all(|(w, mask)| set_bits(self.words[w] & mask).all(|b| f(w * 64 + b)))
+    }
+}
+
+/// The words that `run` covers, each with the mask of its bits inside `run`, in order.
+#[inline(always)]
+fn word_masks(run: Range<usize>) -> impl Iterator<Item = (usize, u64)> {
+    let mut k = run.start;
+    std::iter::from_fn(move || {
+        (k < run.end).then(|| {
             let w = k / 64;
             let end = run.end.min((w + 1) * 64);
-            let mut word = self.words[w] & span_mask(k % 64, end - w * 64);
-            while word != 0 {
-                let b = word.trailing_zeros() as usize;
-                word &= word - 1;
-                if !f(w * 64 + b) {
-                    return false;
-                }
-            }
+            let mask = span_mask(k % 64, end - w * 64);
             k = end;
-        }
-        true
-    }
+            (w, mask)
+        })
+    })
+}
+
+/// The set bits of `word`, lowest first.
+#[inline(always)]
+fn set_bits(mut word: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (word != 0).then(|| {
+            let b = word.trailing_zeros() as usize;
+            word &= word - 1;
+            b
+        })
+    })
 }
 
 /// The bits `lo..hi` of a word (`lo < hi <= 64`).
