@@ -15,7 +15,7 @@
 //! memory: it sees only what is in view now, like the APF.
 
 use crate::sectors::{ATAN_ERROR, atan2_near};
-use fuzzypilot_sim::math::{Point, floor, least, wrap_angle};
+use fuzzypilot_sim::math::{Point, Vec2, floor, least, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_in_range};
 use serde::{Deserialize, Serialize};
 
@@ -115,6 +115,11 @@ pub struct DwaPlanner {
     next_t: f64,
     /// The thinned cells in view with their distance from the vehicle, nearest first.
     cells: Vec<(f64, Point)>,
+    /// Scratch of a decision: the cells' squares, the turn rates, the arcs, their order.
+    keys: Vec<(i64, i64, usize)>,
+    turns: Vec<(f64, f64, f64)>,
+    arcs: Vec<ArcPlan>,
+    order: Vec<usize>,
 }
 
 impl DwaPlanner {
@@ -126,6 +131,10 @@ impl DwaPlanner {
             held: None,
             next_t: 0.0,
             cells: Vec::new(),
+            keys: Vec::new(),
+            turns: Vec::new(),
+            arcs: Vec::new(),
+            order: Vec::new(),
         })
     }
 
@@ -134,41 +143,117 @@ impl DwaPlanner {
         self.choose_with(obs, true)
     }
 
-    /// [`DwaPlanner::choose`]; `cut` passes over an arc whose cost, by the series' bearing,
-    /// cannot beat the best so far (without it every arc takes libm's: the test's reference).
+    /// [`DwaPlanner::choose`]. With `cut`, the arc of least cost but the clearance is rolled
+    /// out first, and an arc is passed over once its cost provably exceeds the best so far;
+    /// without it every arc is rolled out in sample order and takes libm's
+    /// bearing (the tests' reference). Both choose the same arc: the least cost, the first
+    /// in sample order among equals.
     fn choose_with(&mut self, obs: &Observation<'_>, cut: bool) -> (f64, f64) {
         let p = obs.params;
         let s = obs.state;
+        self.thin_cells(obs);
         let c = &self.cfg;
-        // The cells in view, thinned to one per 2 m square: the clearance is a heuristic
-        // term, and this keeps the rollout checks proportional to the length of wall in view.
-        self.cells.clear();
-        let q = 2.0;
-        let mut keys: Vec<(i64, i64, usize)> = obs
-            .visible
-            .iter()
-            .enumerate()
-            .map(|(k, v)| (floor(v.x / q) as i64, floor(v.y / q) as i64, k))
-            .collect();
-        keys.sort_unstable();
-        keys.dedup_by(|a, b| (a.0, a.1) == (b.0, b.1));
-        self.cells.extend(keys.iter().map(|&(_, _, k)| {
-            let q = obs.visible[k];
-            ((q - s.pos).norm(), q)
-        }));
-        // Nearest first: a rollout point at distance e from the vehicle is at least
-        // `d − e` from a cell at distance d, so the scan of cells stops early (exact minimum).
-        self.cells.sort_by(|a, b| a.0.total_cmp(&b.0));
-
         let w_lim = p.omega_max.min(p.theta_max_deg.to_radians() / p.tau_theta);
         let dv = p.a_max * c.period_s;
         let (v_lo, v_hi) = ((s.speed - dv).max(p.v_min), (s.speed + dv).min(p.v_max));
         let n_pts = (c.horizon_s / c.rollout_step_s).ceil() as usize;
         let dt_pt = c.horizon_s / n_pts as f64;
         let r2 = c.radius_m * c.radius_m;
-        let d_target = (obs.target - s.pos).norm();
-        let mut best: Option<(f64, f64, f64)> = None; // (cost, v, w)
-        let mut fallback: Option<(f64, f64, f64)> = None; // (-min_r, v, w)
+        // With finite weights every cost is finite, so that the least is well defined
+        // whatever the order (an infinite weight can make costs NaN: sample order decides).
+        let cut = cut
+            && [c.heading_weight, c.speed_weight, c.clearance_weight]
+                .iter()
+                .all(|w| w.is_finite());
+        self.plan_arcs(obs, (v_lo, v_hi), w_lim, dt_pt, cut);
+        let c = &self.cfg;
+        let mut best: Option<(f64, usize)> = None; // (cost, arc)
+        let mut fallback: Option<(f64, f64, usize)> = None; // (-min_r, v, arc)
+        for &k in &self.order {
+            let a = &self.arcs[k];
+            // The least squared clearance at which this arc's cost would exceed the best
+            // so far (see `exceeds_at`); a rollout that comes that near stops there.
+            let thr = match best {
+                Some((cost, _)) if cut => match exceeds_at(c, cost, a.lower) {
+                    Some(t) => t,
+                    None => continue,
+                },
+                _ => f64::NEG_INFINITY,
+            };
+            let min2 = rollout(&self.cells, s.pos, a, n_pts, dt_pt, thr.max(r2));
+            if min2 <= r2 {
+                let key = (-min2.sqrt(), a.v, k);
+                if fallback.is_none_or(|f| key < f) {
+                    fallback = Some(key);
+                }
+                continue;
+            }
+            if min2 <= thr {
+                continue;
+            }
+            let min_r = min2.sqrt();
+            let clearance = if min_r.is_finite() {
+                c.clearance_weight * c.radius_m / min_r
+            } else {
+                0.0
+            };
+            // `near` (the series' bearing) is within `a.margin` of the cost by libm's: an
+            // arc more than that above the best can neither win nor tie.
+            let near = a.cost_without_clearance + clearance;
+            if let Some((b, _)) = best
+                && cut
+                && near - a.margin - 1e-12 * near.abs() > b
+            {
+                continue;
+            }
+            let cost = a.exact_cost(c, p, clearance);
+            if best.is_none_or(|(b, j)| cost < b || (cost == b && k < j)) {
+                best = Some((cost, k));
+            }
+        }
+        match (best, fallback) {
+            (Some((_, k)), _) => (self.arcs[k].v, self.arcs[k].w),
+            (None, Some((_, _, k))) => (v_lo, self.arcs[k].w),
+            (None, None) => (s.speed, 0.0),
+        }
+    }
+
+    /// The cells in view, thinned to one per 2 m square (the clearance is a heuristic term,
+    /// and this keeps the rollout checks proportional to the length of wall in view), with
+    /// their distance from the vehicle, nearest first: a rollout point at distance e from
+    /// the vehicle is at least `d − e` from a cell at distance d, so the scan of cells stops
+    /// early (an exact minimum).
+    fn thin_cells(&mut self, obs: &Observation<'_>) {
+        let pos = obs.state.pos;
+        let q = 2.0;
+        self.keys.clear();
+        self.keys.extend(
+            obs.visible
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (floor(v.x / q) as i64, floor(v.y / q) as i64, k)),
+        );
+        self.keys.sort_unstable();
+        self.keys.dedup_by(|a, b| (a.0, a.1) == (b.0, b.1));
+        self.cells.clear();
+        self.cells.extend(self.keys.iter().map(|&(_, _, k)| {
+            let q = obs.visible[k];
+            ((q - pos).norm(), q)
+        }));
+        self.cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+
+    /// Every sampled (speed, turn rate) of this decision with its cost but the clearance,
+    /// and the order to roll them out in: sample order, with `cut` the cheapest first.
+    fn plan_arcs(
+        &mut self,
+        obs: &Observation<'_>,
+        (v_lo, v_hi): (f64, f64),
+        w_lim: f64,
+        dt_pt: f64,
+        cut: bool,
+    ) {
+        let (p, s, c) = (obs.params, obs.state, &self.cfg);
         let lerp = |lo: f64, hi: f64, k: usize, n: usize| {
             if n == 1 {
                 0.5 * (lo + hi)
@@ -179,98 +264,153 @@ impl DwaPlanner {
         // The heading's cosine and sine, and each turn rate's rotation per point, are the
         // same for every arc that uses them: computed once a decision, not once an arc.
         let dir0 = (s.heading.cos(), s.heading.sin());
-        let turns: Vec<(f64, f64, f64)> = (0..c.turn_samples)
-            .map(|iw| {
-                let w = lerp(-w_lim, w_lim, iw, c.turn_samples);
-                let (sd, cd) = (w * dt_pt).sin_cos();
-                (w, sd, cd)
-            })
-            .collect();
+        self.turns.clear();
+        self.turns.extend((0..c.turn_samples).map(|iw| {
+            let w = lerp(-w_lim, w_lim, iw, c.turn_samples);
+            let (sd, cd) = (w * dt_pt).sin_cos();
+            (w, sd, cd)
+        }));
+        let d_target = (obs.target - s.pos).norm();
+        self.arcs.clear();
         for iv in 0..c.speed_samples {
             let v = lerp(v_lo, v_hi, iv, c.speed_samples);
-            for &(w, sd, cd) in &turns {
-                let mut min2 = f64::INFINITY;
-                // The arc's points by rotation (one sin_cos per turn rate, not per point).
-                let (mut cs, mut sn) = dir0;
-                let mut pos = s.pos;
-                for _ in 0..n_pts {
-                    if w.abs() < 1e-9 {
-                        pos.x += v * dt_pt * cs;
-                        pos.y += v * dt_pt * sn;
-                    } else {
-                        let r = v / w;
-                        let (c2, s2) = (cs * cd - sn * sd, sn * cd + cs * sd);
-                        pos.x += r * (s2 - sn);
-                        pos.y -= r * (c2 - cs);
-                        (cs, sn) = (c2, s2);
-                    }
-                    let e = (pos - s.pos).norm();
-                    for (d, cell) in &self.cells {
-                        let lb = d - e;
-                        if lb > 0.0 && lb * lb >= min2 {
-                            break;
-                        }
-                        // `least`, not `f64::min`: its NaN handling doubled this chain
-                        // through every cell, and no distance is NaN.
-                        min2 = least(min2, (cell - pos).norm_squared());
-                    }
-                    if min2 <= r2 {
-                        break;
-                    }
-                }
-                let min_r = min2.sqrt();
-                if min2 <= r2 {
-                    let key = (-min_r, v, w);
-                    if fallback.is_none_or(|f| (key.0, key.1) < (f.0, f.1)) {
-                        fallback = Some(key);
-                    }
-                    continue;
-                }
+            for &(w, sd, cd) in &self.turns {
                 // The bearing is judged where the arc has run as far as the target is away
                 // (or at the horizon): a full-horizon arc past a near target would make
                 // every arc but a circle around it look wrong.
                 let t_h = c.horizon_s.min(d_target / v);
                 let (pos_h, th_h) = arc_from(s.pos, s.heading, dir0, v, w, t_h);
                 let to_target = obs.target - pos_h;
-                let clearance = if min_r.is_finite() {
-                    c.clearance_weight * c.radius_m / min_r
-                } else {
-                    0.0
+                let speed_cost = c.speed_weight * (p.v_max - v) / p.v_max;
+                let mut a = ArcPlan {
+                    v,
+                    w,
+                    sd,
+                    cd,
+                    dir0,
+                    to_target,
+                    th_h,
+                    cost_without_clearance: c.heading_weight * 0.0 + speed_cost,
+                    margin: 0.0,
+                    lower: 0.0,
                 };
-                let cost_of = |bearing: f64| {
-                    c.heading_weight * bearing
-                        + c.speed_weight * (p.v_max - v) / p.v_max
-                        + clearance
-                };
-                let cost = if to_target.norm() < 1e-6 {
-                    cost_of(0.0)
-                } else {
-                    // Only an arc that could beat the best so far needs libm's bearing: the
-                    // series' is within ATAN_ERROR of it, so a cost that far above the best
-                    // (a few ulps of room for the wrap and the sums) cannot win.
+                if to_target.norm() >= 1e-6 {
+                    // The series' bearing is within ATAN_ERROR of libm's, and the cost
+                    // by it within `margin` (a few ulps of room for the wrap and sums).
                     let turn = atan2_near(to_target.y, to_target.x) - th_h;
-                    let near = cost_of(wrap_angle(turn).abs());
-                    let margin = c.heading_weight.abs() * (ATAN_ERROR + 1e-12 * (1.0 + turn.abs()))
-                        + 1e-12 * (1.0 + near.abs());
-                    if cut && best.is_some_and(|b| near - margin >= b.0) {
-                        continue;
-                    }
-                    cost_of(wrap_angle(to_target.y.atan2(to_target.x) - th_h).abs())
-                };
-                if best.is_none_or(|b| cost < b.0) {
-                    best = Some((cost, v, w));
+                    a.cost_without_clearance =
+                        c.heading_weight * wrap_angle(turn).abs() + speed_cost;
+                    a.margin = c.heading_weight.abs() * (ATAN_ERROR + 1e-12 * (1.0 + turn.abs()))
+                        + 1e-12 * (1.0 + a.cost_without_clearance.abs());
                 }
+                a.lower = a.cost_without_clearance - a.margin;
+                self.arcs.push(a);
             }
         }
-        match (best, fallback) {
-            (Some((_, v, w)), _) => (v, w),
-            (None, Some((_, _, w))) => (v_lo, w),
-            (None, None) => (s.speed, 0.0),
+        self.order.clear();
+        self.order.extend(0..self.arcs.len());
+        if cut {
+            // The arc of least cost but the clearance first (a sort of every arc cost more
+            // than it saved): its cost bounds the rest, rolled out in sample order.
+            let arcs = &self.arcs;
+            let first =
+                (0..arcs.len()).fold(0, |m, k| if arcs[k].lower < arcs[m].lower { k } else { m });
+            self.order[..=first].rotate_right(1);
         }
     }
 }
 
-/// The pose after `t` seconds on the arc of speed `v` and turn rate `w` (exact integration).
+/// One sampled arc of a decision.
+#[derive(Debug, Clone, Copy)]
+struct ArcPlan {
+    v: f64,
+    w: f64,
+    /// sin and cos of the turn between rollout points.
+    sd: f64,
+    cd: f64,
+    /// cos and sin of the heading at the start.
+    dir0: (f64, f64),
+    /// From the arc's bearing point to the target, and the heading there.
+    to_target: Vec2,
+    th_h: f64,
+    /// The cost but the clearance, by the series' bearing, within `margin` of libm's.
+    cost_without_clearance: f64,
+    margin: f64,
+    /// `cost_without_clearance − margin`: no lower cost is possible for the arc.
+    lower: f64,
+}
+
+impl ArcPlan {
+    /// The arc's cost by libm's bearing, as the method states it.
+    fn exact_cost(&self, c: &DwaConfig, p: &fuzzypilot_sim::UavParams, clearance: f64) -> f64 {
+        let bearing = if self.to_target.norm() < 1e-6 {
+            0.0
+        } else {
+            wrap_angle(self.to_target.y.atan2(self.to_target.x) - self.th_h).abs()
+        };
+        c.heading_weight * bearing + c.speed_weight * (p.v_max - self.v) / p.v_max + clearance
+    }
+}
+
+/// The squared clearance at or below which an arc whose cost is at least `lower` plus its
+/// clearance term exceeds `best` (so that it can neither win nor tie); `None` when it already
+/// does with no clearance. The clearance term `w r / min_r` only grows as a rollout comes
+/// nearer, so a rollout whose running minimum falls to this cannot win. The factors of
+/// 1e-9 and 1e-12 leave room for every rounding on the way (each under 1e-15 relative).
+fn exceeds_at(c: &DwaConfig, best: f64, lower: f64) -> Option<f64> {
+    let need = best + 1e-12 * (1.0 + best.abs()) - lower;
+    if need <= 0.0 {
+        return None;
+    }
+    let q = c.clearance_weight * c.radius_m / (need * (1.0 + 1e-9));
+    let t = q * q * (1.0 - 1e-9);
+    // Infinite weights or costs give no bound: roll out in full.
+    Some(if t.is_finite() { t } else { f64::NEG_INFINITY })
+}
+
+/// The least squared distance from the arc's rollout points to the cells, stopping at the
+/// first point where it is at most `stop`.
+fn rollout(
+    cells: &[(f64, Point)],
+    start: Point,
+    a: &ArcPlan,
+    n_pts: usize,
+    dt_pt: f64,
+    stop: f64,
+) -> f64 {
+    let mut min2 = f64::INFINITY;
+    // The arc's points by rotation (one sin_cos per turn rate, not per point).
+    let (mut cs, mut sn) = a.dir0;
+    let mut pos = start;
+    let (v, w) = (a.v, a.w);
+    for _ in 0..n_pts {
+        if w.abs() < 1e-9 {
+            pos.x += v * dt_pt * cs;
+            pos.y += v * dt_pt * sn;
+        } else {
+            let r = v / w;
+            let (c2, s2) = (cs * a.cd - sn * a.sd, sn * a.cd + cs * a.sd);
+            pos.x += r * (s2 - sn);
+            pos.y -= r * (c2 - cs);
+            (cs, sn) = (c2, s2);
+        }
+        let e = (pos - start).norm();
+        for (d, cell) in cells {
+            let lb = d - e;
+            if lb > 0.0 && lb * lb >= min2 {
+                break;
+            }
+            // `least`, not `f64::min`: its NaN handling doubled this chain through every
+            // cell, and no distance is NaN.
+            min2 = least(min2, (cell - pos).norm_squared());
+        }
+        if min2 <= stop {
+            break;
+        }
+    }
+    min2
+}
+
 #[cfg(test)]
 fn arc(p0: Point, th0: f64, v: f64, w: f64, t: f64) -> (Point, f64) {
     arc_from(p0, th0, (th0.cos(), th0.sin()), v, w, t)
@@ -337,11 +477,16 @@ mod tests {
         assert!((th - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
 
-    /// Arcs passed over by the series' bearing change no decision: scenes at random, with
-    /// targets near and far and walls in view, choose bit for bit as with libm's bearing
-    /// for every arc.
+    /// Arcs passed over (by their series bearing, or by a rollout that comes too near to beat
+    /// the best) and the cheapest arc rolled out first change no decision: scenes at random,
+    /// with targets near and far and walls in view, mirror-image scenes whose arcs tie in
+    /// pairs, and walls so near that no arc is admissible, choose bit for bit as every arc
+    /// rolled out in sample order with libm's bearing does. So do scenes without a heading
+    /// weight or cells in view, where every arc of one speed ties: the first in sample order
+    /// wins, though the least bound found first may be another.
     #[test]
-    fn arcs_passed_over_by_their_bearing_change_no_decision() {
+    fn pruned_and_reordered_arcs_change_no_decision() {
+        use fuzzypilot_sim::math::Vec2;
         use fuzzypilot_sim::{MemoryMap, State, UavParams, WorldSpec};
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
@@ -352,8 +497,10 @@ mod tests {
             height_m: 500.0,
             cell_m: 1.0,
         };
-        for _ in 0..400 {
-            let state = State {
+        let (mut fallbacks, mut turns, mut ties) = (0, 0, 0);
+        for scene in 0..1600 {
+            let kind = scene % 4;
+            let mut state = State {
                 pos: Point::new(
                     rng.random_range(100.0..400.0),
                     rng.random_range(100.0..400.0),
@@ -363,16 +510,47 @@ mod tests {
                 turn_rate: 0.0,
                 accel: 0.0,
             };
-            let target = state.pos
-                + fuzzypilot_sim::math::Vec2::new(
+            let mut target = state.pos
+                + Vec2::new(
                     rng.random_range(-300.0..300.0),
                     rng.random_range(-300.0..300.0),
                 ) * if rng.random_bool(0.2) { 0.01 } else { 1.0 };
-            // A wall of cells in view across a random line.
-            let (a, b) = (rng.random_range(-40.0..40.0), rng.random_range(5.0..40.0));
-            let visible: Vec<Point> = (0..rng.random_range(0..60))
-                .map(|k| state.pos + fuzzypilot_sim::math::Vec2::new(a + k as f64 * 0.7, b))
-                .collect();
+            let n = rng.random_range(0..60);
+            let visible: Vec<Point> = match kind {
+                // A wall of cells in view across a random line.
+                0 => {
+                    let (a, b) = (rng.random_range(-40.0..40.0), rng.random_range(5.0..40.0));
+                    (0..n)
+                        .map(|k| state.pos + Vec2::new(a + k as f64 * 0.7, b))
+                        .collect()
+                }
+                // Heading along +x at the target, a wall across the track, symmetric about
+                // it (the samples of ±w differ by roundings, so these costs do not tie).
+                1 => {
+                    state.heading = 0.0;
+                    target = state.pos + Vec2::new(rng.random_range(20.0..300.0), 0.0);
+                    let ahead = rng.random_range(15.0..45.0);
+                    (0..2 * n)
+                        .map(|k| {
+                            let across = (k / 2) as f64 * 0.7;
+                            let across = if k % 2 == 0 { across } else { -across };
+                            state.pos + Vec2::new(ahead, across)
+                        })
+                        .collect()
+                }
+                // Cells within 8 m all round a part of the vehicle: every arc's first point
+                // (2.5 m on) is within the grown radius of 12.5 m, so none is admissible.
+                2 => {
+                    let (from, r) = (rng.random_range(-4.0..4.0), rng.random_range(1.0..8.0));
+                    (0..n)
+                        .map(|k| {
+                            state.pos
+                                + fuzzypilot_sim::math::heading_vec(from + 0.05 * k as f64) * r
+                        })
+                        .collect()
+                }
+                _ => Vec::new(),
+            };
             let obs = Observation {
                 t: 0.0,
                 state: &state,
@@ -385,7 +563,11 @@ mod tests {
                 memory: &memory,
                 bounds,
             };
-            let mut planner = DwaPlanner::new(DwaConfig::default()).unwrap();
+            let cfg = DwaConfig {
+                heading_weight: if kind == 3 { 0.0 } else { 0.0302 },
+                ..DwaConfig::default()
+            };
+            let mut planner = DwaPlanner::new(cfg).unwrap();
             let want = planner.choose_with(&obs, false);
             let got = planner.choose_with(&obs, true);
             assert_eq!(
@@ -393,7 +575,16 @@ mod tests {
                 (want.0.to_bits(), want.1.to_bits()),
                 "state {state:?}, target {target:?}"
             );
+            let v_lo = (state.speed - params.a_max * 0.25).max(params.v_min);
+            fallbacks += usize::from(kind == 2 && n > 0 && want.0 == v_lo);
+            turns += usize::from(kind == 1 && want.1 != 0.0);
+            ties += usize::from(kind == 3 && want.1 < 0.0);
         }
+        // The scenes reach the fallback, turn away from walls ahead, and break ties.
+        assert!(
+            fallbacks > 300 && turns > 200 && ties == 400,
+            "{fallbacks} fallbacks, {turns} turns, {ties} ties"
+        );
     }
 
     #[test]
