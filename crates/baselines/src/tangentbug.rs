@@ -19,7 +19,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use fuzzypilot_sim::math::{Point, Vec2, heading_vec, wrap_angle};
+use fuzzypilot_sim::math::{Point, Vec2, heading_vec, least, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
@@ -179,8 +179,9 @@ impl TangentBugPlanner {
         self.range.iter_mut().for_each(|r| *r = r_s);
         let mut to_target = r_s;
         let mut nearest: Option<(f64, f64)> = None;
-        let range = &mut self.range;
-        let rays = &self.rays;
+        // Slices, not the vectors: their lengths stay in registers through the visits' stores.
+        let range: &mut [f64] = &mut self.range;
+        let rays: &[Vec2] = &self.rays[..n];
         let open = &mut self.open;
         open.reset(n);
         // The distance along a ray until it comes within rho of a cell at `v` from the
@@ -233,11 +234,10 @@ impl TangentBugPlanner {
                         // No farther cell can shorten it: closed (see `OpenRays`).
                         return true;
                     }
+                    // The nearer of the range and the hit, without a branch: which it is
+                    // depends on the data.
                     let u = rays[k];
-                    let h = hit(d, u.dot(&v), u.perp(&v));
-                    if h < *r {
-                        *r = h;
-                    }
+                    *r = least(*r, hit(d, u.dot(&v), u.perp(&v)));
                     false
                 });
             }
