@@ -37,3 +37,30 @@ fn the_default_study_rows_are_pinned() {
         fnv1a(&bytes)
     );
 }
+
+/// `runs.csv` of `fuzzypilot montecarlo --runs 10 --planners dwa,vfh,tangentbug` (30
+/// environments, seed 0): the local planners' decisions take bounded series, tables and
+/// pruned searches that must choose exactly as libm's angles and full searches do.
+const LOCAL_RUNS_CSV: u64 = 0x094e_cb3a_d825_165c;
+
+#[test]
+fn the_local_planners_rows_are_pinned() {
+    use fuzzypilot::PlannerKind;
+    let spec = StudySpec {
+        runs: 10,
+        planners: vec![PlannerKind::Dwa, PlannerKind::Vfh, PlannerKind::TangentBug],
+        ..StudySpec::default()
+    };
+    let rows = run_study(&spec, &StudyConfig::default(), &BTreeSet::new(), |_| Ok(())).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("runs.csv");
+    output::write_rows(&path, &rows).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(rows.len(), 90);
+    assert_eq!(
+        fnv1a(&bytes),
+        LOCAL_RUNS_CSV,
+        "the local planners' runs.csv changed (checksum {:#x})",
+        fnv1a(&bytes)
+    );
+}

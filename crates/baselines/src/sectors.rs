@@ -186,13 +186,32 @@ impl Circle {
         if d > radius && d <= radius * (1.0 + 1e-6) {
             return None;
         }
-        let beta = atan2_near(v.y, v.x);
         let gamma = if d > radius {
             // asin(r / d) = atan2(r, √(d² − r²)); (d − r)(d + r) keeps the root within 2 ulp.
             atan2_near(radius, ((d - radius) * (d + radius)).sqrt())
         } else {
             FRAC_PI_2
         };
+        self.span_of(v, gamma, self.margin)
+    }
+
+    /// [`Circle::span`] for a disc of `half.radius`, its γ from the table where `d` lies
+    /// in it (within the table's error of libm's, which the wider margin covers).
+    #[inline]
+    pub(crate) fn span_tabled(self, half: &HalfAngles, v: Vec2, d: f64) -> (i64, i64) {
+        match half.gamma(d) {
+            Some((gamma, error)) => self
+                .span_of(v, gamma, self.margin + error * self.per_radian)
+                .unwrap_or_else(|| self.span_libm(v, d, half.radius)),
+            None => self.span(v, d, half.radius),
+        }
+    }
+
+    /// The span of `β ± gamma` with `β` from the series, or None where a quotient lies
+    /// within `margin` of an integer (libm must decide).
+    #[inline(always)]
+    fn span_of(self, v: Vec2, gamma: f64, margin: f64) -> Option<(i64, i64)> {
+        let beta = atan2_near(v.y, v.x);
         let (lo, hi) = (
             (beta - gamma) * self.per_radian,
             (beta + gamma) * self.per_radian,
@@ -205,10 +224,9 @@ impl Circle {
         let (flo, fhi) = (floor_of(lo), floor_of(hi));
         // Not within the margin of an integer (NaN fails): libm's quotients have the same
         // floors, and `lo`'s ceiling is its floor + 1.
-        let m = self.margin;
         let clear = |q: f64, f: i64| {
             let frac = q - f as f64;
-            frac > m && frac < 1.0 - m
+            frac > margin && frac < 1.0 - margin
         };
         (clear(lo, flo) && clear(hi, fhi)).then_some((flo + 1, fhi))
     }
@@ -226,6 +244,77 @@ impl Circle {
             ceil((beta - gamma) / self.alpha) as i64,
             floor((beta + gamma) / self.alpha) as i64,
         )
+    }
+}
+
+/// The half-angle `γ(d) = asin(radius / d)` of a disc of `radius` seen from `d`, tabulated
+/// at 512 intervals of `[1.5 radius, d_max]` and read by linear interpolation: a load and a
+/// multiply where the series took a root and a division on its chain, for every cell of
+/// every step of VFH+ and TangentBug. `γ` is convex there, so the interpolation errs by at
+/// most `h² γ''/8` on an interval of width `h`, and `γ''` falls with `d`: each interval's
+/// bound is taken at its left end, with room for the roundings.
+#[derive(Debug, Clone)]
+pub(crate) struct HalfAngles {
+    radius: f64,
+    d_max: f64,
+    lo: f64,
+    hi: f64,
+    per_interval: f64,
+    /// Per interval: γ at its left end, its rise to the right end, and the interval's
+    /// bound on `|gamma(d) − libm's asin(radius / d)|`.
+    table: Vec<[f64; 3]>,
+}
+
+impl HalfAngles {
+    const INTERVALS: usize = 512;
+
+    /// The table for discs of `radius` seen from up to `d_max` (empty when `d_max` is not
+    /// beyond its start).
+    pub(crate) fn new(radius: f64, d_max: f64) -> HalfAngles {
+        let (lo, hi) = (1.5 * radius, d_max);
+        let n = Self::INTERVALS;
+        let h = (hi - lo) / n as f64;
+        let gamma = |d: f64| (radius / d).asin();
+        // γ'' = r (2d² − r²) / (d² (d² − r²)^(3/2)).
+        let second = |d: f64| {
+            let (d2, r2) = (d * d, radius * radius);
+            radius * (2.0 * d2 - r2) / (d2 * (d2 - r2).powf(1.5))
+        };
+        let usable = radius > 0.0 && h > 0.0 && h.is_finite();
+        let table = (0..if usable { n } else { 0 })
+            .map(|i| {
+                let (a, b) = (lo + i as f64 * h, lo + (i + 1) as f64 * h);
+                // 1 % and 1e-14 of room: libm's asin (an ulp), the rounding of radius / d,
+                // of the interpolation and of its place in the table are each under 1e-15.
+                let error = h * h / 8.0 * second(a) * 1.01 + 1e-14;
+                [gamma(a), gamma(b) - gamma(a), error]
+            })
+            .collect();
+        HalfAngles {
+            radius,
+            d_max,
+            lo,
+            hi,
+            per_interval: 1.0 / h,
+            table,
+        }
+    }
+
+    /// Whether this is the table of `radius` and `d_max`.
+    pub(crate) fn is_for(&self, radius: f64, d_max: f64) -> bool {
+        (self.radius, self.d_max) == (radius, d_max)
+    }
+
+    /// `γ(d)` and its bound of error, where `d` lies in the table.
+    #[inline(always)]
+    pub(crate) fn gamma(&self, d: f64) -> Option<(f64, f64)> {
+        if !(d >= self.lo && d < self.hi) {
+            return None;
+        }
+        let x = (d - self.lo) * self.per_interval;
+        let i = (x as usize).min(self.table.len().checked_sub(1)?);
+        let [g, rise, error] = self.table[i];
+        Some((g + (x - i as f64) * rise, error))
     }
 }
 
@@ -270,7 +359,7 @@ pub(crate) fn atan2_near(y: f64, x: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{Circle, atan2_near, runs, sector};
+    use super::{Circle, HalfAngles, atan2_near, runs, sector};
     use fuzzypilot_sim::math::Vec2;
     use rand::{Rng, SeedableRng};
     use std::f64::consts::{PI, TAU};
@@ -348,16 +437,20 @@ mod tests {
     }
 
     /// Spans of discs drawn at random and of discs whose tangents fall on a sector's edge
-    /// (within 1e-15 to 1e-7 radians of it, both sides), against libm's.
+    /// (within 1e-15 to 1e-7 radians of it, both sides), against libm's: by the series and
+    /// by the tabulated half-angles.
     #[test]
     fn a_span_is_libms_at_random_and_on_sector_edges() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let (mut fast, mut all) = (0u32, 0u32);
+        let (mut fast, mut tabled, mut all) = (0u32, 0u32, 0u32);
+        let radii = [0.2, 0.7, 3.1, 7.9, 12.5];
+        let tables: Vec<HalfAngles> = radii.iter().map(|&r| HalfAngles::new(r, 60.0)).collect();
         for n in [36usize, 72, 90, 180, 360] {
             let alpha = TAU / n as f64;
             let circle = Circle::of(n);
             for i in 0..40_000 {
-                let radius: f64 = rng.random_range(0.2..8.0);
+                let which = rng.random_range(0..radii.len());
+                let (radius, half) = (radii[which], &tables[which]);
                 let d: f64 = match i % 4 {
                     0 => rng.random_range(0.0..radius),
                     1 => radius * (1.0 + 10f64.powf(rng.random_range(-12.0..-3.0))),
@@ -381,24 +474,77 @@ mod tests {
                 let v = Vec2::new(d * th.cos(), d * th.sin());
                 let d = v.norm();
                 let want = circle.span_libm(v, d, radius);
-                assert_eq!(
-                    circle.span(v, d, radius),
-                    want,
-                    "v {v:?}, r {radius}, n {n}"
-                );
+                let msg = format!("v {v:?}, r {radius}, n {n}");
+                assert_eq!(circle.span(v, d, radius), want, "{msg}");
+                assert_eq!(circle.span_tabled(half, v, d), want, "tabled: {msg}");
                 let near = circle.span_near(v, d, radius);
                 if let Some(got) = near {
                     assert_eq!(got, want);
                 }
+                let from_table = half
+                    .gamma(d)
+                    .and_then(|(g, e)| circle.span_of(v, g, circle.margin + e * circle.per_radian));
+                if let Some(got) = from_table {
+                    assert_eq!(got, want, "tabled: {msg}");
+                }
                 // A disc drawn at random, off its rim.
                 if i % 2 == 0 && i % 4 != 1 {
                     fast += u32::from(near.is_some());
+                    tabled += u32::from(from_table.is_some() || half.gamma(d).is_none());
                     all += 1;
                 }
             }
         }
-        // Discs at random, off their rim, nearly always take the series.
+        // Discs at random, off their rim, nearly always take the series or the table.
         assert!(fast as f64 > 0.999 * all as f64, "{fast} of {all}");
+        assert!(tabled as f64 > 0.998 * all as f64, "{tabled} of {all}");
+    }
+
+    /// The tabulated half-angles stay within their intervals' stated errors of libm's
+    /// `asin(r / d)`, at random, at the knots and just beside them, for radii and ranges from
+    /// a decimetre to the study's; and those errors are small enough to pay (the default
+    /// planners' are under 1e-5 rad, and under 2e-6 beyond 30 m).
+    #[test]
+    fn half_angles_stay_within_their_bound_of_libm() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for (radius, d_max) in [
+            (0.1, 5.0),
+            (2.0, 50.0),
+            (12.5, 50.0),
+            (12.5, 62.5),
+            (30.0, 400.0),
+        ] {
+            let t = HalfAngles::new(radius, d_max);
+            let mut worst = 0.0f64;
+            let mut check = |d: f64| {
+                if let Some((g, e)) = t.gamma(d) {
+                    let off = (g - (radius / d).asin()).abs();
+                    assert!(off <= e, "r {radius}, d_max {d_max}, d {d}: {off} > {e}");
+                    worst = worst.max(off / e);
+                } else {
+                    assert!(!(d >= 1.5 * radius && d < d_max), "{d} is in the table");
+                }
+            };
+            let h = (d_max - 1.5 * radius) / HalfAngles::INTERVALS as f64;
+            for i in 0..=HalfAngles::INTERVALS {
+                let knot = 1.5 * radius + i as f64 * h;
+                for x in [knot, knot + 0.5 * h, knot.next_up(), knot.next_down()] {
+                    check(x);
+                }
+            }
+            for _ in 0..200_000 {
+                check(rng.random_range(radius..d_max * 1.1));
+            }
+            // The bounds are not slack by orders of magnitude either.
+            assert!(
+                worst > 0.2,
+                "r {radius}, d_max {d_max}: at most {worst} of the bound"
+            );
+        }
+        let t = HalfAngles::new(12.5, 62.5);
+        assert!(t.gamma(18.75).unwrap().1 < 1e-5 && t.gamma(30.0).unwrap().1 < 2e-6);
+        // No table where the range ends before it would start.
+        assert_eq!(HalfAngles::new(12.5, 10.0).gamma(15.0), None);
     }
 
     #[test]

@@ -24,7 +24,7 @@ use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, requi
 use serde::{Deserialize, Serialize};
 
 use crate::local_map::{PointMemory, view};
-use crate::sectors::{Circle, OpenRays, runs};
+use crate::sectors::{Circle, HalfAngles, OpenRays, runs};
 
 /// TangentBug settings (`[tangentbug]`). `radius_m` is r_f / 2 as for the other planners; the
 /// method itself has no gains, only these tolerances of a sampled sensor. The four
@@ -128,6 +128,8 @@ pub struct TangentBugPlanner {
     order: Vec<u128>,
     /// Scratch: the rays a farther cell could still shorten.
     open: OpenRays,
+    /// The grown cells' half-angles, for `radius_m` out to r_s + `radius_m`.
+    half: Option<HalfAngles>,
     mode: Mode,
     /// Side (+1 left of the target line, −1 right) of the last chosen discontinuity.
     last_side: f64,
@@ -157,6 +159,7 @@ impl TangentBugPlanner {
             cells: Vec::new(),
             order: Vec::new(),
             open: OpenRays::default(),
+            half: None,
             mode: Mode::ToGoal {
                 best: f64::INFINITY,
             },
@@ -184,6 +187,11 @@ impl TangentBugPlanner {
         let rays: &[Vec2] = &self.rays[..n];
         let open = &mut self.open;
         open.reset(n);
+        let half = match &mut self.half {
+            Some(h) if h.is_for(rho, r_s + rho) => h,
+            slot => slot.insert(HalfAngles::new(rho, r_s + rho)),
+        };
+        let half = &*half;
         // The distance along a ray until it comes within rho of a cell at `v` from the
         // vehicle (0 when the vehicle is already that near): with `along = u·v` and
         // `across = u×v`, the first root of |t u − v| = rho.
@@ -222,7 +230,7 @@ impl TangentBugPlanner {
             nearest = Some((d, v.y.atan2(v.x)));
         }
         for (d, v) in sorted {
-            let (k0, k1) = circle.span(v, d, rho);
+            let (k0, k1) = circle.span_tabled(half, v, d);
             let lower = (d - rho).max(0.0);
             if lower >= to_target && runs(k0, k1, n).all(|s| open.all(s, |k| range[k] <= lower)) {
                 continue;

@@ -27,6 +27,7 @@ use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, requi
 use serde::{Deserialize, Serialize};
 
 use crate::local_map::{PointMemory, view};
+use crate::sectors::HalfAngles;
 use fuzzypilot_sim::require_count;
 
 /// VFH+ settings (`[vfh]`). The sector width and the wide-valley width are Ulrich and
@@ -148,6 +149,8 @@ pub struct VfhPlanner {
     free: Vec<bool>,
     /// The previous chosen direction (absolute, rad).
     previous: Option<f64>,
+    /// The enlarged cells' half-angles, for `radius_m` out to r_s (built at the first step).
+    half: Option<HalfAngles>,
 }
 
 impl VfhPlanner {
@@ -162,6 +165,7 @@ impl VfhPlanner {
             binary: vec![false; n],
             free: Vec::with_capacity(n),
             previous: None,
+            half: None,
         })
     }
 
@@ -200,11 +204,16 @@ impl VfhPlanner {
         self.polar.iter_mut().for_each(|h| *h = 0.0);
         let polar = &mut self.polar;
         let reach = r_turn + c.radius_m;
+        let half = match &mut self.half {
+            Some(h) if h.is_for(c.radius_m, d_max) => h,
+            slot => slot.insert(HalfAngles::new(c.radius_m, d_max)),
+        };
+        let half = &*half;
         self.grid.for_each_within(s.pos, d_max, |q, cert| {
             let v = q - s.pos;
             let d = v.norm();
             let m = (cert as f64).powi(2) / cmax2 * (c.a - b * d * d);
-            let (k0, k1) = circle.span(v, d, c.radius_m);
+            let (k0, k1) = circle.span_tabled(half, v, d);
             for s in crate::sectors::runs(k0, k1, n) {
                 for h in &mut polar[s] {
                     *h += m;
@@ -223,12 +232,12 @@ impl VfhPlanner {
                 }
             }
         });
-        for k in 0..n {
-            if self.polar[k] > c.threshold_high {
-                self.binary[k] = true;
-            } else if self.polar[k] < c.threshold_low {
-                self.binary[k] = false;
-            }
+        // Hysteresis: blocked above the high threshold, free below the low one, else as
+        // before. Without branches: which way a sector goes depends on the data.
+        let (high, low) = (c.threshold_high, c.threshold_low);
+        for (b, &h) in self.binary.iter_mut().zip(&self.polar) {
+            // Not below `low` (a NaN is not below it either: it keeps the state).
+            *b = h > high || (*b && (h >= low || h.is_nan()));
         }
         // A sector's direction from a finite heading wraps into (-π, π], so with neither
         // side limited (the bounds still at ±π) it passes both tests: no wrap to compute.
@@ -261,27 +270,29 @@ impl VfhPlanner {
             cands.push((k_t, target_dir));
         } else if let Some(start) = (0..n).find(|&k| !free[k]) {
             // Walk the circle from a blocked sector so that no valley wraps around the start.
+            // Every unwrapped number here is under 2n: one subtraction wraps it, where an
+            // integer remainder a sector was a tenth of the planner's own time.
+            let wrap = |u: usize| if u >= n { u - n } else { u };
             let mut k = 0;
             while k < n {
-                let i = (start + k) % n;
-                if !free[i] {
+                if !free[wrap(start + k)] {
                     k += 1;
                     continue;
                 }
                 let mut len = 0;
-                while k + len < n && free[(start + k + len) % n] {
+                while k + len < n && free[wrap(start + k + len)] {
                     len += 1;
                 }
                 let first = start + k; // unwrapped right edge
                 let last = first + len - 1; // unwrapped left edge
-                let at = |u: usize| (u % n, (u % n) as f64 * alpha);
+                let at = |u: usize| (wrap(u), wrap(u) as f64 * alpha);
                 if len <= c.wide_valley_sectors {
                     cands.push(at((first + last) / 2));
                 } else {
                     let half = c.wide_valley_sectors / 2;
                     cands.push(at(first + half));
                     cands.push(at(last - half));
-                    let off = (k_t + n - first % n) % n;
+                    let off = wrap(k_t + n - wrap(first));
                     if off < len {
                         cands.push((k_t, target_dir));
                     }
