@@ -15,7 +15,7 @@
 //! memory: it sees only what is in view now, like the APF.
 
 use crate::sectors::{ATAN_ERROR, atan2_near};
-use fuzzypilot_sim::math::{Point, Vec2, floor, least, wrap_angle};
+use fuzzypilot_sim::math::{Point, Vec2, floor, least, sqrt_lt, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_in_range};
 use serde::{Deserialize, Serialize};
 
@@ -115,9 +115,11 @@ pub struct DwaPlanner {
     next_t: f64,
     /// The thinned cells in view with their distance from the vehicle, nearest first.
     cells: Vec<(f64, Point)>,
-    /// Scratch of a decision: the cells' squares, the turn rates, the arcs, their order.
+    /// Scratch of a decision: the cells' squares, the turn rates and their last end-heading
+    /// trigonometry, the arcs, their order.
     keys: Vec<(i64, i64, usize)>,
     turns: Vec<(f64, f64, f64)>,
+    trig: Vec<(f64, f64, f64)>,
     arcs: Vec<ArcPlan>,
     order: Vec<usize>,
 }
@@ -133,6 +135,7 @@ impl DwaPlanner {
             cells: Vec::new(),
             keys: Vec::new(),
             turns: Vec::new(),
+            trig: Vec::new(),
             arcs: Vec::new(),
             order: Vec::new(),
         })
@@ -244,7 +247,8 @@ impl DwaPlanner {
     }
 
     /// Every sampled (speed, turn rate) of this decision with its cost but the clearance,
-    /// and the order to roll them out in: sample order, with `cut` the cheapest first.
+    /// and the order to roll them out in: sample order, with `cut` the cheapest first (and
+    /// the end headings' trigonometry shared between speeds).
     fn plan_arcs(
         &mut self,
         obs: &Observation<'_>,
@@ -272,14 +276,25 @@ impl DwaPlanner {
         }));
         let d_target = (obs.target - s.pos).norm();
         self.arcs.clear();
+        // Each turn rate's last (time, sin, cos) of its heading at the bearing point: that
+        // time is the horizon for every speed while the target is farther than the arcs
+        // run, so one sin_cos serves all of a turn rate's speeds.
+        self.trig.clear();
+        self.trig.resize(self.turns.len(), (f64::NAN, 0.0, 0.0));
         for iv in 0..c.speed_samples {
             let v = lerp(v_lo, v_hi, iv, c.speed_samples);
-            for &(w, sd, cd) in &self.turns {
+            for (&(w, sd, cd), trig) in self.turns.iter().zip(&mut self.trig) {
                 // The bearing is judged where the arc has run as far as the target is away
                 // (or at the horizon): a full-horizon arc past a near target would make
                 // every arc but a circle around it look wrong.
                 let t_h = c.horizon_s.min(d_target / v);
-                let (pos_h, th_h) = arc_from(s.pos, s.heading, dir0, v, w, t_h);
+                let (pos_h, th_h) = arc_from(s.pos, s.heading, dir0, v, w, t_h, |th| {
+                    // (The reference, without `cut`, takes each afresh.)
+                    if !cut || trig.0.to_bits() != t_h.to_bits() {
+                        *trig = (t_h, th.sin(), th.cos());
+                    }
+                    (trig.1, trig.2)
+                });
                 let to_target = obs.target - pos_h;
                 let speed_cost = c.speed_weight * (p.v_max - v) / p.v_max;
                 let mut a = ArcPlan {
@@ -294,7 +309,8 @@ impl DwaPlanner {
                     margin: 0.0,
                     lower: 0.0,
                 };
-                if to_target.norm() >= 1e-6 {
+                // `!(|to_target| < 1e-6)` on squares (see `sqrt_lt`).
+                if !sqrt_lt(to_target.norm_squared(), 1e-6) {
                     // The series' bearing is within ATAN_ERROR of libm's, and the cost
                     // by it within `margin` (a few ulps of room for the wrap and sums).
                     let turn = atan2_near(to_target.y, to_target.x) - th_h;
@@ -413,18 +429,30 @@ fn rollout(
 
 #[cfg(test)]
 fn arc(p0: Point, th0: f64, v: f64, w: f64, t: f64) -> (Point, f64) {
-    arc_from(p0, th0, (th0.cos(), th0.sin()), v, w, t)
+    arc_from(p0, th0, (th0.cos(), th0.sin()), v, w, t, |th| {
+        (th.sin(), th.cos())
+    })
 }
 
-/// [`arc`], given `(cos th0, sin th0)`.
-fn arc_from(p0: Point, th0: f64, (cos0, sin0): (f64, f64), v: f64, w: f64, t: f64) -> (Point, f64) {
+/// [`arc`], given `(cos th0, sin th0)` and the sine and cosine of the end heading `th` by
+/// `trig(th)` (called only on a turn).
+fn arc_from(
+    p0: Point,
+    th0: f64,
+    (cos0, sin0): (f64, f64),
+    v: f64,
+    w: f64,
+    t: f64,
+    trig: impl FnOnce(f64) -> (f64, f64),
+) -> (Point, f64) {
     let th = th0 + w * t;
     if w.abs() < 1e-9 {
         (Point::new(p0.x + v * t * cos0, p0.y + v * t * sin0), th)
     } else {
         let r = v / w;
+        let (sin, cos) = trig(th);
         (
-            Point::new(p0.x + r * (th.sin() - sin0), p0.y - r * (th.cos() - cos0)),
+            Point::new(p0.x + r * (sin - sin0), p0.y - r * (cos - cos0)),
             th,
         )
     }
