@@ -307,21 +307,23 @@ impl TangentBugPlanner {
 
     /// The least target distance of the grown boundary points in the scan.
     fn boundary_min(&self, pos: Point, target: Point, r_s: f64) -> f64 {
-        self.range
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| **r < r_s)
-            .map(|(k, r)| (pos + self.rays[k] * *r - target).norm())
-            .fold(f64::INFINITY, f64::min)
+        least_norm(
+            self.range
+                .iter()
+                .zip(&self.rays)
+                .filter(|(r, _)| **r < r_s)
+                .map(|(r, u)| pos + u * *r - target),
+        )
     }
 
     /// The least target distance of the visible free set's points (the ends of every ray).
     fn reach_min(&self, pos: Point, target: Point) -> f64 {
-        self.range
-            .iter()
-            .enumerate()
-            .map(|(k, r)| (pos + self.rays[k] * *r - target).norm())
-            .fold(f64::INFINITY, f64::min)
+        least_norm(
+            self.range
+                .iter()
+                .zip(&self.rays)
+                .map(|(r, u)| pos + u * *r - target),
+        )
     }
 }
 
@@ -467,6 +469,15 @@ impl TangentBugPlanner {
             heading,
         }
     }
+}
+
+/// The least norm of `vs` (infinity for none), as the least of their norms: a norm is the
+/// root of the squared norm, and a correctly rounded root never falls as its argument
+/// grows, so one root of the least square gives the same bits as 180 roots.
+fn least_norm(vs: impl Iterator<Item = Vec2>) -> f64 {
+    vs.map(|v| v.norm_squared())
+        .fold(f64::INFINITY, least)
+        .sqrt()
 }
 
 /// v_max with the way ahead free to r_s, down to v_min with the grown boundary at hand.

@@ -149,6 +149,9 @@ pub struct VfhPlanner {
     free: Vec<bool>,
     /// The previous chosen direction (absolute, rad).
     previous: Option<f64>,
+    /// `(c / c_max)²` of every certainty `c`, as the histogram's sum takes it: a table, not
+    /// a division per cell on the sum's chain.
+    weight: Vec<f64>,
     /// The enlarged cells' half-angles, for `radius_m` out to r_s (built at the first step).
     half: Option<HalfAngles>,
 }
@@ -165,6 +168,10 @@ impl VfhPlanner {
             binary: vec![false; n],
             free: Vec::with_capacity(n),
             previous: None,
+            weight: {
+                let cmax2 = (cfg.certainty_max as f64).powi(2);
+                (0..=255u8).map(|k| (k as f64).powi(2) / cmax2).collect()
+            },
             half: None,
         })
     }
@@ -193,7 +200,7 @@ impl VfhPlanner {
         let circle = crate::sectors::Circle::of(n);
         let d_max = p.r_s;
         let b = (c.a - 1.0) / (d_max * d_max);
-        let cmax2 = (c.certainty_max as f64).powi(2);
+        let weight = &self.weight;
         // Turning circles at the current speed, for the mask.
         let w_lim = p.omega_max.min(p.theta_max_deg.to_radians() / p.tau_theta);
         let r_turn = s.speed / w_lim;
@@ -212,7 +219,7 @@ impl VfhPlanner {
         self.grid.for_each_within(s.pos, d_max, |q, cert| {
             let v = q - s.pos;
             let d = v.norm();
-            let m = (cert as f64).powi(2) / cmax2 * (c.a - b * d * d);
+            let m = weight[usize::from(cert)] * (c.a - b * d * d);
             let (k0, k1) = circle.span_tabled(half, v, d);
             for s in crate::sectors::runs(k0, k1, n) {
                 for h in &mut polar[s] {
