@@ -94,12 +94,6 @@ impl OpenRays {
             }
         }
     }
-
-    /// Whether `f(k)` holds for every open ray `k` of `run`.
-    #[inline]
-    pub(crate) fn all(&self, run: Range<usize>, mut f: impl FnMut(usize) -> bool) -> bool {
-        word_masks(run).all(|(w, mask)| set_bits(self.words[w] & mask).all(|b| f(w * 64 + b)))
-    }
 }
 
 /// The words that `run` covers, each with the mask of its bits inside `run`, in order.
@@ -560,10 +554,6 @@ mod tests {
                 let b = rng.random_range(a..=n);
                 let close: Vec<bool> = (0..n).map(|_| rng.random_bool(0.3)).collect();
                 let want: Vec<usize> = (a..b).filter(|&k| flags[k]).collect();
-                assert_eq!(
-                    open.all(a..b, |k| k % 2 == 0),
-                    want.iter().all(|k| k % 2 == 0)
-                );
                 let mut got = Vec::new();
                 open.visit(a..b, |k| {
                     got.push(k);

@@ -232,22 +232,27 @@ impl TangentBugPlanner {
         for (d, v) in sorted {
             let (k0, k1) = circle.span_tabled(half, v, d);
             let lower = (d - rho).max(0.0);
-            if lower >= to_target && runs(k0, k1, n).all(|s| open.all(s, |k| range[k] <= lower)) {
-                continue;
-            }
+            // One pass over the span's open rays: a ray already as short as `lower` is
+            // closed (see `OpenRays`; closing it now or at a later cell changes no range),
+            // the others take the hit. A cell that found no such ray and lies no nearer
+            // than the target's ray is passed over, as the scan did before it visited.
+            let mut touched = false;
             for s in runs(k0, k1, n) {
                 open.visit(s, |k| {
                     let r = &mut range[k];
                     if *r <= lower {
-                        // No farther cell can shorten it: closed (see `OpenRays`).
                         return true;
                     }
+                    touched = true;
                     // The nearer of the range and the hit, without a branch: which it is
                     // depends on the data.
                     let u = rays[k];
                     *r = least(*r, hit(d, u.dot(&v), u.perp(&v)));
                     false
                 });
+            }
+            if lower >= to_target && !touched {
+                continue;
             }
             let along = ut.dot(&v);
             if along > 0.0 || d <= rho {
