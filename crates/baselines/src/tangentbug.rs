@@ -128,6 +128,8 @@ pub struct TangentBugPlanner {
     order: Vec<u128>,
     /// Scratch: the rays a farther cell could still shorten.
     open: OpenRays,
+    /// Scratch: each cell's span, in the order of `order`.
+    spans: Vec<(i64, i64)>,
     /// The grown cells' half-angles, for `radius_m` out to r_s + `radius_m`.
     half: Option<HalfAngles>,
     mode: Mode,
@@ -159,6 +161,7 @@ impl TangentBugPlanner {
             cells: Vec::new(),
             order: Vec::new(),
             open: OpenRays::default(),
+            spans: Vec::new(),
             half: None,
             mode: Mode::ToGoal {
                 best: f64::INFINITY,
@@ -229,8 +232,13 @@ impl TangentBugPlanner {
         {
             nearest = Some((d, v.y.atan2(v.x)));
         }
-        for (d, v) in sorted {
-            let (k0, k1) = circle.span_tabled(half, v, d);
+        // Every cell's span first, in a loop of its own: the spans do not depend on one
+        // another, so their long chains (a division, a series, two floors) overlap, where
+        // between the visits each waited for the one before.
+        let spans = &mut self.spans;
+        spans.clear();
+        spans.extend(sorted.clone().map(|(d, v)| circle.span_tabled(half, v, d)));
+        for ((d, v), &(k0, k1)) in sorted.zip(spans.iter()) {
             let lower = (d - rho).max(0.0);
             // One pass over the span's open rays: a ray already as short as `lower` is
             // closed (see `OpenRays`; closing it now or at a later cell changes no range),

@@ -22,7 +22,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use fuzzypilot_sim::math::{sqrt_lt, wrap_angle};
+use fuzzypilot_sim::math::{Point, sqrt_lt, wrap_angle};
 use fuzzypilot_sim::{Command, Observation, Planner, SensorNeeds, SimError, require_positive};
 use serde::{Deserialize, Serialize};
 
@@ -152,6 +152,8 @@ pub struct VfhPlanner {
     /// `(c / c_max)²` of every certainty `c`, as the histogram's sum takes it: a table, not
     /// a division per cell on the sum's chain.
     weight: Vec<f64>,
+    /// Scratch: the remembered cells within r_s, with their count, distance and span.
+    cells: Vec<(Point, u8, f64, (i64, i64))>,
     /// The enlarged cells' half-angles, for `radius_m` out to r_s (built at the first step).
     half: Option<HalfAngles>,
 }
@@ -168,6 +170,7 @@ impl VfhPlanner {
             binary: vec![false; n],
             free: Vec::with_capacity(n),
             previous: None,
+            cells: Vec::new(),
             weight: {
                 let cmax2 = (cfg.certainty_max as f64).powi(2);
                 (0..=255u8).map(|k| (k as f64).powi(2) / cmax2).collect()
@@ -216,11 +219,18 @@ impl VfhPlanner {
             slot => slot.insert(HalfAngles::new(c.radius_m, d_max)),
         };
         let half = &*half;
+        // The cells in the memory's order, each with its span, found in a loop of its own:
+        // the spans do not depend on one another, so their long chains overlap, where
+        // between the sums each waited for the one before.
+        let cells = &mut self.cells;
+        cells.clear();
         self.grid.for_each_within(s.pos, d_max, |q, cert| {
+            let d = (q - s.pos).norm();
+            cells.push((q, cert, d, circle.span_tabled(half, q - s.pos, d)));
+        });
+        for &(q, cert, d, (k0, k1)) in cells.iter() {
             let v = q - s.pos;
-            let d = v.norm();
             let m = weight[usize::from(cert)] * (c.a - b * d * d);
-            let (k0, k1) = circle.span_tabled(half, v, d);
             for s in crate::sectors::runs(k0, k1, n) {
                 for h in &mut polar[s] {
                     *h += m;
@@ -238,7 +248,7 @@ impl VfhPlanner {
                     phi_l = phi_l.min(rel);
                 }
             }
-        });
+        }
         // Hysteresis: blocked above the high threshold, free below the low one, else as
         // before. Without branches: which way a sector goes depends on the data.
         let (high, low) = (c.threshold_high, c.threshold_low);
