@@ -16,25 +16,22 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// `runs.csv` of the default `fuzzypilot montecarlo` (900 environments x 3 planners, seed 0).
 const DEFAULT_RUNS_CSV: u64 = 0x2087_914d_37e2_4665;
 
-#[test]
-fn the_default_study_rows_are_pinned() {
-    let rows = run_study(
-        &StudySpec::default(),
-        &StudyConfig::default(),
-        &BTreeSet::new(),
-        |_| Ok(()),
-    )
-    .unwrap();
+/// The study's rows, and the checksum of its `runs.csv` as the CLI writes it.
+fn rows_and_checksum(spec: &StudySpec) -> (usize, u64) {
+    let rows = run_study(spec, &StudyConfig::default(), &BTreeSet::new(), |_| Ok(())).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("runs.csv");
     output::write_rows(&path, &rows).unwrap();
-    let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(rows.len(), 2700);
+    (rows.len(), fnv1a(&std::fs::read(&path).unwrap()))
+}
+
+#[test]
+fn the_default_study_rows_are_pinned() {
+    let (rows, checksum) = rows_and_checksum(&StudySpec::default());
+    assert_eq!(rows, 2700);
     assert_eq!(
-        fnv1a(&bytes),
-        DEFAULT_RUNS_CSV,
-        "the default study's runs.csv changed (checksum {:#x})",
-        fnv1a(&bytes)
+        checksum, DEFAULT_RUNS_CSV,
+        "the default study's runs.csv changed (checksum {checksum:#x})"
     );
 }
 
@@ -51,16 +48,10 @@ fn the_local_planners_rows_are_pinned() {
         planners: vec![PlannerKind::Dwa, PlannerKind::Vfh, PlannerKind::TangentBug],
         ..StudySpec::default()
     };
-    let rows = run_study(&spec, &StudyConfig::default(), &BTreeSet::new(), |_| Ok(())).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("runs.csv");
-    output::write_rows(&path, &rows).unwrap();
-    let bytes = std::fs::read(&path).unwrap();
-    assert_eq!(rows.len(), 90);
+    let (rows, checksum) = rows_and_checksum(&spec);
+    assert_eq!(rows, 90);
     assert_eq!(
-        fnv1a(&bytes),
-        LOCAL_RUNS_CSV,
-        "the local planners' runs.csv changed (checksum {:#x})",
-        fnv1a(&bytes)
+        checksum, LOCAL_RUNS_CSV,
+        "the local planners' runs.csv changed (checksum {checksum:#x})"
     );
 }

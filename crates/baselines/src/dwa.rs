@@ -168,7 +168,7 @@ impl DwaPlanner {
             && [c.heading_weight, c.speed_weight, c.clearance_weight]
                 .iter()
                 .all(|w| w.is_finite());
-        self.plan_arcs(obs, (v_lo, v_hi), w_lim, dt_pt, cut);
+        let dir0 = self.plan_arcs(obs, (v_lo, v_hi), w_lim, dt_pt, cut);
         let c = &self.cfg;
         let mut best: Option<(f64, usize)> = None; // (cost, arc)
         let mut fallback: Option<(f64, f64, usize)> = None; // (-min_r, v, arc)
@@ -177,13 +177,13 @@ impl DwaPlanner {
             // The least squared clearance at which this arc's cost would exceed the best
             // so far (see `exceeds_at`); a rollout that comes that near stops there.
             let thr = match best {
-                Some((cost, _)) if cut => match exceeds_at(c, cost, a.lower) {
+                Some((cost, _)) if cut => match exceeds_at(c, cost, a.lower()) {
                     Some(t) => t,
                     None => continue,
                 },
                 _ => f64::NEG_INFINITY,
             };
-            let min2 = rollout(&self.cells, s.pos, a, n_pts, dt_pt, thr.max(r2));
+            let min2 = rollout(&self.cells, (s.pos, dir0), a, n_pts, dt_pt, thr.max(r2));
             if min2 <= r2 {
                 let key = (-min2.sqrt(), a.v, k);
                 if fallback.is_none_or(|f| key < f) {
@@ -248,7 +248,8 @@ impl DwaPlanner {
 
     /// Every sampled (speed, turn rate) of this decision with its cost but the clearance,
     /// and the order to roll them out in: sample order, with `cut` the cheapest first (and
-    /// the end headings' trigonometry shared between speeds).
+    /// the end headings' trigonometry shared between speeds). Returns the start heading's
+    /// `(cos, sin)`, which every rollout starts from.
     fn plan_arcs(
         &mut self,
         obs: &Observation<'_>,
@@ -256,7 +257,7 @@ impl DwaPlanner {
         w_lim: f64,
         dt_pt: f64,
         cut: bool,
-    ) {
+    ) -> (f64, f64) {
         let (p, s, c) = (obs.params, obs.state, &self.cfg);
         let lerp = |lo: f64, hi: f64, k: usize, n: usize| {
             if n == 1 {
@@ -302,15 +303,12 @@ impl DwaPlanner {
                     w,
                     sd,
                     cd,
-                    dir0,
                     to_target,
                     th_h,
                     cost_without_clearance: c.heading_weight * 0.0 + speed_cost,
                     margin: 0.0,
-                    lower: 0.0,
                 };
-                // `!(|to_target| < 1e-6)` on squares (see `sqrt_lt`).
-                if !sqrt_lt(to_target.norm_squared(), 1e-6) {
+                if !a.at_target() {
                     // The series' bearing is within ATAN_ERROR of libm's, and the cost
                     // by it within `margin` (a few ulps of room for the wrap and sums).
                     let turn = atan2_near(to_target.y, to_target.x) - th_h;
@@ -319,7 +317,6 @@ impl DwaPlanner {
                     a.margin = c.heading_weight.abs() * (ATAN_ERROR + 1e-12 * (1.0 + turn.abs()))
                         + 1e-12 * (1.0 + a.cost_without_clearance.abs());
                 }
-                a.lower = a.cost_without_clearance - a.margin;
                 self.arcs.push(a);
             }
         }
@@ -329,10 +326,16 @@ impl DwaPlanner {
             // The arc of least cost but the clearance first (a sort of every arc cost more
             // than it saved): its cost bounds the rest, rolled out in sample order.
             let arcs = &self.arcs;
-            let first =
-                (0..arcs.len()).fold(0, |m, k| if arcs[k].lower < arcs[m].lower { k } else { m });
+            let first = (0..arcs.len()).fold(0, |m, k| {
+                if arcs[k].lower() < arcs[m].lower() {
+                    k
+                } else {
+                    m
+                }
+            });
             self.order[..=first].rotate_right(1);
         }
+        dir0
     }
 }
 
@@ -344,22 +347,29 @@ struct ArcPlan {
     /// sin and cos of the turn between rollout points.
     sd: f64,
     cd: f64,
-    /// cos and sin of the heading at the start.
-    dir0: (f64, f64),
     /// From the arc's bearing point to the target, and the heading there.
     to_target: Vec2,
     th_h: f64,
     /// The cost but the clearance, by the series' bearing, within `margin` of libm's.
     cost_without_clearance: f64,
     margin: f64,
-    /// `cost_without_clearance − margin`: no lower cost is possible for the arc.
-    lower: f64,
 }
 
 impl ArcPlan {
+    /// `cost_without_clearance − margin`: no lower cost is possible for the arc.
+    fn lower(&self) -> f64 {
+        self.cost_without_clearance - self.margin
+    }
+
+    /// Whether the bearing point is at the target (within 1e-6 m), where the bearing is
+    /// taken as 0: `|to_target| < 1e-6`, decided on squares (see `sqrt_lt`).
+    fn at_target(&self) -> bool {
+        sqrt_lt(self.to_target.norm_squared(), 1e-6)
+    }
+
     /// The arc's cost by libm's bearing, as the method states it.
     fn exact_cost(&self, c: &DwaConfig, p: &fuzzypilot_sim::UavParams, clearance: f64) -> f64 {
-        let bearing = if self.to_target.norm() < 1e-6 {
+        let bearing = if self.at_target() {
             0.0
         } else {
             wrap_angle(self.to_target.y.atan2(self.to_target.x) - self.th_h).abs()
@@ -385,10 +395,11 @@ fn exceeds_at(c: &DwaConfig, best: f64, lower: f64) -> Option<f64> {
 }
 
 /// The least squared distance from the arc's rollout points to the cells, stopping at the
-/// first point where it is at most `stop`.
+/// first point where it is at most `stop`; the arc starts at `start` heading `(cos, sin)`
+/// = `dir0`.
 fn rollout(
     cells: &[(f64, Point)],
-    start: Point,
+    (start, dir0): (Point, (f64, f64)),
     a: &ArcPlan,
     n_pts: usize,
     dt_pt: f64,
@@ -396,7 +407,7 @@ fn rollout(
 ) -> f64 {
     let mut min2 = f64::INFINITY;
     // The arc's points by rotation (one sin_cos per turn rate, not per point).
-    let (mut cs, mut sn) = a.dir0;
+    let (mut cs, mut sn) = dir0;
     let mut pos = start;
     let (v, w) = (a.v, a.w);
     for _ in 0..n_pts {

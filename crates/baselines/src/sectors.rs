@@ -275,13 +275,21 @@ impl HalfAngles {
             radius * (2.0 * d2 - r2) / (d2 * (d2 - r2).powf(1.5))
         };
         let usable = radius > 0.0 && h > 0.0 && h.is_finite();
-        let table = (0..if usable { n } else { 0 })
+        // γ at every knot once; each interval takes its two ends.
+        let knots: Vec<(f64, f64)> = (0..if usable { n + 1 } else { 0 })
             .map(|i| {
-                let (a, b) = (lo + i as f64 * h, lo + (i + 1) as f64 * h);
+                let d = lo + i as f64 * h;
+                (d, gamma(d))
+            })
+            .collect();
+        let table = knots
+            .windows(2)
+            .map(|w| {
+                let ((a, ga), (_, gb)) = (w[0], w[1]);
                 // 1 % and 1e-14 of room: libm's asin (an ulp), the rounding of radius / d,
                 // of the interpolation and of its place in the table are each under 1e-15.
                 let error = h * h / 8.0 * second(a) * 1.01 + 1e-14;
-                [gamma(a), gamma(b) - gamma(a), error]
+                [ga, gb - ga, error]
             })
             .collect();
         HalfAngles {
@@ -294,9 +302,16 @@ impl HalfAngles {
         }
     }
 
-    /// Whether this is the table of `radius` and `d_max`.
-    pub(crate) fn is_for(&self, radius: f64, d_max: f64) -> bool {
-        (self.radius, self.d_max) == (radius, d_max)
+    /// The table of `radius` and `d_max` kept in `slot`, made there first if the slot is
+    /// empty or holds another's (a planner learns r_s only from its first observation).
+    pub(crate) fn cached(slot: &mut Option<HalfAngles>, radius: f64, d_max: f64) -> &HalfAngles {
+        if slot
+            .as_ref()
+            .is_some_and(|h| (h.radius, h.d_max) != (radius, d_max))
+        {
+            *slot = None;
+        }
+        slot.get_or_insert_with(|| HalfAngles::new(radius, d_max))
     }
 
     /// `γ(d)` and its bound of error, where `d` lies in the table.

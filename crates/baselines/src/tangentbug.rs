@@ -190,11 +190,7 @@ impl TangentBugPlanner {
         let rays: &[Vec2] = &self.rays[..n];
         let open = &mut self.open;
         open.reset(n);
-        let half = match &mut self.half {
-            Some(h) if h.is_for(rho, r_s + rho) => h,
-            slot => slot.insert(HalfAngles::new(rho, r_s + rho)),
-        };
-        let half = &*half;
+        let half = HalfAngles::cached(&mut self.half, rho, r_s + rho);
         // The distance along a ray until it comes within rho of a cell at `v` from the
         // vehicle (0 when the vehicle is already that near): with `along = u·v` and
         // `across = u×v`, the first root of |t u − v| = rho.

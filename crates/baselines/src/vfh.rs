@@ -214,19 +214,16 @@ impl VfhPlanner {
         self.polar.iter_mut().for_each(|h| *h = 0.0);
         let polar = &mut self.polar;
         let reach = r_turn + c.radius_m;
-        let half = match &mut self.half {
-            Some(h) if h.is_for(c.radius_m, d_max) => h,
-            slot => slot.insert(HalfAngles::new(c.radius_m, d_max)),
-        };
-        let half = &*half;
+        let half = HalfAngles::cached(&mut self.half, c.radius_m, d_max);
         // The cells in the memory's order, each with its span, found in a loop of its own:
         // the spans do not depend on one another, so their long chains overlap, where
         // between the sums each waited for the one before.
         let cells = &mut self.cells;
         cells.clear();
         self.grid.for_each_within(s.pos, d_max, |q, cert| {
-            let d = (q - s.pos).norm();
-            cells.push((q, cert, d, circle.span_tabled(half, q - s.pos, d)));
+            let v = q - s.pos;
+            let d = v.norm();
+            cells.push((q, cert, d, circle.span_tabled(half, v, d)));
         });
         for &(q, cert, d, (k0, k1)) in cells.iter() {
             let v = q - s.pos;
