@@ -187,7 +187,9 @@ pub(crate) struct PlTable {
     nz: Vec<(usize, f64, f64)>,
     nz_off: Vec<usize>,
     /// Per term, the intervals where it is not zero: `span[t] = (first, last)` inclusive.
-    span: Vec<(usize, usize)>,
+    pub(crate) span: Vec<(usize, usize)>,
+    /// The intervals as [`crate::caps::Meet`]s (empty when one has more than two terms).
+    pub(crate) meets: Vec<crate::caps::Meet>,
 }
 
 impl PlTable {
@@ -222,6 +224,7 @@ impl PlTable {
             }
         }
         PlTable {
+            meets: crate::caps::meets(&xs, &nz, &nz_off),
             xs,
             nz,
             nz_off,
@@ -340,7 +343,7 @@ pub(crate) fn fold_pieces<A>(
 /// Folds the pieces on `(a, b)` of one line `c + m (x - a)` capped at `cap` (infinite for the
 /// product implication): straight, or bent once where it meets its cap.
 #[inline(always)]
-fn one_line<A>(
+pub(crate) fn one_line<A>(
     acc: A,
     f: &mut impl FnMut(A, Seg) -> A,
     a: f64,

@@ -475,7 +475,7 @@ impl Engine {
     ) -> f64 {
         let levels = &ws.levels[span];
         if let Defuzzifier::Centroid { .. } = d {
-            return defuzz::centroid_table(table, levels, &mut ws.pl);
+            return crate::caps::centroid(table, levels, &mut ws.pl);
         }
         let mut segs = std::mem::take(&mut ws.pl.segs);
         segs.clear();

@@ -56,6 +56,7 @@
 //! assert!((out[0] - 12.5).abs() < 1e-12);
 //! ```
 
+mod caps;
 mod compile;
 mod defuzz;
 mod engine;
