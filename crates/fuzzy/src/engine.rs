@@ -326,7 +326,9 @@ impl Engine {
             let mut y = match mode {
                 Mode::Exact => match self.remembered(o, ws) {
                     Some(y) => y,
-                    None => self.defuzzify(o, ws),
+                    None => self
+                        .centroid_remembered(o, ws)
+                        .unwrap_or_else(|| self.defuzzify(o, ws)),
                 },
                 Mode::Fuzzylite => self.defuzzify_sampled(o, ws),
             };
@@ -511,6 +513,31 @@ impl Engine {
             .zip(levels)
             .all(|(a, b)| same(a, b))
             .then(|| ws.memo_out[o])
+    }
+
+    /// [`Engine::defuzzify`]'s exact centroid, remembered with its levels, for an output
+    /// that `Engine::remembered` checks (None for any other): the common case without the
+    /// general dispatch around it, which cost a sixth of the centroid.
+    #[inline]
+    fn centroid_remembered(&self, o: usize, ws: &mut Workspace) -> Option<f64> {
+        if !self.memo[o]
+            || !matches!(
+                self.fis.outputs[o].defuzzifier,
+                Defuzzifier::Centroid { .. }
+            )
+        {
+            return None;
+        }
+        let table = self.tables[o].as_ref()?;
+        let span = self.level_off[o]..self.level_off[o + 1];
+        let levels = &ws.levels[span.clone()];
+        let y = crate::caps::centroid(table, levels, &mut ws.pl);
+        // Pair by pair: a few stores, where `copy_from_slice` called memcpy.
+        for (m, l) in ws.memo_levels[span].iter_mut().zip(levels) {
+            *m = *l;
+        }
+        ws.memo_out[o] = y;
+        Some(y)
     }
 
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
