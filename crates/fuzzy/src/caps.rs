@@ -63,38 +63,52 @@ pub(crate) fn meets(xs: &[f64], nz: &[(usize, f64, f64)], nz_off: &[usize]) -> V
 /// [`defuzz::centroid_table`], which it calls where this form does not apply.
 #[inline(never)]
 pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) -> f64 {
-    let meets = &table.meets;
-    if meets.is_empty() || levels.iter().any(|l| l[1] != 0.0) {
-        return defuzz::centroid_table(table, levels, s);
-    }
-    // Only the intervals where some activated term is not zero.
-    let (mut lo, mut hi) = (usize::MAX, 0);
+    // Only the intervals where some activated term is not zero; in the same pass, whether a
+    // scaled level is set (then the general fold's form applies).
+    let (mut lo, mut hi, mut scaled) = (usize::MAX, 0, false);
     for (l, span) in levels.iter().zip(&table.span) {
+        scaled |= l[1] != 0.0;
         if l[0] > 0.0 && span.0 <= span.1 {
             lo = lo.min(span.0);
             hi = hi.max(span.1);
         }
     }
+    let meets = &table.meets;
+    if scaled || meets.is_empty() {
+        return defuzz::centroid_table(table, levels, s);
+    }
     let mut acc = Moments::default();
     let Some(run) = meets.get(lo..=hi) else {
         return acc.centroid();
     };
-    let mut f = Moments::add;
     for iv in run {
         let cap = |i: usize| levels[iv.t[i] as usize][0];
         let line = |i: usize, cap: f64| (iv.m[i], iv.c[i], cap);
         acc = match iv.n {
-            1 if cap(0) > 0.0 => defuzz::one_line(acc, &mut f, iv.a, iv.b, line(0, cap(0))),
+            1 if cap(0) > 0.0 => one_line(acc, iv.a, iv.b, line(0, cap(0))),
             2 => match (cap(0), cap(1)) {
                 (c0, c1) if c0 > 0.0 && c1 > 0.0 => two_lines(acc, iv, c0, c1),
-                (c0, _) if c0 > 0.0 => defuzz::one_line(acc, &mut f, iv.a, iv.b, line(0, c0)),
-                (_, c1) if c1 > 0.0 => defuzz::one_line(acc, &mut f, iv.a, iv.b, line(1, c1)),
+                (c0, _) if c0 > 0.0 => one_line(acc, iv.a, iv.b, line(0, c0)),
+                (_, c1) if c1 > 0.0 => one_line(acc, iv.a, iv.b, line(1, c1)),
                 _ => acc,
             },
             _ => acc,
         };
     }
     acc.centroid()
+}
+
+/// [`defuzz::one_line`]'s pieces into the moments. A flat line (a plateau) needs no
+/// division: where it meets its cap, `a + (cap - c) / 0`, is infinite or NaN, never inside.
+#[inline(always)]
+fn one_line(acc: Moments, a: f64, b: f64, (m, c, cap): (f64, f64, f64)) -> Moments {
+    if m == 0.0 {
+        // Plain comparisons, as there: no operand is NaN.
+        let y = if c < cap { c } else { cap };
+        let y = if y > 0.0 { y } else { 0.0 };
+        return acc.add([a, y, b, y]);
+    }
+    defuzz::one_line(acc, &mut Moments::add, a, b, (m, c, cap))
 }
 
 /// The pieces on `iv` of the envelope of its two lines capped at `cap0` and `cap1`: the
