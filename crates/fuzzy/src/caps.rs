@@ -124,12 +124,15 @@ fn two_lines(mut acc: Moments, iv: &Meet, cap0: f64, cap1: f64) -> Moments {
         a + (cap0 - c1) / m1,
         a + (cap1 - c1) / m1,
     ];
-    // Those inside (a, b), each written and counted only when inside.
+    // Those inside (a, b). A branch, not a count of comparisons: predicted, it lets the
+    // stores below find their places before the divisions end.
     let mut inside = [0.0f64; 5];
     let mut n = 0;
     for x in candidates {
-        inside[n.min(4)] = x;
-        n += usize::from(x > a && x < b);
+        if x > a && x < b {
+            inside[n.min(4)] = x;
+            n += 1;
+        }
     }
     let inside = &mut inside[..n];
     for i in 1..inside.len() {
