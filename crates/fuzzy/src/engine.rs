@@ -326,9 +326,7 @@ impl Engine {
             let mut y = match mode {
                 Mode::Exact => match self.remembered(o, ws) {
                     Some(y) => y,
-                    None => self
-                        .centroid_remembered(o, ws)
-                        .unwrap_or_else(|| self.defuzzify(o, ws)),
+                    None => self.defuzzify(o, ws),
                 },
                 Mode::Fuzzylite => self.defuzzify_sampled(o, ws),
             };
@@ -516,8 +514,8 @@ impl Engine {
     }
 
     /// [`Engine::defuzzify`]'s exact centroid, remembered with its levels, for an output
-    /// that `Engine::remembered` checks (None for any other): the common case without the
-    /// general dispatch around it, which cost a sixth of the centroid.
+    /// that `Engine::remembered` checks (None for any other): the common case first, before
+    /// the general dispatch, which cost a sixth of the centroid.
     #[inline]
     fn centroid_remembered(&self, o: usize, ws: &mut Workspace) -> Option<f64> {
         if !self.memo[o]
@@ -541,6 +539,9 @@ impl Engine {
     }
 
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
+        if let Some(y) = self.centroid_remembered(o, ws) {
+            return y;
+        }
         let v = &self.fis.outputs[o];
         // An exact output with no activated term has no pieces, hence no area: NaN below.
         if !self.exact[o] && ws.fired[o].is_empty() {
