@@ -465,7 +465,9 @@ impl Engine {
         })
     }
 
-    /// An exactly integrable output's value from its levels `ws.levels[span]`.
+    /// An exactly integrable output's value from its levels `ws.levels[span]`. Inlined into
+    /// its one caller: out of line, the call cost about 50 instructions an evaluation.
+    #[inline(always)]
     fn defuzzify_exact(
         &self,
         d: &Defuzzifier,
@@ -513,34 +515,32 @@ impl Engine {
             .then(|| ws.memo_out[o])
     }
 
-    /// [`Engine::defuzzify`]'s exact centroid, remembered with its levels, for an output
-    /// that `Engine::remembered` checks (None for any other): the common case first, before
-    /// the general dispatch, which cost a sixth of the centroid.
-    #[inline]
-    fn centroid_remembered(&self, o: usize, ws: &mut Workspace) -> Option<f64> {
-        if !self.memo[o]
-            || !matches!(
-                self.fis.outputs[o].defuzzifier,
-                Defuzzifier::Centroid { .. }
-            )
-        {
-            return None;
-        }
-        let table = self.tables[o].as_ref()?;
+    /// An output defuzzified exactly from its table (one that `Engine::remembered` checks),
+    /// its value remembered with its levels. Taken before `Engine::defuzzify`'s general
+    /// dispatch, which cost about a sixth of a centroid.
+    #[inline(always)]
+    fn defuzzify_remembered(&self, o: usize, ws: &mut Workspace) -> f64 {
         let span = self.level_off[o]..self.level_off[o + 1];
-        let levels = &ws.levels[span.clone()];
-        let y = crate::caps::centroid(table, levels, &mut ws.pl);
+        let Some(table) = &self.tables[o] else {
+            return f64::NAN;
+        };
+        // (`Engine::remembered` found these levels new.)
+        let d = &self.fis.outputs[o].defuzzifier;
+        let y = self.defuzzify_exact(d, table, span.clone(), ws);
         // Pair by pair: a few stores, where `copy_from_slice` called memcpy.
-        for (m, l) in ws.memo_levels[span].iter_mut().zip(levels) {
+        for (m, l) in ws.memo_levels[span.clone()]
+            .iter_mut()
+            .zip(&ws.levels[span])
+        {
             *m = *l;
         }
         ws.memo_out[o] = y;
-        Some(y)
+        y
     }
 
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
-        if let Some(y) = self.centroid_remembered(o, ws) {
-            return y;
+        if self.memo[o] {
+            return self.defuzzify_remembered(o, ws);
         }
         let v = &self.fis.outputs[o];
         // An exact output with no activated term has no pieces, hence no area: NaN below.
@@ -589,17 +589,8 @@ impl Engine {
                     f64::NAN
                 }
             }
-            d if self.exact[o] => {
-                let span = self.level_off[o]..self.level_off[o + 1];
-                let Some(table) = &self.tables[o] else {
-                    return f64::NAN;
-                };
-                // (`Engine::remembered` found these levels new.)
-                let y = self.defuzzify_exact(&d, table, span.clone(), ws);
-                ws.memo_levels[span.clone()].copy_from_slice(&ws.levels[span]);
-                ws.memo_out[o] = y;
-                y
-            }
+            // (Reached only with remembering switched off, as a test does.)
+            _ if self.exact[o] => self.defuzzify_remembered(o, ws),
             d => {
                 let n = d.resolution().unwrap_or(DEFAULT_RESOLUTION);
                 let f = |x: f64| self.aggregated(o, ws, x);
