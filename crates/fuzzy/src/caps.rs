@@ -21,6 +21,9 @@ pub(crate) struct Meet {
     t: [u32; 2],
     m: [f64; 2],
     c: [f64; 2],
+    /// Each line at `a` and at `b`, `c + m (x - a)` as the general fold computes it there:
+    /// no level moves them.
+    at: [[f64; 2]; 2],
     /// `a + (c1 - c0) / (m0 - m1)`: where the two lines cross, as the general fold computes it.
     cross: f64,
     /// How many terms are not zero here (0, 1 or 2).
@@ -43,6 +46,7 @@ pub(crate) fn meets(xs: &[f64], nz: &[(usize, f64, f64)], nz_off: &[usize]) -> V
             t: [0; 2],
             m: [0.0; 2],
             c: [0.0; 2],
+            at: [[0.0; 2]; 2],
             cross: f64::NAN,
             n: here.len() as u8,
         };
@@ -50,6 +54,9 @@ pub(crate) fn meets(xs: &[f64], nz: &[(usize, f64, f64)], nz_off: &[usize]) -> V
             meet.t[i] = t as u32;
             meet.m[i] = m;
             meet.c[i] = c;
+            // The general fold's expression, at both ends (at `a`, `x - a` is 0).
+            let line = |x: f64| c + m * (x - w[0]);
+            meet.at[i] = [line(w[0]), line(w[1])];
         }
         if let [(_, m0, c0), (_, m1, c1)] = *here {
             meet.cross = w[0] + (c1 - c0) / (m0 - m1);
@@ -63,11 +70,12 @@ pub(crate) fn meets(xs: &[f64], nz: &[(usize, f64, f64)], nz_off: &[usize]) -> V
 /// [`defuzz::centroid_table`], which it calls where this form does not apply.
 #[inline(never)]
 pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) -> f64 {
-    // Only the intervals where some activated term is not zero; in the same pass, whether a
-    // scaled level is set (then the general fold's form applies).
-    let (mut lo, mut hi, mut scaled) = (usize::MAX, 0, false);
+    // A scaled level set: the general fold's form applies. No rule can set one in most
+    // systems (no product implication), and then none is read.
+    let scaled = table.may_scale && levels.iter().any(|l| l[1] != 0.0);
+    // Only the intervals where some activated term is not zero.
+    let (mut lo, mut hi) = (usize::MAX, 0);
     for (l, span) in levels.iter().zip(&table.span) {
-        scaled |= l[1] != 0.0;
         if l[0] > 0.0 && span.0 <= span.1 {
             lo = lo.min(span.0);
             hi = hi.max(span.1);
@@ -83,13 +91,12 @@ pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) 
     };
     for iv in run {
         let cap = |i: usize| levels[iv.t[i] as usize][0];
-        let line = |i: usize, cap: f64| (iv.m[i], iv.c[i], cap);
         acc = match iv.n {
-            1 if cap(0) > 0.0 => one_line(acc, iv.a, iv.b, line(0, cap(0))),
+            1 if cap(0) > 0.0 => one_line(acc, iv, 0, cap(0)),
             2 => match (cap(0), cap(1)) {
                 (c0, c1) if c0 > 0.0 && c1 > 0.0 => two_lines(acc, iv, c0, c1),
-                (c0, _) if c0 > 0.0 => one_line(acc, iv.a, iv.b, line(0, c0)),
-                (_, c1) if c1 > 0.0 => one_line(acc, iv.a, iv.b, line(1, c1)),
+                (c0, _) if c0 > 0.0 => one_line(acc, iv, 0, c0),
+                (_, c1) if c1 > 0.0 => one_line(acc, iv, 1, c1),
                 _ => acc,
             },
             _ => acc,
@@ -98,17 +105,27 @@ pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) 
     acc.centroid()
 }
 
-/// [`defuzz::one_line`]'s pieces into the moments. A flat line (a plateau) needs no
-/// division: where it meets its cap, `a + (cap - c) / 0`, is infinite or NaN, never inside.
+/// [`defuzz::one_line`]'s pieces of line `i` of `iv` capped at `cap`, into the moments. A
+/// flat line (a plateau) needs no division: where it meets its cap, `a + (cap - c) / 0`, is
+/// infinite or NaN, never inside.
 #[inline(always)]
-fn one_line(acc: Moments, a: f64, b: f64, (m, c, cap): (f64, f64, f64)) -> Moments {
+fn one_line(acc: Moments, iv: &Meet, i: usize, cap: f64) -> Moments {
+    let (a, b, m, c) = (iv.a, iv.b, iv.m[i], iv.c[i]);
+    // Plain comparisons (maxsd/minsd), as there: no operand here is NaN.
+    let clamp = |y: f64| {
+        let y = if y < cap { y } else { cap };
+        if y > 0.0 { y } else { 0.0 }
+    };
+    let [ya, yb] = iv.at[i].map(clamp);
     if m == 0.0 {
-        // Plain comparisons, as there: no operand is NaN.
-        let y = if c < cap { c } else { cap };
-        let y = if y > 0.0 { y } else { 0.0 };
-        return acc.add([a, y, b, y]);
+        return acc.add([a, ya, b, yb]);
     }
-    defuzz::one_line(acc, &mut Moments::add, a, b, (m, c, cap))
+    let bend = a + (cap - c) / m;
+    if bend > a && bend < b {
+        acc.add([a, ya, bend, cap]).add([bend, cap, b, yb])
+    } else {
+        acc.add([a, ya, b, yb])
+    }
 }
 
 /// The pieces on `iv` of the envelope of its two lines capped at `cap0` and `cap1`: the
@@ -142,23 +159,25 @@ fn two_lines(mut acc: Moments, iv: &Meet, cap0: f64, cap1: f64) -> Moments {
             j -= 1;
         }
     }
-    // The envelope folded from zero over the two lines in order, as the general fold does
-    // (plain comparisons: no operand here is NaN).
-    let env = |x: f64| {
-        let y0 = c0 + m0 * (x - a);
+    // The envelope folded from zero over the two lines (their values `y0`, `y1` at a
+    // point) in order, as the general fold does (plain comparisons: no operand is NaN).
+    let env = |y0: f64, y1: f64| {
         let y0 = if y0 < cap0 { y0 } else { cap0 };
         let e = if y0 > 0.0 { y0 } else { 0.0 };
-        let y1 = c1 + m1 * (x - a);
         let y1 = if y1 < cap1 { y1 } else { cap1 };
         if y1 > e { y1 } else { e }
     };
-    let (mut x0, mut y0) = (a, env(a));
-    for &x1 in inside.iter().chain([&b]) {
+    let at = |x: f64| env(c0 + m0 * (x - a), c1 + m1 * (x - a));
+    let (mut x0, mut y0) = (a, env(iv.at[0][0], iv.at[1][0]));
+    for &x1 in inside.iter() {
         if x1 > x0 {
-            let y1 = env(x1);
+            let y1 = at(x1);
             acc = acc.add([x0, y0, x1, y1]);
             (x0, y0) = (x1, y1);
         }
+    }
+    if b > x0 {
+        acc = acc.add([x0, y0, b, env(iv.at[0][1], iv.at[1][1])]);
     }
     acc
 }

@@ -424,11 +424,21 @@ impl Engine {
         let input_terms = input_terms(&fis);
         let (rules, rule_block, blocks) = compile_rules(&fis, &input_offsets)?;
         let exact = exact_outputs(&fis, &rules, &rule_block, &blocks);
+        let product = |r: usize| blocks[rule_block[r]].implication == Some(TNorm::AlgebraicProduct);
         let tables = fis
             .outputs
             .iter()
             .zip(&exact)
-            .map(|(v, &e)| e.then(|| PlTable::new(&v.terms, v.min, v.max)))
+            .enumerate()
+            .map(|(o, (v, &e))| {
+                e.then(|| {
+                    let mut table = PlTable::new(&v.terms, v.min, v.max);
+                    table.may_scale = rules.iter().enumerate().any(|(r, rule)| {
+                        product(r) && rule.consequents.iter().any(|c| c.output == o)
+                    });
+                    table
+                })
+            })
             .collect();
         let mut level_off = vec![0];
         for v in &fis.outputs {
@@ -437,7 +447,7 @@ impl Engine {
         let fast_rules = FastRules::compile(
             &rules,
             |r| blocks[rule_block[r]].conjunction.unwrap_or(TNorm::Minimum),
-            |r| blocks[rule_block[r]].implication == Some(TNorm::AlgebraicProduct),
+            product,
             |o, t| exact[o].then(|| level_off[o] + t),
             n,
             fis.inputs

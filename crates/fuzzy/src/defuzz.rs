@@ -190,6 +190,9 @@ pub(crate) struct PlTable {
     pub(crate) span: Vec<(usize, usize)>,
     /// The intervals as [`crate::caps::Meet`]s (empty when one has more than two terms).
     pub(crate) meets: Vec<crate::caps::Meet>,
+    /// Whether some rule can set a scaled (product implication) level of the output; the
+    /// engine clears it when none can, and the capped centroid then reads no scaled level.
+    pub(crate) may_scale: bool,
 }
 
 impl PlTable {
@@ -229,6 +232,7 @@ impl PlTable {
             nz,
             nz_off,
             span,
+            may_scale: true,
         }
     }
 }

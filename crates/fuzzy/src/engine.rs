@@ -276,6 +276,9 @@ impl Engine {
         mode: Mode,
     ) {
         let mut any_nan = false;
+        // With every input term a trapezoid, the memberships not zero, a bit each (see
+        // `FastRules::run`); the bits past 63 wrap and are then never read.
+        let mut nonzero = self.input_traps.as_ref().map(|_| 0u64);
         for (i, v) in self.fis.inputs.iter().enumerate() {
             let x = if v.lock_range {
                 inputs[i].clamp(v.min, v.max)
@@ -291,9 +294,19 @@ impl Engine {
                 continue;
             }
             if let Some(traps) = &self.input_traps {
-                for (m, &[a, b, c, d, height]) in memb.iter_mut().zip(&traps[off..]) {
+                let mut bits = 0u64;
+                for (k, (m, &[a, b, c, d, height])) in
+                    memb.iter_mut().zip(&traps[off..]).enumerate()
+                {
                     *m = height * term::trapezoid(x, a, b, c, d);
+                    // The trapezoid's own first test: outside [a, d] it is zero. A bit set
+                    // where the membership is still zero (at a or d) only costs a rule
+                    // whose degree is zero.
+                    if !(x < a || x > d) {
+                        bits |= 1 << ((off + k) & 63);
+                    }
                 }
+                nonzero = nonzero.map(|z| z | bits);
                 continue;
             }
             for (m, t) in memb.iter_mut().zip(&self.input_terms[off..]) {
@@ -307,7 +320,12 @@ impl Engine {
         }
         match &self.fast_rules {
             Some(fast) if !any_nan && mode == Mode::Exact => {
-                fast.run(&ws.memb, &mut ws.activations, ws.levels.as_flattened_mut());
+                fast.run(
+                    &ws.memb,
+                    nonzero,
+                    &mut ws.activations,
+                    ws.levels.as_flattened_mut(),
+                );
             }
             _ => {
                 for f in &mut ws.fired {
@@ -326,6 +344,7 @@ impl Engine {
             let mut y = match mode {
                 Mode::Exact => match self.remembered(o, ws) {
                     Some(y) => y,
+                    None if self.memo[o] => self.defuzzify_remembered(o, ws),
                     None => self.defuzzify(o, ws),
                 },
                 Mode::Fuzzylite => self.defuzzify_sampled(o, ws),
@@ -516,9 +535,10 @@ impl Engine {
     }
 
     /// An output defuzzified exactly from its table (one that `Engine::remembered` checks),
-    /// its value remembered with its levels. Taken before `Engine::defuzzify`'s general
-    /// dispatch, which cost about a sixth of a centroid.
-    #[inline(always)]
+    /// its value remembered with its levels. Called by the evaluation loop itself, not through
+    /// `Engine::defuzzify`: that function's frame holds every defuzzifier and cost about 10
+    /// instructions a call to enter and leave.
+    #[inline(never)]
     fn defuzzify_remembered(&self, o: usize, ws: &mut Workspace) -> f64 {
         let span = self.level_off[o]..self.level_off[o + 1];
         let Some(table) = &self.tables[o] else {
@@ -539,9 +559,6 @@ impl Engine {
     }
 
     fn defuzzify(&self, o: usize, ws: &mut Workspace) -> f64 {
-        if self.memo[o] {
-            return self.defuzzify_remembered(o, ws);
-        }
         let v = &self.fis.outputs[o];
         // An exact output with no activated term has no pieces, hence no area: NaN below.
         if !self.exact[o] && ws.fired[o].is_empty() {
@@ -723,6 +740,61 @@ mod tests {
             plain.process(x, &mut plain.workspace(), &mut fresh);
             assert_eq!(carried.map(f64::to_bits), fresh.map(f64::to_bits), "{x:?}");
         }
+    }
+
+    #[test]
+    fn a_scaled_level_is_read_only_where_a_product_block_feeds_the_output() {
+        // Two blocks feed one output, one capping (minimum implication) and one scaling
+        // (product): its table must read the scaled levels, checked against the aggregate's
+        // midpoint-rule centroid; the paper's controller has no product block.
+        let text = "Engine: mixed
+InputVariable: a
+  range: 0 10
+  term: lo Triangle 0 0 10
+  term: hi Triangle 0 10 10
+OutputVariable: y
+  range: 0 1
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  term: small Triangle 0 0 0.6
+  term: big Trapezoid 0.3 0.8 1 1
+RuleBlock: capped
+  implication: Minimum
+  rule: if a is lo then y is small
+RuleBlock: scaled
+  implication: AlgebraicProduct
+  rule: if a is hi then y is big
+";
+        let e = Engine::new(fll::parse_str(text, "<test>").unwrap()).unwrap();
+        assert!(e.tables[0].as_ref().is_some_and(|t| t.may_scale));
+        let mut blind = e.clone();
+        if let Some(t) = blind.tables[0].as_mut() {
+            t.may_scale = false;
+        }
+        let (mut ws, mut out, mut off) = (e.workspace(), [0.0], [0.0]);
+        for x in [2.0, 5.0, 7.5] {
+            e.process(&[x], &mut ws, &mut out);
+            let n = 200_000;
+            let (mut area, mut moment) = (0.0, 0.0);
+            for k in 0..n {
+                let y = (k as f64 + 0.5) / n as f64;
+                let m = e.aggregated_membership(0, &ws, y);
+                area += m;
+                moment += m * y;
+            }
+            let reference = moment / area;
+            assert!(
+                (out[0] - reference).abs() < 1e-6,
+                "a = {x}: {} vs {reference}",
+                out[0]
+            );
+            // Blind to the scaled level, the capped form would integrate `small` alone.
+            blind.process(&[x], &mut blind.workspace(), &mut off);
+            assert!((off[0] - reference).abs() > 1e-3, "a = {x}: {}", off[0]);
+        }
+        let paper = std::fs::read_to_string("../sim/data/paper_flc.fll").unwrap();
+        let p = Engine::new(fll::parse_str(&paper, "<test>").unwrap()).unwrap();
+        assert!(p.tables.iter().flatten().all(|t| !t.may_scale));
     }
 
     #[test]

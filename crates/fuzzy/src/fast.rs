@@ -119,11 +119,17 @@ impl FastRules {
                 _ => groups.push((r.props[0], k as u32, k as u32 + 1)),
             }
         }
+        // A finite weight that is not negative gives a rule with a zero membership the
+        // degree +0, which changes nothing: the engine's nonzero bits may then be a superset
+        // (see `run`).
+        let sane_weights = compact
+            .iter()
+            .all(|r| r.weight.is_finite() && r.weight >= 0.0);
         Some(FastRules {
             rules: compact,
             groups,
             skip_zero: minimum && nonnegative,
-            masks: pad < 64,
+            masks: pad < 64 && sane_weights,
             slots,
             sources,
         })
@@ -131,9 +137,17 @@ impl FastRules {
 
     /// Rule degrees into `activations` and term levels into `levels` (flattened, zeroed
     /// here). No membership may be NaN (the engine takes the general path for NaN inputs):
-    /// the minimum is then a plain comparison.
+    /// the minimum is then a plain comparison. `nonzero`, when the caller has it, holds a
+    /// bit for every membership (below 64) that is not zero, and perhaps for some that are:
+    /// such a rule is then visited and gives +0, as if passed over.
     #[inline]
-    pub(crate) fn run(&self, memb: &[f64], activations: &mut [f64], levels: &mut [f64]) {
+    pub(crate) fn run(
+        &self,
+        memb: &[f64],
+        nonzero: Option<u64>,
+        activations: &mut [f64],
+        levels: &mut [f64],
+    ) {
         let max = |x: f64, y: f64| if x > y { x } else { y };
         levels.fill(0.0);
         if self.skip_zero {
@@ -141,13 +155,15 @@ impl FastRules {
             activations.fill(0.0);
             // The nonzero memberships (the pad, +inf, among them); without masks no rule is
             // passed over.
-            let nonzero = if self.masks {
+            let nonzero = if !self.masks {
+                u64::MAX
+            } else if let Some(bits) = nonzero {
+                bits
+            } else {
                 memb.iter()
                     .enumerate()
                     .take(64)
                     .fold(0u64, |z, (k, &m)| z | u64::from(m != 0.0) << k)
-            } else {
-                u64::MAX
             };
             for &(first, start, end) in &self.groups {
                 if memb[first as usize] == 0.0 {
