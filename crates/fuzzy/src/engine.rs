@@ -494,10 +494,24 @@ impl Engine {
         span: std::ops::Range<usize>,
         ws: &mut Workspace,
     ) -> f64 {
-        let levels = &ws.levels[span];
         if let Defuzzifier::Centroid { .. } = d {
-            return crate::caps::centroid(table, levels, &mut ws.pl);
+            return crate::caps::centroid(table, &ws.levels[span], &mut ws.pl);
         }
+        self.defuzzify_pieces(d, table, span, ws)
+    }
+
+    /// [`Engine::defuzzify_exact`] for the defuzzifiers other than the centroid, from the
+    /// aggregate's pieces. Out of line: inlined, its frame made every centroid's call enter
+    /// and leave it.
+    #[inline(never)]
+    fn defuzzify_pieces(
+        &self,
+        d: &Defuzzifier,
+        table: &defuzz::PlTable,
+        span: std::ops::Range<usize>,
+        ws: &mut Workspace,
+    ) -> f64 {
+        let levels = &ws.levels[span];
         let mut segs = std::mem::take(&mut ws.pl.segs);
         segs.clear();
         defuzz::fold_pieces(table, levels, &mut ws.pl, (), |(), g| segs.push(g));
