@@ -73,6 +73,10 @@ pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) 
     // A scaled level set: the general fold's form applies. No rule can set one in most
     // systems (no product implication), and then none is read.
     let scaled = table.may_scale && levels.iter().any(|l| l[1] != 0.0);
+    let meets = &table.meets;
+    if scaled || meets.is_empty() {
+        return defuzz::centroid_table(table, levels, s);
+    }
     // Only the intervals where some activated term is not zero.
     let (mut lo, mut hi) = (usize::MAX, 0);
     for (l, span) in levels.iter().zip(&table.span) {
@@ -80,10 +84,6 @@ pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) 
             lo = lo.min(span.0);
             hi = hi.max(span.1);
         }
-    }
-    let meets = &table.meets;
-    if scaled || meets.is_empty() {
-        return defuzz::centroid_table(table, levels, s);
     }
     let mut acc = Moments::default();
     let Some(run) = meets.get(lo..=hi) else {

@@ -347,7 +347,7 @@ pub(crate) fn fold_pieces<A>(
 /// Folds the pieces on `(a, b)` of one line `c + m (x - a)` capped at `cap` (infinite for the
 /// product implication): straight, or bent once where it meets its cap.
 #[inline(always)]
-pub(crate) fn one_line<A>(
+fn one_line<A>(
     acc: A,
     f: &mut impl FnMut(A, Seg) -> A,
     a: f64,

@@ -484,25 +484,9 @@ impl Engine {
         })
     }
 
-    /// An exactly integrable output's value from its levels `ws.levels[span]`. Inlined into
-    /// its one caller: out of line, the call cost about 50 instructions an evaluation.
-    #[inline(always)]
-    fn defuzzify_exact(
-        &self,
-        d: &Defuzzifier,
-        table: &defuzz::PlTable,
-        span: std::ops::Range<usize>,
-        ws: &mut Workspace,
-    ) -> f64 {
-        if let Defuzzifier::Centroid { .. } = d {
-            return crate::caps::centroid(table, &ws.levels[span], &mut ws.pl);
-        }
-        self.defuzzify_pieces(d, table, span, ws)
-    }
-
-    /// [`Engine::defuzzify_exact`] for the defuzzifiers other than the centroid, from the
-    /// aggregate's pieces. Out of line: inlined, its frame made every centroid's call enter
-    /// and leave it.
+    /// An exactly integrable output's value from its levels `ws.levels[span]` by a
+    /// defuzzifier other than the centroid, from the aggregate's pieces. Out of line:
+    /// inlined, its frame made every centroid's call enter and leave it.
     #[inline(never)]
     fn defuzzify_pieces(
         &self,
@@ -559,8 +543,12 @@ impl Engine {
             return f64::NAN;
         };
         // (`Engine::remembered` found these levels new.)
-        let d = &self.fis.outputs[o].defuzzifier;
-        let y = self.defuzzify_exact(d, table, span.clone(), ws);
+        let y = match &self.fis.outputs[o].defuzzifier {
+            Defuzzifier::Centroid { .. } => {
+                crate::caps::centroid(table, &ws.levels[span.clone()], &mut ws.pl)
+            }
+            d => self.defuzzify_pieces(d, table, span.clone(), ws),
+        };
         // Pair by pair: a few stores, where `copy_from_slice` called memcpy.
         for (m, l) in ws.memo_levels[span.clone()]
             .iter_mut()
