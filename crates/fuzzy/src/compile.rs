@@ -464,18 +464,22 @@ impl Engine {
                 e && t.is_some() && !v.defuzzifier.is_weighted()
             })
             .collect();
+        let input_traps: Option<Vec<[f64; 5]>> = input_terms
+            .iter()
+            .map(|t| match *t {
+                InputTerm::Trapezoid { a, b, c, d, height } => Some([a, b, c, d, height]),
+                InputTerm::Other(_) => None,
+            })
+            .collect();
         Ok(Engine {
             memo,
             fis,
             input_offsets,
             n_input_terms: n,
-            input_traps: input_terms
-                .iter()
-                .map(|t| match *t {
-                    InputTerm::Trapezoid { a, b, c, d, height } => Some([a, b, c, d, height]),
-                    InputTerm::Other(_) => None,
-                })
-                .collect(),
+            trap_bits: input_traps
+                .as_ref()
+                .is_some_and(|t| t.iter().all(|t| t[4].is_finite())),
+            input_traps,
             input_terms,
             rules,
             rule_block,

@@ -23,6 +23,10 @@ pub struct Engine {
     /// Every input term as `[a, b, c, d, height]` when all are trapezoids (or triangles):
     /// then the membership loop needs no match per term.
     pub(crate) input_traps: Option<Vec<[f64; 5]>>,
+    /// With `input_traps`, every height finite: a membership is then zero outside its
+    /// support (an infinite height makes it NaN there), so the support's test gives the
+    /// nonzero bits of `FastRules::run`.
+    pub(crate) trap_bits: bool,
     /// Per output: defuzzified exactly from a table, so its last value is remembered with
     /// its levels (`Engine::remembered`).
     pub(crate) memo: Vec<bool>,
@@ -276,9 +280,9 @@ impl Engine {
         mode: Mode,
     ) {
         let mut any_nan = false;
-        // With every input term a trapezoid, the memberships not zero, a bit each (see
-        // `FastRules::run`); the bits past 63 wrap and are then never read.
-        let mut nonzero = self.input_traps.as_ref().map(|_| 0u64);
+        // With every input term a trapezoid of finite height, the memberships not zero, a bit
+        // each (see `FastRules::run`); the bits past 63 wrap and are then never read.
+        let mut nonzero = self.trap_bits.then_some(0u64);
         for (i, v) in self.fis.inputs.iter().enumerate() {
             let x = if v.lock_range {
                 inputs[i].clamp(v.min, v.max)
@@ -850,6 +854,21 @@ RuleBlock: r
                 }
             }
         }
+    }
+
+    #[test]
+    fn compact_rules_equal_the_general_loop_with_an_infinite_height() {
+        // Every term a trapezoid, one of infinite height: outside its support its membership
+        // is inf * 0 = NaN, not zero, so the support's test may not give the nonzero bits.
+        let text = TWO_INPUTS
+            .replace("HEIGHT", "inf")
+            .replace("term: lo Ramp 8 0", "term: lo Triangle 0 0 8")
+            .replace("CONJ", "Minimum")
+            .replace("IMPL", "Minimum")
+            .replace("DEFUZZ", "Centroid 100");
+        let e = Engine::new(fll::parse_str(&text, "<test>").unwrap()).unwrap();
+        assert!(e.input_traps.is_some() && !e.trap_bits);
+        fast_equals_general(&text, &grid(&[(-1.0, 11.0), (-1.0, 11.0)], 48));
     }
 
     #[test]
