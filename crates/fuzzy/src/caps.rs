@@ -105,27 +105,12 @@ pub(crate) fn centroid(table: &PlTable, levels: &[[f64; 2]], s: &mut PlScratch) 
     acc.centroid()
 }
 
-/// [`defuzz::one_line`]'s pieces of line `i` of `iv` capped at `cap`, into the moments. A
-/// flat line (a plateau) needs no division: where it meets its cap, `a + (cap - c) / 0`, is
-/// infinite or NaN, never inside.
+/// [`defuzz::one_line_at`]'s pieces of line `i` of `iv` capped at `cap`, into the moments,
+/// from the line's values at the interval's ends that the table holds.
 #[inline(always)]
 fn one_line(acc: Moments, iv: &Meet, i: usize, cap: f64) -> Moments {
-    let (a, b, m, c) = (iv.a, iv.b, iv.m[i], iv.c[i]);
-    // Plain comparisons (maxsd/minsd), as there: no operand here is NaN.
-    let clamp = |y: f64| {
-        let y = if y < cap { y } else { cap };
-        if y > 0.0 { y } else { 0.0 }
-    };
-    let [ya, yb] = iv.at[i].map(clamp);
-    if m == 0.0 {
-        return acc.add([a, ya, b, yb]);
-    }
-    let bend = a + (cap - c) / m;
-    if bend > a && bend < b {
-        acc.add([a, ya, bend, cap]).add([bend, cap, b, yb])
-    } else {
-        acc.add([a, ya, b, yb])
-    }
+    let line = (iv.m[i], iv.c[i], cap);
+    defuzz::one_line_at(acc, &mut Moments::add, iv.a, iv.b, line, iv.at[i])
 }
 
 /// The pieces on `iv` of the envelope of its two lines capped at `cap0` and `cap1`: the

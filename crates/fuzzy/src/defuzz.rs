@@ -354,18 +354,37 @@ fn one_line<A>(
     b: f64,
     (m, c, cap): (f64, f64, f64),
 ) -> A {
-    let y = |x: f64| {
-        // Plain comparisons (maxsd/minsd): no operand here is NaN.
-        let y = c + m * (x - a);
+    let line = |x: f64| c + m * (x - a);
+    one_line_at(acc, f, a, b, (m, c, cap), [line(a), line(b)])
+}
+
+/// [`one_line`] from the line's values at `a` and `b` (`c + m (x - a)` there), which a caller
+/// may have computed once for every level. A flat line (a plateau) needs no division: where
+/// it meets its cap, `a + (cap - c) / 0`, is infinite or NaN, never inside.
+#[inline(always)]
+pub(crate) fn one_line_at<A>(
+    acc: A,
+    f: &mut impl FnMut(A, Seg) -> A,
+    a: f64,
+    b: f64,
+    (m, c, cap): (f64, f64, f64),
+    ends: [f64; 2],
+) -> A {
+    // Plain comparisons (maxsd/minsd): no operand here is NaN.
+    let clamp = |y: f64| {
         let y = if y < cap { y } else { cap };
         if y > 0.0 { y } else { 0.0 }
     };
+    let [ya, yb] = ends.map(clamp);
+    if m == 0.0 {
+        return f(acc, [a, ya, b, yb]);
+    }
     let bend = a + (cap - c) / m;
     if bend > a && bend < b {
-        let acc = f(acc, [a, y(a), bend, cap]);
-        f(acc, [bend, cap, b, y(b)])
+        let acc = f(acc, [a, ya, bend, cap]);
+        f(acc, [bend, cap, b, yb])
     } else {
-        f(acc, [a, y(a), b, y(b)])
+        f(acc, [a, ya, b, yb])
     }
 }
 
