@@ -4,26 +4,71 @@ use fuzzypilot_baselines::{
     ApfConfig, ApfPlanner, DwaConfig, DwaPlanner, OrcaConfig, OrcaPlanner, TangentBugConfig,
     TangentBugPlanner, VfhConfig, VfhPlanner,
 };
+use fuzzypilot_sim::math::Point;
 use fuzzypilot_sim::{
-    Density, FlcPlanner, Flight, FlightConfig, GeneratorConfig, MemoryMap, Planner, Reachability,
-    RouteConfig, SensePass, UavParams, Uncertainty, World, env_seed, fly, fly_uncertain, generate,
-    sense,
+    Density, FlcPlanner, Flight, FlightConfig, Generated, GeneratorConfig, MemoryMap, Planner,
+    Reachability, RouteConfig, SensePass, UavParams, Uncertainty, World, env_seed, fly,
+    fly_uncertain, generate, sense,
 };
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
-    let uav = UavParams::default();
-    let g = generate(
-        Density::Moderate,
-        env_seed(0, Density::Moderate, 0),
-        &GeneratorConfig::default(),
-        &uav,
-    )
-    .unwrap();
-    let fc = FlightConfig {
+type Make = fn() -> Box<dyn Planner>;
+
+/// Every reactive planner with its default settings.
+fn makers() -> [(&'static str, Make); 5] {
+    [
+        ("apf", || {
+            Box::new(ApfPlanner::new(ApfConfig::default()).unwrap())
+        }),
+        ("dwa", || {
+            Box::new(DwaPlanner::new(DwaConfig::default()).unwrap())
+        }),
+        ("vfh", || {
+            Box::new(VfhPlanner::new(VfhConfig::default()).unwrap())
+        }),
+        ("tangentbug", || {
+            Box::new(TangentBugPlanner::new(TangentBugConfig::default()).unwrap())
+        }),
+        ("orca", || {
+            Box::new(OrcaPlanner::new(OrcaConfig::default()).unwrap())
+        }),
+    ]
+}
+
+/// A flight that keeps no record, as a study flies it.
+fn unrecorded() -> FlightConfig {
+    FlightConfig {
         record: false,
         ..Default::default()
-    };
+    }
+}
+
+/// Environment 0 of `density`, as the default study draws it.
+fn environment(density: Density, uav: &UavParams) -> Generated {
+    generate(
+        density,
+        env_seed(0, density, 0),
+        &GeneratorConfig::default(),
+        uav,
+    )
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let uav = UavParams::default();
+    let g = environment(Density::Moderate, &uav);
+    flights(c, &g);
+    moving_flights(c);
+    let p = Point::new(g.scenario.start.x, g.scenario.start.y);
+    sensing(c, &g, p);
+    routes_and_dynamics(c, &uav, p);
+    generator_stages(c, &g, &uav, p);
+}
+
+/// Whole flights of moderate environment 0: the FLC, its start alone, the FLC with the route
+/// extension, and every reactive planner.
+fn flights(c: &mut Criterion, g: &Generated) {
+    let fc = unrecorded();
     let r = fly(&g.scenario, &g.world, &mut FlcPlanner::paper(), &fc).unwrap();
     eprintln!(
         "benchmark flight: {} steps, outcome {:?}",
@@ -68,25 +113,7 @@ fn bench(c: &mut Criterion) {
     });
     // Every reactive planner on the same environment: time per flight / steps = per-step
     // cost (docs/performance.md).
-    type Make = fn() -> Box<dyn Planner>;
-    let makers: [(&str, Make); 5] = [
-        ("apf", || {
-            Box::new(ApfPlanner::new(ApfConfig::default()).unwrap())
-        }),
-        ("dwa", || {
-            Box::new(DwaPlanner::new(DwaConfig::default()).unwrap())
-        }),
-        ("vfh", || {
-            Box::new(VfhPlanner::new(VfhConfig::default()).unwrap())
-        }),
-        ("tangentbug", || {
-            Box::new(TangentBugPlanner::new(TangentBugConfig::default()).unwrap())
-        }),
-        ("orca", || {
-            Box::new(OrcaPlanner::new(OrcaConfig::default()).unwrap())
-        }),
-    ];
-    for (name, make) in makers {
+    for (name, make) in makers() {
         let r = fly(&g.scenario, &g.world, make().as_mut(), &fc).unwrap();
         eprintln!(
             "benchmark {name} flight: {} steps, outcome {:?}",
@@ -96,8 +123,12 @@ fn bench(c: &mut Criterion) {
             b.iter(|| fly(&g.scenario, &g.world, make().as_mut(), &fc).unwrap())
         });
     }
-    // The same environment with examples/moving.toml's 15 threats and log-odds memory: the
-    // moving study's per-flight cost beside the static one (docs/performance.md).
+}
+
+/// Moderate environment 0 with examples/moving.toml's 15 threats and log-odds memory: the
+/// moving study's per-flight cost beside the static one (docs/performance.md).
+fn moving_flights(c: &mut Criterion) {
+    let fc = unrecorded();
     let moving =
         fuzzypilot::StudyConfig::load(std::path::Path::new("examples/moving.toml")).unwrap();
     let gm = moving
@@ -108,7 +139,8 @@ fn bench(c: &mut Criterion) {
         ..Uncertainty::default()
     };
     let flc: Make = || Box::new(FlcPlanner::paper());
-    for (name, make) in [("flc", flc), makers[2], makers[4]] {
+    let m = makers();
+    for (name, make) in [("flc", flc), m[2], m[4]] {
         let (r, _) = fly_uncertain(&gm.scenario, &gm.world, make().as_mut(), &fc, &u, 0).unwrap();
         eprintln!(
             "benchmark moving {name} flight: {} steps, outcome {:?}",
@@ -118,6 +150,11 @@ fn bench(c: &mut Criterion) {
             b.iter(|| fly_uncertain(&gm.scenario, &gm.world, make().as_mut(), &fc, &u, 0).unwrap())
         });
     }
+}
+
+/// Sensor passes on moderate environment 0: the paper's at the start `p`, and near an
+/// obstacle's corner the paper's learning into a fresh memory and the APF's.
+fn sensing(c: &mut Criterion, g: &Generated, p: Point) {
     let pass = SensePass {
         r_s: 50.0,
         r_f: 25.0,
@@ -128,7 +165,6 @@ fn bench(c: &mut Criterion) {
     };
     let mut scratch = Vec::new();
     let mut vis = Vec::new();
-    let p = fuzzypilot_sim::math::Point::new(g.scenario.start.x, g.scenario.start.y);
     c.bench_function("sense/one_pass", |b| {
         b.iter(|| {
             sense(
@@ -142,60 +178,10 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
-    let complex = generate(
-        Density::Complex,
-        env_seed(0, Density::Complex, 0),
-        &GeneratorConfig::default(),
-        &uav,
-    )
-    .unwrap();
-    c.bench_function("optimal/complex_15_obstacles", |b| {
-        b.iter(|| fuzzypilot_baselines::optimal_path(black_box(&complex.scenario)).unwrap())
-    });
-    let st = fuzzypilot_sim::State {
-        pos: p,
-        heading: 0.7,
-        speed: 8.0,
-        turn_rate: 0.0,
-        accel: 0.0,
-    };
-    let cmd = fuzzypilot_sim::Command {
-        speed: 9.0,
-        heading: 0.9,
-    };
-    c.bench_function("dynamics/step", |b| {
-        b.iter(|| fuzzypilot_sim::step(&uav, black_box(&st), black_box(cmd)))
-    });
-    // The generator's stages, each on moderate environment 0 (docs/performance.md).
-    let polys = || g.scenario.obstacles.iter().map(|o| o.vertices.as_slice());
-    c.bench_function("generate/occupancy_moderate_0", |b| {
-        b.iter(|| World::occupancy(black_box(g.scenario.world), polys()))
-    });
-    let (occ, area) = World::occupancy(g.scenario.world, polys());
-    c.bench_function("generate/world_from_occupancy_moderate_0", |b| {
-        b.iter(|| World::from_occupancy(g.scenario.world, black_box(occ.clone()), area))
-    });
-    c.bench_function("generate/reachability_moderate_0", |b| {
-        b.iter(|| Reachability::new(&g.world, black_box(p), 0.5 * uav.r_f))
-    });
-    // The same stages as the generator runs them: from the obstacles' runs of cells.
-    let spec = g.scenario.world;
-    let spans = World::obstacle_spans(spec, polys());
-    c.bench_function("generate/spans_moderate_0", |b| {
-        b.iter(|| World::obstacle_spans(black_box(spec), polys()))
-    });
-    let drawn = World::occupancy_of(spec, &spans);
-    c.bench_function("generate/world_from_spans_moderate_0", |b| {
-        b.iter(|| World::from_spans(spec, black_box(drawn.clone()), &spans, area))
-    });
-    c.bench_function("generate/reachability_of_spans_moderate_0", |b| {
-        b.iter(|| Reachability::on_spans(black_box(&spans), &spec, p, 0.5 * uav.r_f))
-    });
-    // A paper-memory sensor pass 10 m or more off an obstacle's corner, looking at it,
-    // learning what is in view into a fresh memory.
+    // 10 m or more off an obstacle's corner, looking at it.
     let v = g.scenario.obstacles[0].vertices[0];
     let near = (1..200)
-        .map(|k| fuzzypilot_sim::math::Point::new(v[0] - k as f64, v[1] - k as f64))
+        .map(|k| Point::new(v[0] - k as f64, v[1] - k as f64))
         .find(|q| {
             !g.world.blocked(*q) && g.world.nearest_obstacle(*q, 50.0).is_some_and(|d| d > 10.0)
         })
@@ -220,8 +206,8 @@ fn bench(c: &mut Criterion) {
             m
         })
     });
-    // The APF's pass near an obstacle: the cells in view within its rho0 of 30 m, and the
-    // clearance below 20 m (a flight's least clearance so far).
+    // The APF's pass: the cells in view within its rho0 of 30 m, and the clearance below
+    // 20 m (a flight's least clearance so far).
     let apf = SensePass {
         visible_below: 30.0,
         clearance_below: 20.0,
@@ -240,13 +226,64 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+}
+
+/// The optimal route of complex environment 0, and one step of the vehicle's dynamics at `p`.
+fn routes_and_dynamics(c: &mut Criterion, uav: &UavParams, p: Point) {
+    let complex = environment(Density::Complex, uav);
+    c.bench_function("optimal/complex_15_obstacles", |b| {
+        b.iter(|| fuzzypilot_baselines::optimal_path(black_box(&complex.scenario)).unwrap())
+    });
+    let st = fuzzypilot_sim::State {
+        pos: p,
+        heading: 0.7,
+        speed: 8.0,
+        turn_rate: 0.0,
+        accel: 0.0,
+    };
+    let cmd = fuzzypilot_sim::Command {
+        speed: 9.0,
+        heading: 0.9,
+    };
+    c.bench_function("dynamics/step", |b| {
+        b.iter(|| fuzzypilot_sim::step(uav, black_box(&st), black_box(cmd)))
+    });
+}
+
+/// The generator's stages, each on moderate environment 0 (reachability from `p`), and a
+/// whole draw (docs/performance.md).
+fn generator_stages(c: &mut Criterion, g: &Generated, uav: &UavParams, p: Point) {
+    let polys = || g.scenario.obstacles.iter().map(|o| o.vertices.as_slice());
+    c.bench_function("generate/occupancy_moderate_0", |b| {
+        b.iter(|| World::occupancy(black_box(g.scenario.world), polys()))
+    });
+    let (occ, area) = World::occupancy(g.scenario.world, polys());
+    c.bench_function("generate/world_from_occupancy_moderate_0", |b| {
+        b.iter(|| World::from_occupancy(g.scenario.world, black_box(occ.clone()), area))
+    });
+    c.bench_function("generate/reachability_moderate_0", |b| {
+        b.iter(|| Reachability::new(&g.world, black_box(p), 0.5 * uav.r_f))
+    });
+    // The same stages as the generator runs them: from the obstacles' runs of cells.
+    let spec = g.scenario.world;
+    let spans = World::obstacle_spans(spec, polys());
+    c.bench_function("generate/spans_moderate_0", |b| {
+        b.iter(|| World::obstacle_spans(black_box(spec), polys()))
+    });
+    let drawn = World::occupancy_of(spec, &spans);
+    c.bench_function("generate/world_from_spans_moderate_0", |b| {
+        b.iter(|| World::from_spans(spec, black_box(drawn.clone()), &spans, area))
+    });
+    c.bench_function("generate/reachability_of_spans_moderate_0", |b| {
+        b.iter(|| Reachability::on_spans(black_box(&spans), &spec, p, 0.5 * uav.r_f))
+    });
     c.bench_function("generate/moderate", |b| {
         b.iter(|| {
             generate(
                 Density::Moderate,
                 black_box(3),
                 &GeneratorConfig::default(),
-                &uav,
+                uav,
             )
             .unwrap()
         })
