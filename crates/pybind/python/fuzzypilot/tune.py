@@ -225,20 +225,7 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
     fis_json = json.loads(fis.to_json())
     specs = _describe(fis_json, variables, mirror) if target == "flc" else []
 
-    if target == "flc":
-        names = [f"{s.name}.gap{k}" for s in specs for k in range(len(s.gaps()))]
-        x0 = {n: float(v) for n, v in zip(names, np.concatenate(
-            [np.log(s.gaps() / s.gaps().mean()) for s in specs]))}
-        bounds = {n: (v - math.log(4.0), v + math.log(4.0)) for n, v in x0.items()}
-    else:
-        names = [g for g, _, _ in GAINS[target]]
-        g0 = {g: ANCHORS[target][g] for g in names}
-        g0.update({k: v for k, v in base.get(target, {}).items() if k in g0})
-        x0 = {g: math.log(g0[g]) for g in names}
-        bounds = {g: (math.log(lo), math.log(hi)) for g, lo, hi in GAINS[target]}
-        for g in names:
-            lo, hi = bounds[g]
-            x0[g] = min(max(x0[g], lo), hi)
+    names, x0, bounds = _search_space(target, specs, base)
 
     storage = storage or f"sqlite:///{(outdir / 'study.db').resolve()}"
     if "://" not in storage:
@@ -254,24 +241,9 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
             return optuna.samplers.CmaEsSampler(x0=x0, sigma0=sigma, seed=seed * 100_003 + n,
                                                 warn_independent_sampling=False)
 
-    sampler = sampler_for(0)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    try:
-        study = optuna.create_study(storage=storage, study_name=study_name, sampler=sampler,
-                                    direction="minimize", load_if_exists=True)
-    except Exception as e:  # sqlalchemy / optuna errors: a file that is not a study database
-        raise TuneError(f"storage {storage}: not an optuna study database ({type(e).__name__}: "
-                        f"{str(e).splitlines()[0]})") from None
     meta = {"target": target, "seed": seed, "runs": runs, "variables": list(variables),
             "mirror": mirror, "weights": list(weights), "densities": list(densities or [])}
-    old = study.user_attrs.get("meta")
-    if old is not None and old != meta:
-        raise TuneError(f"storage {storage}: study `{study_name}` was made with other settings "
-                        f"({old}); use another --study-name or --out")
-    study.set_user_attr("meta", meta)
-    # A trial a killed run left running is marked failed so that the sampler goes on.
-    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-        study._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
+    study = _open_study(storage, study_name, sampler_for(0), meta)
 
     work = Path(tempfile.mkdtemp(prefix="fuzzypilot-tune-"))
 
@@ -352,6 +324,50 @@ def tune(*, target: str = "flc", controller: Optional[str] = None,
                    controller)
     return {"best_trial": best.number, **best.user_attrs, "trials": len(complete),
             "baseline": complete[0].user_attrs if complete and complete[0].number == 0 else None}
+
+
+def _search_space(target: str, specs, base: dict):
+    """The trial parameters' names, their starting point and their bounds, all on a log
+    scale: the FLC's terms' gaps relative to their mean (a quarter to four times), or a
+    planner's gains within their ranges, starting at the anchors or the base config's."""
+    if target == "flc":
+        names = [f"{s.name}.gap{k}" for s in specs for k in range(len(s.gaps()))]
+        x0 = {n: float(v) for n, v in zip(names, np.concatenate(
+            [np.log(s.gaps() / s.gaps().mean()) for s in specs]))}
+        bounds = {n: (v - math.log(4.0), v + math.log(4.0)) for n, v in x0.items()}
+        return names, x0, bounds
+    names = [g for g, _, _ in GAINS[target]]
+    g0 = {g: ANCHORS[target][g] for g in names}
+    g0.update({k: v for k, v in base.get(target, {}).items() if k in g0})
+    x0 = {g: math.log(g0[g]) for g in names}
+    bounds = {g: (math.log(lo), math.log(hi)) for g, lo, hi in GAINS[target]}
+    for g in names:
+        lo, hi = bounds[g]
+        x0[g] = min(max(x0[g], lo), hi)
+    return names, x0, bounds
+
+
+def _open_study(storage: str, study_name: str, sampler, meta: dict):
+    """The optuna study in ``storage``, created or resumed; a resumed one must have been made
+    with the same ``meta`` settings."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        study = optuna.create_study(storage=storage, study_name=study_name, sampler=sampler,
+                                    direction="minimize", load_if_exists=True)
+    except Exception as e:  # sqlalchemy / optuna errors: a file that is not a study database
+        raise TuneError(f"storage {storage}: not an optuna study database ({type(e).__name__}: "
+                        f"{str(e).splitlines()[0]})") from None
+    old = study.user_attrs.get("meta")
+    if old is not None and old != meta:
+        raise TuneError(f"storage {storage}: study `{study_name}` was made with other settings "
+                        f"({old}); use another --study-name or --out")
+    study.set_user_attr("meta", meta)
+    # A trial a killed run left running is marked failed so that the sampler goes on.
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        study._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
+    return study
 
 
 def _write_outputs(outdir, target, study, complete, best, specs, names, fis_json, base, meta,
