@@ -50,15 +50,14 @@ def figure(default: list[dict], planners: list[dict], path: Path) -> None:
 
     plt = fpp._plt()
     fig, (left, right) = plt.subplots(1, 2, figsize=(13, 4.6))
-    total = next((r["seconds"] for r in default if r["stage"] == "total"), None)
     stages = [r for r in default if r["stage"] != "total"]
     names = [short(r["stage"]) for r in stages][::-1]
     secs = [r["seconds"] for r in stages][::-1]
+    total = next((r["seconds"] for r in default if r["stage"] == "total"), sum(secs))
     bars = left.barh(names, secs, color="#4c72b0")
     for b, r in zip(bars, stages[::-1]):
         left.text(b.get_width(), b.get_y() + b.get_height() / 2, f" {r['seconds']:.2f} s ({r['share']} %)",
                   va="center", fontsize=9)
-    total = total if total is not None else sum(secs)
     left.set_xlim(0, max(secs) * 1.35)
     left.set_xlabel("seconds on one thread")
     left.set_title(f"default study, one thread: {total:.2f} s")

@@ -1,7 +1,6 @@
 """The instruments of docs/reproduction.md: examples/factorial.py's cells and analysis,
 examples/density_causes.py's geometry, and the generator's rejected draws."""
 
-import importlib.util
 import itertools
 import json
 import sys
@@ -17,17 +16,9 @@ import fuzzypilot as fp
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 
-def load(name):
-    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_every_factorial_cell_is_a_config_the_study_accepts(tmp_path):
+def test_every_factorial_cell_is_a_config_the_study_accepts(tmp_path, example):
     tomli_w = pytest.importorskip("tomli_w")
-    fx = load("factorial")
+    fx = example("factorial")
     for planner, factors in (("flc", fx.FLC_FACTORS), ("apf", fx.APF_FACTORS)):
         cells = fx.cells_of(factors)
         assert len(cells) == 32
@@ -58,8 +49,8 @@ def synthetic(fx, factors, fails):
     return out
 
 
-def test_the_factorial_finds_a_paired_main_effect_and_nothing_else():
-    fx = load("factorial")
+def test_the_factorial_finds_a_paired_main_effect_and_nothing_else(example):
+    fx = example("factorial")
     # The route fixes environments 0-9 (failing at -) and breaks none.
     cells = synthetic(fx, fx.FLC_FACTORS, lambda lv, i: i < 10 and lv["route"] < 0)
     base, rows = fx.effects(cells, fx.FLC_FACTORS, None)
@@ -74,8 +65,8 @@ def test_the_factorial_finds_a_paired_main_effect_and_nothing_else():
     assert "| route | -50.0" in fx.effects_table("flc", cells, fx.FLC_FACTORS)
 
 
-def test_the_density_geometry_of_a_c_and_of_a_ring():
-    dc = load("density_causes")
+def test_the_density_geometry_of_a_c_and_of_a_ring(example):
+    dc = example("density_causes")
     c = [[1000, 1000], [2000, 1000], [2000, 1250], [1250, 1250], [1250, 1750], [2000, 1750],
          [2000, 2000], [1000, 2000]]
     ring_out = [[2500, 2500], [3200, 2500], [3200, 3200], [2500, 3200]]
@@ -110,8 +101,8 @@ def test_a_generated_scenario_counts_its_rejected_draws():
     assert list(itertools.islice(counts, 3)) == [fp.generate("complex", s).rejected_draws for s in range(3)]
 
 
-def test_effects_on_shared_environments_have_the_clustered_error():
-    fx = load("factorial")
+def test_effects_on_shared_environments_have_the_clustered_error(example):
+    fx = example("factorial")
     # Only the generator matters: the four flight cells of a generator cell fly alike, so
     # they are one measurement, not four. The clustered error is then twice the independent
     # cells' (times sqrt(n / (n - 1)) for the sample variance), n = 60 environments per cell.

@@ -1,13 +1,7 @@
 """examples/stage_figure.py: the stage_costs tables it reads and the picture it draws."""
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
-
-# Two rows as `cargo run --release --example stage_costs` prints them, and its total.
+# Three stage rows as `cargo run --release --example stage_costs` prints them, and its total.
 TABLE = """| stage | time (1 thread) | share | per unit |
 |---|---|---|---|
 | generation (draws, reachability, rasterising) | 0.95 s | 13 % | 1.05 ms per environment |
@@ -17,16 +11,8 @@ TABLE = """| stage | time (1 thread) | share | per unit |
 """
 
 
-def load():
-    spec = importlib.util.spec_from_file_location("stage_figure", EXAMPLES / "stage_figure.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["stage_figure"] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_the_table_is_read_row_by_row():
-    rows = load().parse("cargo's own lines first\n" + TABLE)
+def test_the_table_is_read_row_by_row(example):
+    rows = example("stage_figure").parse("cargo's own lines first\n" + TABLE)
     assert [r["stage"].split(" (")[0] for r in rows] == [
         "generation", "flc flights", "optimal flights", "total"]
     gen, flc, opt, total = rows
@@ -35,14 +21,14 @@ def test_the_table_is_read_row_by_row():
     assert opt["planner"] == "optimal" and total["seconds"] == 7.21
 
 
-def test_no_table_is_an_error_that_says_how_to_make_one():
+def test_no_table_is_an_error_that_says_how_to_make_one(example):
     with pytest.raises(ValueError, match="stage_costs"):
-        load().parse("error: could not compile\n")
+        example("stage_figure").parse("error: could not compile\n")
 
 
-def test_the_figure_is_drawn(tmp_path):
+def test_the_figure_is_drawn(tmp_path, example):
     pytest.importorskip("matplotlib")
-    sf = load()
+    sf = example("stage_figure")
     rows = sf.parse(TABLE)
     out = tmp_path / "stages.png"
     sf.figure(rows, rows, out)
